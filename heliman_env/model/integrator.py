@@ -1,0 +1,208 @@
+"""Fixed-step fourth-order Runge-Kutta integration of the batched plant (paper section II.C).
+
+Everything continuous is integrated together in one RK4 state: the rigid bodies, the RSD claw position
+and the tire lateral deflections (their rate is the consistent transient of tire.py). Between steps come
+the discrete parts of the model: the claw's rate-limited acceleration for the next step, its travel
+limits, the force-limit yield (the claw is moved back until |F_s| equals the RSD's maximum), the sliding
+limit on each tire deflection, the castor lock capture, and with deck motion the quasi-static tire loads.
+
+`step_batch` advances N aircraft in one compiled call (a loop over envs, no Python, no allocation);
+`step_batch_parallel` is the same loop under numba's prange for several threads.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, prange
+
+from . import layout as L
+from ._jit import jit
+from .castor import wrap_angle
+from .dynamics import deck_gravity, derivatives, probe_kinematics, probe_spring
+from .probe import bilinear_spring_deflection, ellipse_radius, float_rate, rate_limited_acceleration
+from .tire import sliding_deflection_limit, tire_properties
+
+
+@jit
+def update_tire_loads(y, p, tp, t):
+    """Quasi-static tire loads at time t with deck motion: the three station loads solved for the
+    normal and in-plane gravity (shares precomputed per tire), then each tire's derived properties."""
+    roll, pitch, gx, gy, gz = deck_gravity(t, p)
+    c = math.cos(y[L.Y_PSI])
+    s = math.sin(y[L.Y_PSI])
+    gxh = c * gx + s * gy
+    gyh = -s * gx + c * gy
+    for i in range(int(p[L.P_N_TIRES])):
+        b = L.P_TIRE0 + i * L.TIRE_STRIDE
+        load = p[b + L.TIRE_LOAD_N] * (-gz) + p[b + L.TIRE_LOAD_GX] * gxh + p[b + L.TIRE_LOAD_GY] * gyh
+        load = max(load, 1.0)
+        tire_properties(load, p[b + L.TIRE_WIDTH], p[b + L.TIRE_RADIUS], p[b + L.TIRE_P0], p[b + L.TIRE_PR],
+                        p[b + L.TIRE_CTZ], p[b + L.TIRE_TAU], tp[i, L.T_DZ], tp[i])
+
+
+@jit
+def rk4_step(y, dt, ax, ay, p, tp, u, s, work, mat, out):
+    """One classical RK4 step of the integrated state y (in place), inputs held over the step."""
+    n = L.NY
+    k1 = work[L.W_K1 : L.W_K1 + n]
+    k2 = work[L.W_K2 : L.W_K2 + n]
+    k3 = work[L.W_K3 : L.W_K3 + n]
+    k4 = work[L.W_K4 : L.W_K4 + n]
+    yt = work[L.W_YTMP : L.W_YTMP + n]
+    derivatives(y, 0.0, ax, ay, p, tp, u, s, mat, k1, out, False)
+    for j in range(n):
+        yt[j] = y[j] + 0.5 * dt * k1[j]
+    derivatives(yt, 0.5 * dt, ax, ay, p, tp, u, s, mat, k2, out, False)
+    for j in range(n):
+        yt[j] = y[j] + 0.5 * dt * k2[j]
+    derivatives(yt, 0.5 * dt, ax, ay, p, tp, u, s, mat, k3, out, False)
+    for j in range(n):
+        yt[j] = y[j] + dt * k3[j]
+    derivatives(yt, dt, ax, ay, p, tp, u, s, mat, k4, out, False)
+    for j in range(n):
+        y[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+
+
+@jit
+def apply_castor_mode(s, y, p, mode):
+    """Select castor mode `mode` (0 free, k: lock angle k-1); a new lock is armed, not yet engaged."""
+    if mode != s[L.S_MODE]:
+        s[L.S_MODE] = mode
+        s[L.S_LOCK_ENGAGED] = 0.0
+        capture_lock(s, y, p, 0.0, False)
+
+
+@jit
+def capture_lock(s, y, p, previous_error, crossed_check):
+    """Engage an armed lock when the castor reaches the lock angle (within the capture tolerance, or
+    crossing it during the last step): the pin snaps in, the castor is set to the angle, q4' = 0."""
+    mode = int(s[L.S_MODE])
+    if mode <= 0 or s[L.S_LOCK_ENGAGED] > 0.5:
+        return
+    target = p[L.P_LOCK_0 + mode - 1]
+    error = wrap_angle(y[L.Y_GAMMA] - target)
+    crossed = crossed_check and previous_error * error <= 0.0 and abs(previous_error - error) < math.pi
+    if abs(error) <= p[L.P_LOCK_CAPTURE] or crossed:
+        y[L.Y_GAMMA] -= error
+        y[L.Y_GAMMAD] = 0.0
+        s[L.S_LOCK_ENGAGED] = 1.0
+
+
+@jit
+def enforce_discrete_limits(y, dt, p, tp, u, s, out):
+    """After a step: claw travel limits, force-limit yield, tire sliding limit (see module docstring)."""
+    if u[L.U_PROBE_FORCE_MODE] <= 0.5:
+        cx = y[L.Y_CLAW_X]
+        cy = y[L.Y_CLAW_Y]
+        if cx > p[L.P_RSD_X_MAX] or cx < p[L.P_RSD_X_MIN]:
+            y[L.Y_CLAW_X] = min(max(cx, p[L.P_RSD_X_MIN]), p[L.P_RSD_X_MAX])
+        if cy > p[L.P_RSD_Y_MAX] or cy < p[L.P_RSD_Y_MIN]:
+            y[L.Y_CLAW_Y] = min(max(cy, p[L.P_RSD_Y_MIN]), p[L.P_RSD_Y_MAX])
+        at_x = (y[L.Y_CLAW_X] >= p[L.P_RSD_X_MAX] and s[L.S_CLAW_VX] > 0.0) or (
+            y[L.Y_CLAW_X] <= p[L.P_RSD_X_MIN] and s[L.S_CLAW_VX] < 0.0
+        )
+        at_y = (y[L.Y_CLAW_Y] >= p[L.P_RSD_Y_MAX] and s[L.S_CLAW_VY] > 0.0) or (
+            y[L.Y_CLAW_Y] <= p[L.P_RSD_Y_MIN] and s[L.S_CLAW_VY] < 0.0
+        )
+        if at_x:
+            s[L.S_CLAW_VX] = 0.0
+            out[L.O_TRAVEL_HIT_X] = 1.0
+        if at_y:
+            s[L.S_CLAW_VY] = 0.0
+            out[L.O_TRAVEL_HIT_Y] = 1.0
+        if p[L.P_ENABLE_PROBE] > 0.5:
+            px, py, pvx, pvy, rpx, rpy = probe_kinematics(y, p)
+            dx = y[L.Y_CLAW_X] - px
+            dyy = y[L.Y_CLAW_Y] - py
+            fsx, fsy, fs = probe_spring(dx, dyy, p)
+            fmax = p[L.P_RSD_FORCE_MAX]
+            if fs >= fmax * (1.0 - 1e-6):
+                out[L.O_FORCE_LIMITED] = 1.0
+            if fs > fmax:
+                xi = math.atan2(dyy, dx)
+                allowed = bilinear_spring_deflection(
+                    fmax,
+                    ellipse_radius(p[L.P_PROBE_SOFT_X], p[L.P_PROBE_SOFT_Y], xi),
+                    ellipse_radius(p[L.P_PROBE_CLEAR_X], p[L.P_PROBE_CLEAR_Y], xi),
+                    ellipse_radius(p[L.P_PROBE_STIFF_X], p[L.P_PROBE_STIFF_Y], xi),
+                )
+                scale = allowed / math.hypot(dx, dyy)
+                y[L.Y_CLAW_X] = px + dx * scale
+                y[L.Y_CLAW_Y] = py + dyy * scale
+                out[L.O_FORCE_LIMITED] = 1.0
+    if p[L.P_ENABLE_TIRES] > 0.5:
+        for i in range(int(p[L.P_N_TIRES])):
+            limit = sliding_deflection_limit(tp[i, L.T_STIFFNESS], tp[i, L.T_LOAD], p[L.P_MU])
+            d = y[L.Y_TIRE_D + i]
+            if d > limit:
+                y[L.Y_TIRE_D + i] = limit
+            elif d < -limit:
+                y[L.Y_TIRE_D + i] = -limit
+
+
+@jit
+def step_env(state, p, tp, u, work, mat, out, dt, n_substeps):
+    """Advance one aircraft by n_substeps RK4 steps of dt, s, with inputs u held; write its outputs."""
+    y = state[: L.NY]
+    s = state
+    out[L.O_FORCE_LIMITED] = 0.0
+    out[L.O_TRAVEL_HIT_X] = 0.0
+    out[L.O_TRAVEL_HIT_Y] = 0.0
+    out[L.O_LOCK_OVERLOAD] = 0.0
+    apply_castor_mode(s, y, p, float(int(u[L.U_CASTOR_MODE])))
+    force_mode = u[L.U_PROBE_FORCE_MODE] > 0.5
+    vmax_x = p[L.P_RSD_VMAX_X]
+    vmax_y = p[L.P_RSD_VMAX_Y]
+    cmd_x = min(max(u[L.U_RSD_VX], -vmax_x), vmax_x)
+    cmd_y = min(max(u[L.U_RSD_VY], -vmax_y), vmax_y)
+    floating = u[L.U_FLOAT] > 0.5
+    for _ in range(n_substeps):
+        if p[L.P_DECK_MOTION] > 0.5:
+            update_tire_loads(y, p, tp, s[L.S_TIME])
+        ax = 0.0
+        ay = 0.0
+        if not force_mode:
+            ax = rate_limited_acceleration(s[L.S_CLAW_VX], cmd_x, p[L.P_RSD_AMAX_X], dt)
+            if not floating:
+                ay = rate_limited_acceleration(s[L.S_CLAW_VY], cmd_y, p[L.P_RSD_AMAX_Y], dt)
+        mode = int(s[L.S_MODE])
+        previous_error = wrap_angle(y[L.Y_GAMMA] - p[L.P_LOCK_0 + mode - 1]) if mode > 0 else 0.0
+        rk4_step(y, dt, ax, ay, p, tp, u, s, work, mat, out)
+        s[L.S_TIME] += dt
+        if not force_mode:
+            s[L.S_CLAW_VX] += ax * dt
+            if floating:
+                px, py, pvx, pvy, rpx, rpy = probe_kinematics(y, p)
+                s[L.S_CLAW_VY] = float_rate(y[L.Y_CLAW_Y], py, pvy, p[L.P_FLOAT_TAU])
+            else:
+                s[L.S_CLAW_VY] += ay * dt
+        enforce_discrete_limits(y, dt, p, tp, u, s, out)
+        capture_lock(s, y, p, previous_error, True)
+        if s[L.S_LOCK_ENGAGED] > 0.5:
+            y[L.Y_GAMMAD] = 0.0
+    # Outputs at the end state (claw acceleration zero: the velocity at the start of the next step).
+    derivatives(y, 0.0, 0.0, 0.0, p, tp, u, s, mat, work[L.W_K1 : L.W_K1 + L.NY], out, True)
+
+
+@jit
+def step_batch(state, params, tire_props, inputs, work, mats, outputs, dt, n_substeps):
+    """Advance all N aircraft (rows) by n_substeps RK4 steps, serially, in one compiled call."""
+    for i in range(state.shape[0]):
+        step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], dt, n_substeps)
+
+
+@njit(cache=True, parallel=True)
+def step_batch_parallel(state, params, tire_props, inputs, work, mats, outputs, dt, n_substeps):
+    """As step_batch, with the envs shared among numba's threads (numba.set_num_threads)."""
+    for i in prange(state.shape[0]):
+        step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], dt, n_substeps)
+
+
+@jit
+def record_batch(state, params, tire_props, inputs, work, mats, outputs):
+    """Recompute every env's outputs at its current state without stepping (after reset or restore)."""
+    for i in range(state.shape[0]):
+        s = state[i]
+        derivatives(s[: L.NY], 0.0, 0.0, 0.0, params[i], tire_props[i], inputs[i], s, mats[i],
+                    work[i, L.W_K1 : L.W_K1 + L.NY], outputs[i], True)

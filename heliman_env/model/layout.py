@@ -1,0 +1,98 @@
+"""Memory layout of the batched plant: column indices into its per-env float64 arrays.
+
+The compiled step reads and writes plain 2-D arrays (one row per aircraft) so that it holds no Python
+objects; these module-level integers are compile-time constants to numba. `Plant` exposes the same data
+under physical names, so nothing outside the model needs these indices.
+"""
+
+from __future__ import annotations
+
+MAX_TIRES = 6  # single or dual wheels at each of the three stations
+MAX_LOCK_ANGLES = 4
+N_STATIONS = 3  # main left, main right, tail (castor)
+STATION_MAIN_LEFT, STATION_MAIN_RIGHT, STATION_TAIL = 0, 1, 2
+
+# ---- integrated state y (RK4) -------------------------------------------------------------------
+Y_X, Y_Y, Y_PSI, Y_GAMMA = 0, 1, 2, 3  # q: c.m. position (deck), heading, castor angle
+Y_XD, Y_YD, Y_PSID, Y_GAMMAD = 4, 5, 6, 7  # q'
+Y_CLAW_X, Y_CLAW_Y = 8, 9  # RSD claw position, deck frame
+Y_TIRE_D = 10  # lateral tire deflections, MAX_TIRES entries
+NY = Y_TIRE_D + MAX_TIRES
+
+# ---- discrete per-env state, stored after y in the same state row --------------------------------
+S_CLAW_VX = NY  # claw velocity at the start of the step (the kinematic RSD), deck frame
+S_CLAW_VY = NY + 1
+S_TIME = NY + 2  # env time, s
+S_LOCK_ENGAGED = NY + 3  # 1.0 when the castor is held by its lock at the selected angle
+S_MODE = NY + 4  # castor mode last applied (0 free, k: lock angle k-1)
+NS = NY + 5
+
+# ---- per-tire derived properties (change per step only with deck motion) --------------------------
+T_LOAD, T_DZ, T_STIFFNESS, T_LU, T_LY, T_CORNERING = 0, 1, 2, 3, 4, 5
+NT = 6
+
+# ---- per-env parameters ------------------------------------------------------------------------
+_names = """
+MASS_H INERTIA_H MASS_C INERTIA_C GRAVITY CM_HEIGHT
+R_BH_X R_BH_Y R_BC_X R_BC_Y PROBE_X PROBE_Y
+CPX_X CPX_Y CPY_X CPY_Y DRAG_AREA_X DRAG_AREA_Y AIR_DENSITY SHIP_VX SHIP_VY
+JOINT_FRICTION KINGPIN_RADIUS JOINT_SMOOTHING JOINT_DAMPING KINGPIN_INCLINATION CASTOR_TRAIL
+N_LOCKS LOCK_0 LOCK_1 LOCK_2 LOCK_3 LOCK_CAPTURE LOCK_SIDE_LOAD_LIMIT
+MU MU_RR RR_SMOOTHING AXLE_FRICTION AXLE_RADIUS
+PROBE_SOFT_X PROBE_SOFT_Y PROBE_CLEAR_X PROBE_CLEAR_Y PROBE_STIFF_X PROBE_STIFF_Y PROBE_DAMP_X PROBE_DAMP_Y
+RSD_FORCE_MAX RSD_VMAX_X RSD_VMAX_Y RSD_AMAX_X RSD_AMAX_Y RSD_X_MIN RSD_X_MAX RSD_Y_MIN RSD_Y_MAX FLOAT_TAU
+TAIL_PROBE_X TAIL_PROBE_Y TAIL_PROBE_K TAIL_PROBE_C
+DECK_MOTION ROLL_A0 ROLL_A1 ROLL_A2 ROLL_W0 ROLL_W1 ROLL_W2 ROLL_P0 ROLL_P1 ROLL_P2
+PITCH_A0 PITCH_A1 PITCH_A2 PITCH_W0 PITCH_W1 PITCH_W2 PITCH_P0 PITCH_P1 PITCH_P2
+ENABLE_TIRES ENABLE_DRAG ENABLE_PROBE ENABLE_JOINT_FRICTION
+N_TIRES
+""".split()
+for _i, _n in enumerate(_names):
+    globals()["P_" + _n] = _i
+P_TIRE0 = len(_names)
+# per-tire block: body (0 helicopter, 1 castor), position in its body frame (m), Smiley-Horne spec,
+# lateral damping (N s/m), and the tire's share of the quasi-static load: load = LOAD_N g_n + LOAD_GX g_x
+# + LOAD_GY g_y (kg; g_n the normal and g_x, g_y the in-plane gravity, helicopter frame, m/s^2)
+(TIRE_BODY, TIRE_X, TIRE_Y, TIRE_WIDTH, TIRE_RADIUS, TIRE_P0, TIRE_PR, TIRE_CTZ, TIRE_TAU, TIRE_DAMPING,
+ TIRE_LOAD_N, TIRE_LOAD_GX, TIRE_LOAD_GY) = range(13)
+TIRE_STRIDE = 13
+NP = P_TIRE0 + MAX_TIRES * TIRE_STRIDE
+PARAM_NAMES = tuple(_names)
+
+# ---- per-env inputs -------------------------------------------------------------------------------
+U_RSD_VX, U_RSD_VY = 0, 1  # commanded claw velocity, deck frame, m/s
+U_FLOAT = 2  # > 0.5: lateral float engaged
+U_CASTOR_MODE = 3  # 0 free, k >= 1: lock at lock angle k-1
+U_WIND_X, U_WIND_Y = 4, 5  # true wind, deck frame, m/s (the ship velocity is a parameter)
+U_PROBE_FORCE_MODE = 6  # > 0.5: the probe force is prescribed (U_PROBE_FX/FY) instead of the RSD
+U_PROBE_FX, U_PROBE_FY = 7, 8  # deck frame, N
+U_TAIL_PROBE = 9  # > 0.5: tail probe engaged in the deck track
+NU = 10
+
+# ---- per-env outputs, written at the end of each step ---------------------------------------------
+_out = """
+PROBE_FX PROBE_FY PROBE_FX_H PROBE_FY_H PROBE_DX PROBE_DY PROBE_FORCE
+JOINT_FX JOINT_FY JOINT_MOMENT LOCK_SIDE_LOAD
+DRAG_X_H DRAG_Y_H TAIL_PROBE_FY
+QDD_X QDD_Y QDD_PSI QDD_GAMMA
+CLAW_VX CLAW_VY FORCE_LIMITED TRAVEL_HIT_X TRAVEL_HIT_Y LOCK_OVERLOAD
+ROLL PITCH
+""".split()
+for _i, _n in enumerate(_out):
+    globals()["O_" + _n] = _i
+O_TIRE0 = len(_out)
+# per-tire block of outputs
+TO_FZ, TO_FX, TO_FY, TO_D, TO_DRATE, TO_SLIP, TO_SLIDING = range(7)
+TO_STRIDE = 7
+NO = O_TIRE0 + MAX_TIRES * TO_STRIDE
+OUTPUT_NAMES = tuple(_out)
+
+# ---- per-env workspace (no allocation in the step) ------------------------------------------------
+W_K1 = 0
+W_K2 = NY
+W_K3 = 2 * NY
+W_K4 = 3 * NY
+W_YTMP = 4 * NY
+W_Y0 = 5 * NY
+W_MAT = 6 * NY  # 6 x 8 augmented matrix (two right-hand sides)
+NW = W_MAT + 48

@@ -1,0 +1,540 @@
+"""The batched HeliMan plant: N independent aircraft advanced together by one compiled call.
+
+`Plant` owns per-env arrays (state, parameters, tire properties, inputs, outputs, workspace) and exposes
+them under physical names. Parameters are per env, so domain randomisation (mass, c.g., friction, wind,
+deck motion) changes rows without recompiling. Everything is SI; angles in rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from . import layout as L
+from .integrator import record_batch, step_batch, step_batch_parallel
+from .params import STATIONS, Aircraft, Deck, ParameterError
+from .tire import TIRE_TYPES, tire_properties
+
+DEFAULT_DT = 0.01
+"""Default RK4 step, s, from the convergence study in docs/model.md (halving it changes the 60 s
+validation trajectories by far less than 0.5 %)."""
+
+EnvIds = "int | Sequence[int] | np.ndarray | slice | None"
+
+
+@dataclass(frozen=True)
+class PlantSnapshot:
+    """Full state of some envs: enough to restore them bit for bit (parameters included)."""
+
+    env_ids: np.ndarray
+    state: np.ndarray
+    tire_props: np.ndarray
+    params: np.ndarray
+    inputs: np.ndarray
+    outputs: np.ndarray
+
+
+def aircraft_parameter_row(aircraft: Aircraft, deck: Deck) -> tuple[np.ndarray, np.ndarray]:
+    """The parameter row and the per-tire property block for one (aircraft, deck) pair."""
+    p = np.zeros(L.NP)
+    tp = np.zeros((L.MAX_TIRES, L.NT))
+    a, d = aircraft, deck
+
+    def put(name: str, value: float) -> None:
+        p[getattr(L, "P_" + name)] = value
+
+    put("MASS_H", a.helicopter_mass)
+    put("INERTIA_H", a.helicopter_yaw_inertia)
+    put("MASS_C", a.castor_mass)
+    put("INERTIA_C", a.castor_yaw_inertia)
+    put("GRAVITY", d.gravity)
+    put("CM_HEIGHT", a.cm_height)
+    put("R_BH_X", a.castor_pivot[0])
+    put("R_BH_Y", a.castor_pivot[1])
+    rbc = a.r_bc()
+    put("R_BC_X", rbc[0])
+    put("R_BC_Y", rbc[1])
+    put("PROBE_X", a.probe_position[0])
+    put("PROBE_Y", a.probe_position[1])
+    put("CPX_X", a.centre_of_pressure_x[0])
+    put("CPX_Y", a.centre_of_pressure_x[1])
+    put("CPY_X", a.centre_of_pressure_y[0])
+    put("CPY_Y", a.centre_of_pressure_y[1])
+    put("DRAG_AREA_X", a.drag_area[0])
+    put("DRAG_AREA_Y", a.drag_area[1])
+    put("AIR_DENSITY", d.air_density)
+    put("SHIP_VX", d.ship_velocity[0])
+    put("SHIP_VY", d.ship_velocity[1])
+    put("JOINT_FRICTION", a.joint_friction)
+    put("KINGPIN_RADIUS", a.kingpin_radius)
+    put("JOINT_SMOOTHING", a.joint_friction_smoothing)
+    put("JOINT_DAMPING", a.joint_viscous_damping)
+    put("KINGPIN_INCLINATION", a.kingpin_inclination)
+    put("CASTOR_TRAIL", a.castor_trail)
+    put("N_LOCKS", len(a.lock_angles))
+    for k, angle in enumerate(a.lock_angles):
+        p[L.P_LOCK_0 + k] = angle
+    put("LOCK_CAPTURE", a.lock_capture)
+    put("LOCK_SIDE_LOAD_LIMIT", a.lock_side_load_limit)
+    put("MU", d.friction)
+    put("MU_RR", d.rolling_resistance)
+    put("RR_SMOOTHING", d.rolling_smoothing)
+    put("AXLE_FRICTION", d.axle_friction)
+    put("AXLE_RADIUS", d.axle_radius)
+    put("PROBE_SOFT_X", a.probe_soft_stiffness[0])
+    put("PROBE_SOFT_Y", a.probe_soft_stiffness[1])
+    put("PROBE_CLEAR_X", a.probe_clearance[0])
+    put("PROBE_CLEAR_Y", a.probe_clearance[1])
+    put("PROBE_STIFF_X", a.probe_stiffness[0])
+    put("PROBE_STIFF_Y", a.probe_stiffness[1])
+    put("PROBE_DAMP_X", a.probe_damping[0])
+    put("PROBE_DAMP_Y", a.probe_damping[1])
+    put("RSD_FORCE_MAX", d.rsd_max_force)
+    put("RSD_VMAX_X", d.rsd_max_speed[0])
+    put("RSD_VMAX_Y", d.rsd_max_speed[1])
+    put("RSD_AMAX_X", d.rsd_max_acceleration[0])
+    put("RSD_AMAX_Y", d.rsd_max_acceleration[1])
+    put("RSD_X_MIN", d.rsd_travel_x[0])
+    put("RSD_X_MAX", d.rsd_travel_x[1])
+    put("RSD_Y_MIN", d.rsd_travel_y[0])
+    put("RSD_Y_MAX", d.rsd_travel_y[1])
+    put("FLOAT_TAU", d.float_time_constant)
+    put("TAIL_PROBE_X", a.tail_probe_position[0])
+    put("TAIL_PROBE_Y", a.tail_probe_position[1])
+    put("TAIL_PROBE_K", a.tail_probe_stiffness)
+    put("TAIL_PROBE_C", a.tail_probe_damping)
+    put("DECK_MOTION", 1.0 if d.deck_motion else 0.0)
+    for k in range(len(d.roll_amplitude)):
+        p[L.P_ROLL_A0 + k] = d.roll_amplitude[k]
+        p[L.P_ROLL_W0 + k] = d.roll_frequency[k]
+        p[L.P_ROLL_P0 + k] = d.roll_phase[k]
+    for k in range(len(d.pitch_amplitude)):
+        p[L.P_PITCH_A0 + k] = d.pitch_amplitude[k]
+        p[L.P_PITCH_W0 + k] = d.pitch_frequency[k]
+        p[L.P_PITCH_P0 + k] = d.pitch_phase[k]
+    for name in ("ENABLE_TIRES", "ENABLE_DRAG", "ENABLE_PROBE", "ENABLE_JOINT_FRICTION"):
+        put(name, 1.0)
+    put("N_TIRES", len(a.tires))
+
+    coeff = a.station_load_coefficients()
+    counts = {s: sum(t.station == s for t in a.tires) for s in STATIONS}
+    for i, t in enumerate(a.tires):
+        b = L.P_TIRE0 + i * L.TIRE_STRIDE
+        k = STATIONS.index(t.station)
+        c_tz, tau = TIRE_TYPES[t.tire.tire_type]
+        p[b + L.TIRE_BODY] = 1.0 if t.on_castor else 0.0
+        p[b + L.TIRE_X] = t.position[0]
+        p[b + L.TIRE_Y] = t.position[1]
+        p[b + L.TIRE_WIDTH] = t.tire.width
+        p[b + L.TIRE_RADIUS] = t.tire.radius
+        p[b + L.TIRE_P0] = t.tire.inflation_pressure
+        p[b + L.TIRE_PR] = t.tire.rated_pressure
+        p[b + L.TIRE_CTZ] = c_tz
+        p[b + L.TIRE_TAU] = tau
+        p[b + L.TIRE_DAMPING] = t.lateral_damping
+        p[b + L.TIRE_LOAD_N] = coeff[0, k] / counts[t.station]
+        p[b + L.TIRE_LOAD_GX] = coeff[1, k] / counts[t.station]
+        p[b + L.TIRE_LOAD_GY] = coeff[2, k] / counts[t.station]
+        load = p[b + L.TIRE_LOAD_N] * d.gravity
+        tire_properties(load, t.tire.width, t.tire.radius, t.tire.inflation_pressure, t.tire.rated_pressure,
+                        c_tz, tau, 0.0, tp[i])
+    return p, tp
+
+
+class Plant:
+    """N independent HeliMan aircraft on one deck type, advanced by one compiled RK4 call.
+
+    Inputs (per env, held over a `step`): RSD claw velocity commands, float, castor mode, true wind, tail
+    probe engagement, or prescribed probe forces in place of the RSD. After each step every force and
+    deflection of the model can be read per env (properties below, SI units)."""
+
+    def __init__(self, aircraft: Aircraft, deck: Deck, num_envs: int = 1, dt: float = DEFAULT_DT,
+                 parallel: bool = False) -> None:
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 0.1):
+            raise ValueError(f"dt={dt!r} s: must be in (0, 0.1]")
+        self.aircraft = aircraft
+        self.deck = deck
+        self.num_envs = int(num_envs)
+        self.dt = float(dt)
+        self.parallel = bool(parallel)
+        n = self.num_envs
+        self.params = np.zeros((n, L.NP))
+        self.tire_props = np.zeros((n, L.MAX_TIRES, L.NT))
+        self.state = np.zeros((n, L.NS))
+        self.inputs = np.zeros((n, L.NU))
+        self.outputs = np.zeros((n, L.NO))
+        self._work = np.zeros((n, L.NW))
+        self._mats = np.zeros((n, 6, 8))
+        self.tire_names = tuple(t.name for t in aircraft.tires)
+        self.num_tires = len(aircraft.tires)
+        self._initial_tire_props = np.zeros_like(self.tire_props)
+        self.set_parameters(aircraft, deck)
+        self.reset()
+
+    # ---------------------------------------------------------------- parameters
+    def _ids(self, env_ids: EnvIds) -> np.ndarray:
+        if env_ids is None:
+            return np.arange(self.num_envs)
+        ids = np.arange(self.num_envs)[env_ids] if isinstance(env_ids, slice) else np.atleast_1d(env_ids)
+        ids = np.asarray(ids)
+        if ids.dtype == bool:
+            if ids.shape != (self.num_envs,):
+                raise ValueError(f"env mask of shape {ids.shape}: expected ({self.num_envs},)")
+            return np.flatnonzero(ids)
+        if ids.size and (ids.min() < 0 or ids.max() >= self.num_envs):
+            raise IndexError(f"env_ids {ids.tolist()} out of range 0..{self.num_envs - 1}")
+        return ids.astype(np.int64)
+
+    def set_parameters(self, aircraft: Aircraft | None = None, deck: Deck | None = None,
+                       env_ids: EnvIds = None) -> None:
+        """Set the aircraft and/or deck of some envs (domain randomisation); no recompilation.
+
+        The tire set must keep its names and order (the state layout depends on it)."""
+        aircraft = aircraft or self.aircraft
+        deck = deck or self.deck
+        if tuple(t.name for t in aircraft.tires) != self.tire_names:
+            raise ParameterError(f"aircraft tires {[t.name for t in aircraft.tires]} differ from the plant's "
+                                 f"{list(self.tire_names)}: build a new Plant for another gear layout")
+        row, tp = aircraft_parameter_row(aircraft, deck)
+        ids = self._ids(env_ids)
+        self.params[ids] = row
+        self.tire_props[ids] = tp
+        self._initial_tire_props[ids] = tp
+
+    def set_enabled(self, *, tires: bool | None = None, drag: bool | None = None, probe: bool | None = None,
+                    joint_friction: bool | None = None, env_ids: EnvIds = None) -> None:
+        """Switch sub-models on or off (verification and invariant studies)."""
+        ids = self._ids(env_ids)
+        for flag, index in ((tires, L.P_ENABLE_TIRES), (drag, L.P_ENABLE_DRAG), (probe, L.P_ENABLE_PROBE),
+                            (joint_friction, L.P_ENABLE_JOINT_FRICTION)):
+            if flag is not None:
+                self.params[ids, index] = 1.0 if flag else 0.0
+
+    # ---------------------------------------------------------------- reset, step
+    def reset(self, env_ids: EnvIds = None, *, x: float | np.ndarray = 0.0, y: float | np.ndarray = 0.0,
+              heading: float | np.ndarray = 0.0, castor_angle: float | np.ndarray = 0.0,
+              castor_mode: int | np.ndarray = 0, velocity: tuple[float, float] | np.ndarray = (0.0, 0.0),
+              yaw_rate: float | np.ndarray = 0.0, castor_rate: float | np.ndarray = 0.0,
+              claw: np.ndarray | None = None, tire_deflections: np.ndarray | float = 0.0) -> None:
+        """Put envs at rest (or at the given rates) at a pose; the claw under the probe unless given.
+
+        castor_mode 0 is free, k >= 1 the lock at lock angle k-1 (engaged at once if the castor is within
+        the capture tolerance of it). Inputs are cleared to: no RSD motion, float off, no wind."""
+        ids = self._ids(env_ids)
+        s = self.state
+        s[ids] = 0.0
+        s[ids, L.Y_X] = x
+        s[ids, L.Y_Y] = y
+        s[ids, L.Y_PSI] = heading
+        s[ids, L.Y_GAMMA] = castor_angle
+        vel = np.broadcast_to(np.asarray(velocity, dtype=float), (len(ids), 2))
+        s[ids, L.Y_XD] = vel[:, 0]
+        s[ids, L.Y_YD] = vel[:, 1]
+        s[ids, L.Y_PSID] = yaw_rate
+        s[ids, L.Y_GAMMAD] = castor_rate
+        s[ids, L.Y_TIRE_D : L.Y_TIRE_D + self.num_tires] = tire_deflections
+        self.tire_props[ids] = self._initial_tire_props[ids]
+        p = self.params[ids]
+        h = s[ids, L.Y_PSI]
+        px = s[ids, L.Y_X] + np.cos(h) * p[:, L.P_PROBE_X] - np.sin(h) * p[:, L.P_PROBE_Y]
+        py = s[ids, L.Y_Y] + np.sin(h) * p[:, L.P_PROBE_X] + np.cos(h) * p[:, L.P_PROBE_Y]
+        if claw is None:
+            s[ids, L.Y_CLAW_X] = px
+            s[ids, L.Y_CLAW_Y] = py
+        else:
+            c = np.broadcast_to(np.asarray(claw, dtype=float), (len(ids), 2))
+            s[ids, L.Y_CLAW_X] = c[:, 0]
+            s[ids, L.Y_CLAW_Y] = c[:, 1]
+        self.inputs[ids] = 0.0
+        modes = np.broadcast_to(np.asarray(castor_mode), (len(ids),)).astype(int)
+        n_locks = self.params[ids, L.P_N_LOCKS].astype(int)
+        bad = (modes < 0) | (modes > n_locks)
+        if bad.any():
+            raise ValueError(f"castor_mode={modes[bad][0]}: allowed 0 (free) to {n_locks[bad][0]} (lock angles)")
+        self.inputs[ids, L.U_CASTOR_MODE] = modes
+        # Arm and capture the lock exactly as a step would (the mode stored is the one applied).
+        s[ids, L.S_MODE] = -1.0
+        self.outputs[ids] = 0.0
+        self._refresh(ids)
+
+    def _refresh(self, ids: np.ndarray) -> None:
+        """Apply castor modes and recompute outputs at the current state, without advancing time."""
+        from .integrator import apply_castor_mode  # compiled; a no-op when the mode is unchanged
+
+        for i in ids:
+            apply_castor_mode(self.state[i], self.state[i, : L.NY], self.params[i],
+                              float(int(self.inputs[i, L.U_CASTOR_MODE])))
+        record_batch(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs)
+
+    def step(self, n_substeps: int = 1) -> None:
+        """Advance every env by n_substeps RK4 steps of dt with the current inputs."""
+        kernel = step_batch_parallel if self.parallel else step_batch
+        kernel(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
+               self.dt, int(n_substeps))
+
+    # ---------------------------------------------------------------- inputs
+    def set_rsd_velocity(self, vx: float | np.ndarray, vy: float | np.ndarray, env_ids: EnvIds = None) -> None:
+        """Commanded claw velocity, deck frame, m/s (clipped to the RSD's speed, rate-limited)."""
+        ids = self._ids(env_ids)
+        self.inputs[ids, L.U_RSD_VX] = vx
+        self.inputs[ids, L.U_RSD_VY] = vy
+        self.inputs[ids, L.U_PROBE_FORCE_MODE] = 0.0
+
+    def set_float(self, on: bool | np.ndarray, env_ids: EnvIds = None) -> None:
+        """Lateral float engaged (True) or not."""
+        self.inputs[self._ids(env_ids), L.U_FLOAT] = np.asarray(on, dtype=float)
+
+    def set_castor_mode(self, mode: int | np.ndarray, env_ids: EnvIds = None) -> None:
+        """Castor mode: 0 free, k >= 1 lock at lock angle k-1 (engages when the castor reaches it)."""
+        ids = self._ids(env_ids)
+        modes = np.broadcast_to(np.asarray(mode), (len(ids),)).astype(int)
+        n_locks = self.params[ids, L.P_N_LOCKS].astype(int)
+        bad = (modes < 0) | (modes > n_locks)
+        if bad.any():
+            raise ValueError(f"castor mode {modes[bad][0]}: allowed 0 (free) to {n_locks[bad][0]}")
+        self.inputs[ids, L.U_CASTOR_MODE] = modes
+
+    def set_wind(self, wx: float | np.ndarray, wy: float | np.ndarray, env_ids: EnvIds = None) -> None:
+        """True wind, deck frame, m/s (drag uses it less the ship velocity)."""
+        ids = self._ids(env_ids)
+        self.inputs[ids, L.U_WIND_X] = wx
+        self.inputs[ids, L.U_WIND_Y] = wy
+
+    def set_probe_force(self, fx: float | np.ndarray, fy: float | np.ndarray, env_ids: EnvIds = None) -> None:
+        """Prescribe the probe force, deck frame, N, in place of the RSD (the paper's probe-force files)."""
+        ids = self._ids(env_ids)
+        self.inputs[ids, L.U_PROBE_FORCE_MODE] = 1.0
+        self.inputs[ids, L.U_PROBE_FX] = fx
+        self.inputs[ids, L.U_PROBE_FY] = fy
+
+    def set_tail_probe(self, engaged: bool | np.ndarray, env_ids: EnvIds = None) -> None:
+        """Tail probe engaged in the deck track (lateral spring-damper to y = 0)."""
+        self.inputs[self._ids(env_ids), L.U_TAIL_PROBE] = np.asarray(engaged, dtype=float)
+
+    # ---------------------------------------------------------------- snapshot
+    def snapshot(self, env_ids: EnvIds = None) -> PlantSnapshot:
+        ids = self._ids(env_ids)
+        return PlantSnapshot(ids.copy(), self.state[ids].copy(), self.tire_props[ids].copy(),
+                             self.params[ids].copy(), self.inputs[ids].copy(), self.outputs[ids].copy())
+
+    def restore(self, snap: PlantSnapshot, env_ids: EnvIds = None) -> None:
+        """Restore a snapshot into its own envs, or into `env_ids` (same count)."""
+        ids = snap.env_ids if env_ids is None else self._ids(env_ids)
+        if len(ids) != len(snap.env_ids):
+            raise ValueError(f"snapshot holds {len(snap.env_ids)} envs, {len(ids)} env ids given")
+        self.state[ids] = snap.state
+        self.tire_props[ids] = snap.tire_props
+        self.params[ids] = snap.params
+        self.inputs[ids] = snap.inputs
+        self.outputs[ids] = snap.outputs
+
+    # ---------------------------------------------------------------- readers (views, SI)
+    @property
+    def time(self) -> np.ndarray:
+        return self.state[:, L.S_TIME]
+
+    @property
+    def q(self) -> np.ndarray:
+        """(N, 4): x, y (c.m., deck frame, m), heading psi, castor angle gamma (rad)."""
+        return self.state[:, L.Y_X : L.Y_GAMMA + 1]
+
+    @property
+    def qd(self) -> np.ndarray:
+        """(N, 4): x', y' (m/s), psi', gamma' (rad/s)."""
+        return self.state[:, L.Y_XD : L.Y_GAMMAD + 1]
+
+    @property
+    def qdd(self) -> np.ndarray:
+        """(N, 4): generalised accelerations at the end of the last step."""
+        return self.outputs[:, L.O_QDD_X : L.O_QDD_GAMMA + 1]
+
+    @property
+    def claw_position(self) -> np.ndarray:
+        """(N, 2): RSD claw position, deck frame, m."""
+        return self.state[:, L.Y_CLAW_X : L.Y_CLAW_Y + 1]
+
+    @property
+    def claw_velocity(self) -> np.ndarray:
+        """(N, 2): RSD claw velocity, deck frame, m/s (after float, limits and yield)."""
+        return self.outputs[:, L.O_CLAW_VX : L.O_CLAW_VY + 1]
+
+    @property
+    def probe_position(self) -> np.ndarray:
+        """(N, 2): main probe position, deck frame, m."""
+        h = self.q[:, 2]
+        p = self.params
+        return np.stack([self.q[:, 0] + np.cos(h) * p[:, L.P_PROBE_X] - np.sin(h) * p[:, L.P_PROBE_Y],
+                         self.q[:, 1] + np.sin(h) * p[:, L.P_PROBE_X] + np.cos(h) * p[:, L.P_PROBE_Y]], axis=1)
+
+    @property
+    def probe_force(self) -> np.ndarray:
+        """(N, 2): probe force on the helicopter, deck frame, N."""
+        return self.outputs[:, L.O_PROBE_FX : L.O_PROBE_FY + 1]
+
+    @property
+    def probe_force_helicopter(self) -> np.ndarray:
+        """(N, 2): probe force on the helicopter, helicopter frame, N."""
+        return self.outputs[:, L.O_PROBE_FX_H : L.O_PROBE_FY_H + 1]
+
+    @property
+    def probe_deflection(self) -> np.ndarray:
+        """(N, 2): R_RSD - R_P, deck frame, m."""
+        return self.outputs[:, L.O_PROBE_DX : L.O_PROBE_DY + 1]
+
+    @property
+    def joint_reaction(self) -> np.ndarray:
+        """(N, 2): castor joint reaction F_B on the helicopter, deck frame, N."""
+        return self.outputs[:, L.O_JOINT_FX : L.O_JOINT_FY + 1]
+
+    @property
+    def joint_moment(self) -> np.ndarray:
+        """(N,): castor joint moment M_B on the helicopter, N m (friction, damping or lock)."""
+        return self.outputs[:, L.O_JOINT_MOMENT]
+
+    @property
+    def lock_side_load(self) -> np.ndarray:
+        """(N,): side load the lock carries, referred to the tail tires, N (0 when free)."""
+        return self.outputs[:, L.O_LOCK_SIDE_LOAD]
+
+    @property
+    def drag_force(self) -> np.ndarray:
+        """(N, 2): drag, helicopter frame (x, y components), N."""
+        return self.outputs[:, L.O_DRAG_X_H : L.O_DRAG_Y_H + 1]
+
+    @property
+    def tail_probe_force(self) -> np.ndarray:
+        """(N,): tail probe lateral force, deck y, N."""
+        return self.outputs[:, L.O_TAIL_PROBE_FY]
+
+    def _tire(self, field: int) -> np.ndarray:
+        cols = L.O_TIRE0 + np.arange(self.num_tires) * L.TO_STRIDE + field
+        return self.outputs[:, cols]
+
+    @property
+    def tire_normal_load(self) -> np.ndarray:
+        """(N, tires): vertical load per tire, N."""
+        return self._tire(L.TO_FZ)
+
+    @property
+    def tire_longitudinal_force(self) -> np.ndarray:
+        """(N, tires): rolling resistance (+ axle friction) on the hub, tire frame x, N."""
+        return self._tire(L.TO_FX)
+
+    @property
+    def tire_lateral_force(self) -> np.ndarray:
+        """(N, tires): lateral force on the hub, tire frame y, N (Eq 31)."""
+        return self._tire(L.TO_FY)
+
+    @property
+    def tire_lateral_deflection(self) -> np.ndarray:
+        """(N, tires): lateral deflection d, m (contact patch relative to the hub, tire frame)."""
+        return self._tire(L.TO_D)
+
+    @property
+    def tire_slip_angle(self) -> np.ndarray:
+        """(N, tires): slip angle, rad."""
+        return self._tire(L.TO_SLIP)
+
+    @property
+    def tire_sliding(self) -> np.ndarray:
+        """(N, tires): True where the tire is at its friction limit (Eq 30)."""
+        return self._tire(L.TO_SLIDING) > 0.5
+
+    @property
+    def tire_side_force_ratio(self) -> np.ndarray:
+        """(N, tires): |F_y| / (mu F_z), 1 at sliding."""
+        return np.abs(self.tire_lateral_force) / (self.params[:, [L.P_MU]] * self.tire_normal_load)
+
+    @property
+    def castor_mode(self) -> np.ndarray:
+        """(N,): 0 free, k >= 1 lock angle k-1 selected."""
+        return self.state[:, L.S_MODE].astype(int)
+
+    @property
+    def castor_locked(self) -> np.ndarray:
+        """(N,): True where the lock is engaged."""
+        return self.state[:, L.S_LOCK_ENGAGED] > 0.5
+
+    @property
+    def float_engaged(self) -> np.ndarray:
+        return self.inputs[:, L.U_FLOAT] > 0.5
+
+    @property
+    def force_limited(self) -> np.ndarray:
+        """(N,): True if the RSD force limit acted during the last step."""
+        return self.outputs[:, L.O_FORCE_LIMITED] > 0.5
+
+    @property
+    def travel_limit_hit(self) -> np.ndarray:
+        """(N,): True if the claw was stopped at a travel limit during the last step."""
+        return (self.outputs[:, L.O_TRAVEL_HIT_X] > 0.5) | (self.outputs[:, L.O_TRAVEL_HIT_Y] > 0.5)
+
+    @property
+    def lock_overload(self) -> np.ndarray:
+        return self.outputs[:, L.O_LOCK_OVERLOAD] > 0.5
+
+    @property
+    def deck_attitude(self) -> np.ndarray:
+        """(N, 2): deck roll and pitch, rad."""
+        return self.outputs[:, L.O_ROLL : L.O_PITCH + 1]
+
+    # ---------------------------------------------------------------- energy (invariant checks)
+    def kinetic_energy(self) -> np.ndarray:
+        """(N,): kinetic energy of helicopter and castor, J."""
+        p = self.params
+        x = self.state
+        h, g = x[:, L.Y_PSI], x[:, L.Y_GAMMA]
+        psid, gamd = x[:, L.Y_PSID], x[:, L.Y_GAMMAD]
+        rbh_x = np.cos(h) * p[:, L.P_R_BH_X] - np.sin(h) * p[:, L.P_R_BH_Y]
+        rbh_y = np.sin(h) * p[:, L.P_R_BH_X] + np.cos(h) * p[:, L.P_R_BH_Y]
+        rbc_x = np.cos(h + g) * p[:, L.P_R_BC_X] - np.sin(h + g) * p[:, L.P_R_BC_Y]
+        rbc_y = np.sin(h + g) * p[:, L.P_R_BC_X] + np.cos(h + g) * p[:, L.P_R_BC_Y]
+        wc = psid + gamd
+        vcx = x[:, L.Y_XD] - psid * rbh_y + wc * rbc_y
+        vcy = x[:, L.Y_YD] + psid * rbh_x - wc * rbc_x
+        return 0.5 * (p[:, L.P_MASS_H] * (x[:, L.Y_XD] ** 2 + x[:, L.Y_YD] ** 2) + p[:, L.P_INERTIA_H] * psid**2
+                      + p[:, L.P_MASS_C] * (vcx**2 + vcy**2) + p[:, L.P_INERTIA_C] * wc**2)
+
+    def potential_energy(self) -> np.ndarray:
+        """(N,): elastic energy of the tires (1/2 K_y d^2) and of the probe spring, J.
+
+        The probe term is exact for an isotropic probe (equal x and y values); the stiffness ellipse of
+        Eq (35) is not derived from a potential."""
+        from .probe import bilinear_spring_energy
+
+        d = self.state[:, L.Y_TIRE_D : L.Y_TIRE_D + self.num_tires]
+        k = self.tire_props[:, : self.num_tires, L.T_STIFFNESS]
+        tires = 0.5 * np.sum(k * d * d, axis=1) * (self.params[:, L.P_ENABLE_TIRES] > 0.5)
+        defl = self.claw_position - self.probe_position
+        mag = np.hypot(defl[:, 0], defl[:, 1])
+        p = self.params
+        probe = np.array([bilinear_spring_energy(mag[i], p[i, L.P_PROBE_SOFT_X], p[i, L.P_PROBE_CLEAR_X],
+                                                 p[i, L.P_PROBE_STIFF_X]) for i in range(self.num_envs)])
+        return tires + probe * (p[:, L.P_ENABLE_PROBE] > 0.5)
+
+    def momentum(self) -> np.ndarray:
+        """(N, 3): linear momentum (x, y), kg m/s, and angular momentum about the deck origin, kg m^2/s."""
+        p = self.params
+        x = self.state
+        h, g = x[:, L.Y_PSI], x[:, L.Y_GAMMA]
+        psid, gamd = x[:, L.Y_PSID], x[:, L.Y_GAMMAD]
+        rbh_x = np.cos(h) * p[:, L.P_R_BH_X] - np.sin(h) * p[:, L.P_R_BH_Y]
+        rbh_y = np.sin(h) * p[:, L.P_R_BH_X] + np.cos(h) * p[:, L.P_R_BH_Y]
+        rbc_x = np.cos(h + g) * p[:, L.P_R_BC_X] - np.sin(h + g) * p[:, L.P_R_BC_Y]
+        rbc_y = np.sin(h + g) * p[:, L.P_R_BC_X] + np.cos(h + g) * p[:, L.P_R_BC_Y]
+        wc = psid + gamd
+        vcx = x[:, L.Y_XD] - psid * rbh_y + wc * rbc_y
+        vcy = x[:, L.Y_YD] + psid * rbh_x - wc * rbc_x
+        cx = x[:, L.Y_X] + rbh_x - rbc_x
+        cy = x[:, L.Y_Y] + rbh_y - rbc_y
+        mh, mc = p[:, L.P_MASS_H], p[:, L.P_MASS_C]
+        px = mh * x[:, L.Y_XD] + mc * vcx
+        py = mh * x[:, L.Y_YD] + mc * vcy
+        lz = (p[:, L.P_INERTIA_H] * psid + mh * (x[:, L.Y_X] * x[:, L.Y_YD] - x[:, L.Y_Y] * x[:, L.Y_XD])
+              + p[:, L.P_INERTIA_C] * wc + mc * (cx * vcy - cy * vcx))
+        return np.stack([px, py, lz], axis=1)

@@ -1,0 +1,323 @@
+"""Aircraft tire model: Smiley and Horne's empirical formulas, paper section II.A.3, Eqs (16)-(31), (42).
+
+All Smiley-Horne constants are dimensionless, so every formula here takes and returns SI units
+(m, Pa, N, N/m, rad, s). The kernels are numba-compiled scalar functions that the batched plant calls;
+`SmileyHorneTire` wraps the same kernels for use on their own (tests, tables, design studies).
+
+Corrected forms (../DESIGN.md section 4): Eq 19 is C1-continuous (0.216 x^2 / C_tz), L_h is the geometric
+half chord sqrt(2 r d_z - d_z^2), and the transient lateral deflection is the consistent form whose
+properties (a) steady slip -> F_ss, (b) no rolling -> deflection follows the hub to the sliding limit,
+(c) straight rolling -> exp(-x / L_u) decay are tested in tests/test_tire.py.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ._jit import jit
+
+ATMOSPHERIC_PRESSURE = 101_325.0
+"""Pa; converts the gauge inflation pressure P0 to the absolute P0a of Eq 17."""
+
+POLYTROPIC_EXPONENT = 1.0
+"""n of Eq 17: isothermal compression, as the paper assumes."""
+
+# Smiley-Horne tire-type constants: (C_tz of Eq 19, tau of Eq 20).
+TIRE_TYPES: dict[str, tuple[float, float]] = {"I": (0.02, 3.0), "III": (0.03, 2.0), "VII": (0.03, 2.0)}
+
+MAX_RELATIVE_DEFLECTION = 0.20
+"""Upper end of the formulas' range in d_z / 2r: beyond about 0.22 Eqs 21-22 turn negative."""
+
+
+@jit
+def loaded_pressure(vertical_deflection, width, radius, inflation_pressure):
+    """Tire pressure P under load, Pa, Eq (17): P = P0 + n (1.5 w / 2r) P0a (d_z / w)^2."""
+    absolute = inflation_pressure + ATMOSPHERIC_PRESSURE
+    x = vertical_deflection / width
+    return inflation_pressure + POLYTROPIC_EXPONENT * (1.5 * width / (2.0 * radius)) * absolute * x * x
+
+
+@jit
+def deflection_function(relative_deflection, c_tz):
+    """Dimensionless f1(x), x = d_z / w, Eq (19) as corrected (C1 at the branch point x = 10 C_tz / 3)."""
+    x = relative_deflection
+    if x <= 10.0 * c_tz / 3.0:
+        return 0.96 * x + 0.216 * x * x / c_tz
+    return 2.4 * (x - c_tz)
+
+
+@jit
+def deflection_function_slope(relative_deflection, c_tz):
+    """d f1 / d x of Eq (19), dimensionless."""
+    if relative_deflection <= 10.0 * c_tz / 3.0:
+        return 0.96 + 0.432 * relative_deflection / c_tz
+    return 2.4
+
+
+@jit
+def vertical_force(vertical_deflection, width, radius, inflation_pressure, rated_pressure, c_tz):
+    """Vertical tire force F_z, N, for deflection d_z, m, Eq (18): (P + 0.08 P_r) w sqrt(2 r w) f1."""
+    p = loaded_pressure(vertical_deflection, width, radius, inflation_pressure)
+    f1 = deflection_function(vertical_deflection / width, c_tz)
+    return (p + 0.08 * rated_pressure) * width * math.sqrt(2.0 * radius * width) * f1
+
+
+@jit
+def vertical_force_slope(vertical_deflection, width, radius, inflation_pressure, rated_pressure, c_tz):
+    """d F_z / d d_z, N/m, of Eq (18) with Eq (17) (used by the Newton inversion)."""
+    x = vertical_deflection / width
+    p = loaded_pressure(vertical_deflection, width, radius, inflation_pressure)
+    dp = (
+        POLYTROPIC_EXPONENT
+        * (1.5 * width / (2.0 * radius))
+        * (inflation_pressure + ATMOSPHERIC_PRESSURE)
+        * 2.0
+        * x
+        / width
+    )
+    root = width * math.sqrt(2.0 * radius * width)
+    f1 = deflection_function(x, c_tz)
+    df1 = deflection_function_slope(x, c_tz) / width
+    return root * (dp * f1 + (p + 0.08 * rated_pressure) * df1)
+
+
+@jit
+def vertical_deflection(load, width, radius, inflation_pressure, rated_pressure, c_tz, guess):
+    """Vertical deflection d_z, m, that carries `load`, N: Eq (18)-(19) inverted.
+
+    F_z(d_z) is increasing, so a Newton iteration safeguarded by a bracket [0, 2r] converges from any
+    guess (pass the previous deflection when tracking a slowly changing load, or 0)."""
+    if load <= 0.0:
+        return 0.0
+    lo = 0.0
+    hi = 2.0 * radius
+    d = guess if (guess > lo and guess < hi) else 0.02 * radius
+    for _ in range(60):
+        f = vertical_force(d, width, radius, inflation_pressure, rated_pressure, c_tz) - load
+        if f > 0.0:
+            hi = d
+        else:
+            lo = d
+        if abs(f) <= 1e-12 * load:
+            break
+        slope = vertical_force_slope(d, width, radius, inflation_pressure, rated_pressure, c_tz)
+        step = d - f / slope if slope > 0.0 else -1.0
+        d = step if (step > lo and step < hi) else 0.5 * (lo + hi)
+    return d
+
+
+@jit
+def lateral_stiffness(vertical_deflection, width, pressure, rated_pressure, tau):
+    """Lateral tire stiffness K_y, N/m, Eq (20): tau w (P + 0.24 P_r)(1 - 0.7 d_z / w)."""
+    return tau * width * (pressure + 0.24 * rated_pressure) * (1.0 - 0.7 * vertical_deflection / width)
+
+
+@jit
+def unyawed_relaxation_length(vertical_deflection, width, radius, pressure, rated_pressure):
+    """Unyawed relaxation length L_u, m, Eq (21): (2.8 - 0.8 P/P_r)(1 - 4.5 d_z / 2r) w."""
+    return (2.8 - 0.8 * pressure / rated_pressure) * (1.0 - 4.5 * vertical_deflection / (2.0 * radius)) * width
+
+
+@jit
+def yawed_relaxation_length(vertical_deflection, width, radius, pressure, rated_pressure):
+    """Yawed relaxation length L_y, m, Eq (22), three branches in s = d_z / 2r (continuous and C1)."""
+    s = vertical_deflection / (2.0 * radius)
+    if s <= 0.053:
+        shape = 11.0 * s
+    elif s < 0.068:
+        shape = 64.0 * s - 500.0 * s * s - 1.4045
+    else:
+        shape = 0.9075 - 4.0 * s
+    return shape * (2.8 - 0.8 * pressure / rated_pressure) * width
+
+
+@jit
+def half_footprint_length(vertical_deflection, radius):
+    """Half footprint length L_h, m: the geometric half chord sqrt(2 r d_z - d_z^2) (Eq 23, corrected)."""
+    return math.sqrt(max(2.0 * radius * vertical_deflection - vertical_deflection**2, 0.0))
+
+
+@jit
+def cornering_power(lateral_stiffness_value, yawed_relaxation_length_value, half_footprint_length_value):
+    """Cornering power N, N/rad, Eq (23): K_y (L_y + L_h)."""
+    return lateral_stiffness_value * (yawed_relaxation_length_value + half_footprint_length_value)
+
+
+@jit
+def steady_state_lateral_force(cornering_power_value, load, mu, slip_angle):
+    """Steady-state lateral force magnitude-with-sign F_ss, N, Eqs (24)-(25).
+
+    phi = N |psi| / (mu F_z); F_ss = sgn(psi) mu F_z (phi - 4 phi^3 / 27) for phi <= 1.5, else
+    sgn(psi) mu F_z. The force on the hub is -F_ss (it opposes the lateral slip)."""
+    limit = mu * load
+    if limit <= 0.0:
+        return 0.0
+    phi = cornering_power_value * abs(slip_angle) / limit
+    magnitude = limit if phi > 1.5 else limit * (phi - 4.0 * phi**3 / 27.0)
+    return math.copysign(magnitude, slip_angle) if slip_angle != 0.0 else 0.0
+
+
+@jit
+def sliding_slip_angle(cornering_power_value, load, mu):
+    """Slip angle psi_sat, rad, at which Eq (24) saturates (phi = 1.5): 1.5 mu F_z / N."""
+    return 1.5 * mu * load / cornering_power_value
+
+
+@jit
+def slip_angle(longitudinal_velocity, lateral_velocity):
+    """Tire slip angle psi, rad, in [-pi/2, pi/2]: atan2(v, |u|), positive when the hub moves to its +y."""
+    return math.atan2(lateral_velocity, abs(longitudinal_velocity))
+
+
+@jit
+def lateral_deflection_rate(
+    deflection,
+    longitudinal_velocity,
+    lateral_velocity,
+    stiffness,
+    unyawed_length,
+    yawed_length,
+    cornering_power_value,
+    load,
+    mu,
+):
+    """Rate of the lateral deflection d, m/s: the consistent transient replacing Eqs (26)-(30).
+
+    d' = -(|u|/L)(d - d_ss(psi)) - (v - |u| tan psi_c), d_ss = -F_ss/K_y (26), psi_c = clip(psi, +-psi_sat),
+    L = L_y while |d| builds toward d_ss (force generation, Eq 28) and L_u while it relaxes (Eq 27);
+    held at the sliding limit |K_y d| = mu F_z (30) when it would grow past it."""
+    u = abs(longitudinal_velocity)
+    v = lateral_velocity
+    psi = slip_angle(longitudinal_velocity, lateral_velocity)
+    psi_sat = sliding_slip_angle(cornering_power_value, load, mu)
+    psi_c = min(max(psi, -psi_sat), psi_sat)
+    d_ss = -steady_state_lateral_force(cornering_power_value, load, mu, psi) / stiffness
+    building = d_ss * (d_ss - deflection) > 0.0
+    length = yawed_length if building else unyawed_length
+    rate = -(u / length) * (deflection - d_ss) - (v - u * math.tan(psi_c))
+    if abs(stiffness * deflection) >= mu * load and rate * deflection > 0.0:
+        rate = 0.0
+    return rate
+
+
+@jit
+def sliding_deflection_limit(stiffness, load, mu):
+    """Largest lateral deflection the deck friction supports, m, Eq (30): mu F_z / K_y."""
+    return mu * load / stiffness
+
+
+@jit
+def lateral_force(stiffness, deflection, damping, deflection_rate, load, mu):
+    """Lateral tire force on the hub F_y, N, Eq (31): K_y d + C_y d', bounded by the friction mu F_z."""
+    force = stiffness * deflection + damping * deflection_rate
+    limit = mu * load
+    return min(max(force, -limit), limit)
+
+
+@jit
+def rolling_resistance(longitudinal_velocity, mu_rr, load, smoothing):
+    """Rolling resistance F_x, N, Eq (16): -sgn(V_x) mu_rr F_z (1 - exp(-beta_t |V_x|)), beta_t in s/m."""
+    u = longitudinal_velocity
+    return -math.copysign(mu_rr * load * (1.0 - math.exp(-smoothing * abs(u))), u) if u != 0.0 else 0.0
+
+
+@jit
+def axle_friction(longitudinal_velocity, lateral_force_value, mu_axle, axle_radius, width, smoothing):
+    """Axle-friction resistance F_a, N, Eq (42): -sgn(V_x) 2 mu_a (r_a / w) |F_y|, smoothed like Eq (16)."""
+    u = longitudinal_velocity
+    if u == 0.0:
+        return 0.0
+    magnitude = 2.0 * mu_axle * (axle_radius / width) * abs(lateral_force_value)
+    return -math.copysign(magnitude * (1.0 - math.exp(-smoothing * abs(u))), u)
+
+
+@dataclass(frozen=True)
+class TireState:
+    """Derived tire properties at one vertical load (all SI)."""
+
+    load: float
+    vertical_deflection: float
+    pressure: float
+    lateral_stiffness: float
+    unyawed_relaxation_length: float
+    yawed_relaxation_length: float
+    half_footprint_length: float
+    cornering_power: float
+
+
+@dataclass(frozen=True)
+class SmileyHorneTire:
+    """One aircraft tire: dimensions, pressures (gauge, Pa) and Smiley-Horne type ("I", "III", "VII")."""
+
+    width: float
+    radius: float
+    rated_pressure: float
+    inflation_pressure: float
+    tire_type: str = "VII"
+
+    def __post_init__(self) -> None:
+        if self.tire_type not in TIRE_TYPES:
+            raise ValueError(f"tire_type={self.tire_type!r} is not one of {sorted(TIRE_TYPES)}")
+        for name in ("width", "radius", "rated_pressure", "inflation_pressure"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}={value!r}: must be a positive finite number")
+
+    @property
+    def c_tz(self) -> float:
+        return TIRE_TYPES[self.tire_type][0]
+
+    @property
+    def tau(self) -> float:
+        return TIRE_TYPES[self.tire_type][1]
+
+    def vertical_force(self, vertical_deflection: float) -> float:
+        """F_z, N, at deflection d_z, m (Eq 18-19)."""
+        return vertical_force(
+            vertical_deflection, self.width, self.radius, self.inflation_pressure, self.rated_pressure, self.c_tz
+        )
+
+    def max_load(self) -> float:
+        """Largest load, N, inside the formulas' range (d_z / 2r <= MAX_RELATIVE_DEFLECTION)."""
+        return self.vertical_force(MAX_RELATIVE_DEFLECTION * 2.0 * self.radius)
+
+    def at_load(self, load: float) -> TireState:
+        """All derived properties at vertical load `load`, N. Raises ValueError outside the formulas' range."""
+        if not (math.isfinite(load) and load > 0.0):
+            raise ValueError(f"tire load={load!r} N: must be positive")
+        if load > self.max_load():
+            raise ValueError(
+                f"tire load={load:.6g} N exceeds {self.max_load():.6g} N, the end of the Smiley-Horne range "
+                f"(d_z/2r <= {MAX_RELATIVE_DEFLECTION}) for this {self.width} m x {self.radius} m tire"
+            )
+        dz = vertical_deflection(
+            load, self.width, self.radius, self.inflation_pressure, self.rated_pressure, self.c_tz, 0.0
+        )
+        p = loaded_pressure(dz, self.width, self.radius, self.inflation_pressure)
+        k = lateral_stiffness(dz, self.width, p, self.rated_pressure, self.tau)
+        lu = unyawed_relaxation_length(dz, self.width, self.radius, p, self.rated_pressure)
+        ly = yawed_relaxation_length(dz, self.width, self.radius, p, self.rated_pressure)
+        lh = half_footprint_length(dz, self.radius)
+        return TireState(load, dz, p, k, lu, ly, lh, cornering_power(k, ly, lh))
+
+    def steady_state_lateral_force(self, load: float, slip_angle: float, mu: float) -> float:
+        """F_ss, N, odd in the slip angle (rad), Eqs (24)-(25); the force on the hub is its negative."""
+        s = self.at_load(load)
+        return steady_state_lateral_force(s.cornering_power, load, mu, slip_angle)
+
+
+@jit
+def tire_properties(load, width, radius, inflation_pressure, rated_pressure, c_tz, tau, guess, props):
+    """Fill `props` (layout T_* order) with the derived properties at vertical load `load`, N:
+    load, d_z (Eq 18-19 inverted), K_y (20), L_u (21), L_y (22), N (23)."""
+    dz = vertical_deflection(load, width, radius, inflation_pressure, rated_pressure, c_tz, guess)
+    p = loaded_pressure(dz, width, radius, inflation_pressure)
+    k = lateral_stiffness(dz, width, p, rated_pressure, tau)
+    ly = yawed_relaxation_length(dz, width, radius, p, rated_pressure)
+    props[0] = load
+    props[1] = dz
+    props[2] = k
+    props[3] = unyawed_relaxation_length(dz, width, radius, p, rated_pressure)
+    props[4] = ly
+    props[5] = cornering_power(k, ly, half_footprint_length(dz, radius))
