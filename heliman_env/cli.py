@@ -1,0 +1,52 @@
+"""`heliman` command line: argument parsing only; each subcommand's work lives in its module."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from .sim.simulate import run_simulate_cli
+
+    return run_simulate_cli(args)
+
+
+def _speed(args: argparse.Namespace) -> int:
+    from .speed import run_speed_cli
+
+    return run_speed_cli(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="heliman", description="HeliMan shipboard helicopter handling simulator")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    sim = sub.add_parser("simulate", help="run a scenario and write its time history and plots")
+    sim.add_argument("scenario", nargs="?", default="default",
+                     help="scenario TOML file or packaged scenario name (default: %(default)s)")
+    sim.add_argument("--out", default="runs/simulate", help="output folder (default: %(default)s)")
+    sim.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    sim.add_argument("--no-plot", action="store_true", help="skip the plots")
+    sim.add_argument("--duration", type=float, default=None, help="override the scenario duration, s")
+    sim.set_defaults(func=_simulate)
+
+    speed = sub.add_parser("speed", help="benchmark the plant (and envs) on this machine")
+    speed.add_argument("--quick", action="store_true", help="fewer repetitions (smoke run)")
+    speed.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    speed.set_defaults(func=_speed)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (ValueError, FileNotFoundError, FileExistsError) as exc:
+        print(f"heliman {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,59 @@
+"""Time-history plots in the style of the paper's Figs 19-25 (matplotlib, Agg)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .recorder import atomic_file
+
+
+def plot_history(history: dict[str, np.ndarray], tire_names: tuple[str, ...], path: Path, title: str = "") -> None:
+    """One figure of stacked panels: RSD claw position, probe force (helicopter frame), main and tail tire
+    lateral deflections, heading and castor angle, ground track of the c.m."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = history["t"]
+    fig, axes = plt.subplots(3, 2, figsize=(12, 10), constrained_layout=True)
+    ax = axes[0, 0]
+    ax.plot(t, history["rsd_x"], label="claw x")
+    ax.plot(t, history["rsd_y"], label="claw y")
+    ax.set(xlabel="time (s)", ylabel="RSD claw position (m)", title="RSD claw (Fig 19)")
+    ax.legend()
+    ax = axes[0, 1]
+    ax.plot(t, history["probe_fx_h"] / 1e3, label="x (helicopter)")
+    ax.plot(t, history["probe_fy_h"] / 1e3, label="y (helicopter)")
+    ax.set(xlabel="time (s)", ylabel="probe force (kN)", title="Probe force, helicopter frame (Figs 20, 21)")
+    ax.legend()
+    ax = axes[1, 0]
+    for name in tire_names:
+        ax.plot(t, history[f"{name}_dy"] * 1e3, label=name)
+    ax.set(xlabel="time (s)", ylabel="lateral deflection (mm)", title="Tire lateral deflections (Figs 22, 23)")
+    ax.legend()
+    ax = axes[1, 1]
+    ax.plot(t, np.degrees(history["psi"]), label="heading")
+    ax.plot(t, np.degrees(history["castor"]), label="castor angle")
+    ax.set(xlabel="time (s)", ylabel="angle (deg)", title="Heading and castor angle")
+    ax.legend()
+    ax = axes[2, 0]
+    for name in tire_names:
+        ax.plot(t, history[f"{name}_fy"] / 1e3, label=name)
+    ax.set(xlabel="time (s)", ylabel="lateral force (kN)", title="Tire lateral forces")
+    ax.legend()
+    ax = axes[2, 1]
+    ax.plot(history["x"], history["y"], label="c.m.")
+    ax.plot(history["rsd_x"], history["rsd_y"], "--", label="claw")
+    ax.set(xlabel="deck x (m)", ylabel="deck y (m)", title="Ground track")
+    ax.axis("equal")
+    ax.legend()
+    for a in axes.flat:
+        a.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=90)
+    plt.close(fig)

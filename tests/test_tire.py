@@ -1,0 +1,624 @@
+"""Verification of the Smiley-Horne tire sub-model, Eqs (16)-(31) and (42), against hand calculations.
+
+Every expected value is computed here from the corrected equations of DESIGN.md section 4 (plain Python
+and `math`), or is an invariant of the equations; nothing the code under test returns is used as its own
+reference. The tire kernels are fed hand-computed tire properties where they need them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from heliman_env.model import tire as T
+from heliman_env.model.tire import SmileyHorneTire
+
+P_ATM = 101_325.0  # Pa, gauge -> absolute for Eq 17
+
+# Default tires (data/aircraft/sh60b.toml): width, radius, rated, inflation (gauge), C_tz, tau (type VII).
+MAIN = dict(width=0.254, radius=0.33, rated=0.93e6, inflation=0.93e6, c_tz=0.03, tau=2.0)
+TAIL = dict(width=0.152, radius=0.19, rated=0.86e6, inflation=0.86e6, c_tz=0.03, tau=2.0)
+MAIN_STATIC = 30_780.0  # N per main tire
+TAIL_STATIC = 13_365.0  # N per tail tire
+MU = 0.5  # deck friction used in the transient checks
+
+
+def rel(a: float, b: float) -> float:
+    """Relative difference |a - b| / |b|."""
+    return abs(a - b) / abs(b)
+
+
+# ---------------------------------------------------------------------------------------------------
+# Independent hand implementation of the corrected formulas
+# ---------------------------------------------------------------------------------------------------
+
+
+def hand_f1(x: float, c_tz: float) -> float:
+    """Eq 19 corrected: 0.96 x + 0.216 x^2 / C_tz up to x = 10 C_tz / 3, then 2.4 (x - C_tz)."""
+    if x <= 10.0 * c_tz / 3.0:
+        return 0.96 * x + 0.216 * x**2 / c_tz
+    return 2.4 * (x - c_tz)
+
+
+def hand_pressure(dz: float, w: float, r: float, p0: float) -> float:
+    """Eq 17 with n = 1 and P0a = P0 + 1 atm."""
+    return p0 + 1.0 * (1.5 * w / (2.0 * r)) * (p0 + P_ATM) * (dz / w) ** 2
+
+
+def hand_fz(dz: float, w: float, r: float, p0: float, pr: float, c_tz: float) -> float:
+    """Eq 18: F_z = (P + 0.08 P_r) w sqrt(2 r w) f1(d_z / w)."""
+    return (hand_pressure(dz, w, r, p0) + 0.08 * pr) * w * math.sqrt(2.0 * r * w) * hand_f1(dz / w, c_tz)
+
+
+def hand_deflection(load: float, w: float, r: float, p0: float, pr: float, c_tz: float) -> float:
+    """Own bisection of Eq 18 on [0, 2r], run until the bracket stops shrinking."""
+    lo, hi = 0.0, 2.0 * r
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if mid in (lo, hi):
+            break
+        if hand_fz(mid, w, r, p0, pr, c_tz) > load:
+            hi = mid
+        else:
+            lo = mid
+    return 0.5 * (lo + hi)
+
+
+def hand_ly_shape(s: float) -> float:
+    """Eq 22 bracket as a function of s = d_z / 2r (three branches)."""
+    if s <= 0.053:
+        return 11.0 * s
+    if s < 0.068:
+        return 64.0 * s - 500.0 * s**2 - 1.4045
+    return 0.9075 - 4.0 * s
+
+
+@dataclass(frozen=True)
+class HandTire:
+    load: float
+    dz: float
+    p: float
+    k: float
+    lu: float
+    ly: float
+    lh: float
+    n: float
+
+
+def hand_tire(load: float, w: float, r: float, inflation: float, rated: float, c_tz: float, tau: float) -> HandTire:
+    """All derived properties at `load` from the corrected Eqs 17-23."""
+    dz = hand_deflection(load, w, r, inflation, rated, c_tz)
+    p = hand_pressure(dz, w, r, inflation)
+    k = tau * w * (p + 0.24 * rated) * (1.0 - 0.7 * dz / w)  # Eq 20
+    a = 2.8 - 0.8 * p / rated
+    s = dz / (2.0 * r)
+    lu = a * (1.0 - 4.5 * s) * w  # Eq 21
+    ly = hand_ly_shape(s) * a * w  # Eq 22
+    lh = math.sqrt(2.0 * r * dz - dz * dz)  # geometric half chord
+    return HandTire(load, dz, p, k, lu, ly, lh, k * (ly + lh))  # Eq 23
+
+
+def hand_main(load: float) -> HandTire:
+    m = MAIN
+    return hand_tire(load, m["width"], m["radius"], m["inflation"], m["rated"], m["c_tz"], m["tau"])
+
+
+def hand_fss(n: float, load: float, mu: float, psi: float) -> float:
+    """Eqs 24-25: sgn(psi) mu F_z (phi - 4 phi^3 / 27), saturated at phi = 1.5."""
+    phi = n * abs(psi) / (mu * load)
+    g = 1.0 if phi > 1.5 else phi - 4.0 * phi**3 / 27.0
+    return math.copysign(mu * load * g, psi) if psi != 0.0 else 0.0
+
+
+def main_tire() -> SmileyHorneTire:
+    return SmileyHorneTire(width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6, tire_type="VII")
+
+
+def tail_tire() -> SmileyHorneTire:
+    return SmileyHorneTire(width=0.152, radius=0.19, rated_pressure=0.86e6, inflation_pressure=0.86e6, tire_type="VII")
+
+
+# ---------------------------------------------------------------------------------------------------
+# 1. Eq 19, corrected f1
+# ---------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("c_tz", [0.02, 0.03])
+def test_f1_continuous_at_branch_point(c_tz: float) -> None:
+    xb = 10.0 * c_tz / 3.0
+    # Hand values at the branch point: 0.96 (10C/3) + 0.216 (10C/3)^2 / C = 3.2C + 2.4C = 5.6C = 2.4 (7C/3).
+    assert T.deflection_function(xb, c_tz) == pytest.approx(5.6 * c_tz, rel=1e-12)
+    eps = 1e-12
+    assert T.deflection_function(xb - eps, c_tz) == pytest.approx(5.6 * c_tz, rel=1e-9)
+    assert T.deflection_function(xb + eps, c_tz) == pytest.approx(5.6 * c_tz, rel=1e-9)
+    # Slope 0.96 + 0.432 (10C/3)/C = 2.4 on the left, 2.4 on the right.
+    assert T.deflection_function_slope(xb, c_tz) == pytest.approx(2.4, rel=1e-12)
+    assert T.deflection_function_slope(xb + 1e-9, c_tz) == pytest.approx(2.4, rel=1e-12)
+    h = 1e-7
+    left = (T.deflection_function(xb, c_tz) - T.deflection_function(xb - h, c_tz)) / h
+    right = (T.deflection_function(xb + h, c_tz) - T.deflection_function(xb, c_tz)) / h
+    assert left == pytest.approx(2.4, abs=1e-5)  # FD error 0.216 h / C <= 1.1e-6
+    assert right == pytest.approx(2.4, abs=1e-5)
+
+
+@pytest.mark.parametrize("c_tz", [0.02, 0.03])
+def test_f1_value_on_each_side(c_tz: float) -> None:
+    xb = 10.0 * c_tz / 3.0
+    x_lo, x_hi = 0.5 * xb, 2.0 * xb
+    assert T.deflection_function(x_lo, c_tz) == pytest.approx(0.96 * x_lo + 0.216 * x_lo**2 / c_tz, rel=1e-13)
+    assert T.deflection_function(x_hi, c_tz) == pytest.approx(2.4 * (x_hi - c_tz), rel=1e-13)
+    assert T.deflection_function_slope(x_lo, c_tz) == pytest.approx(0.96 + 0.432 * x_lo / c_tz, rel=1e-13)
+
+
+def test_f1_literal_values() -> None:
+    # C = 0.03: x = 0.05 -> 0.048 + 0.216 * 0.0025 / 0.03 = 0.066; x = 0.2 -> 2.4 * 0.17 = 0.408.
+    assert T.deflection_function(0.05, 0.03) == pytest.approx(0.066, rel=1e-12)
+    assert T.deflection_function(0.2, 0.03) == pytest.approx(0.408, rel=1e-12)
+    # C = 0.02: x = 0.03 -> 0.0288 + 0.216 * 0.0009 / 0.02 = 0.0288 + 0.00972 = 0.03852.
+    assert T.deflection_function(0.03, 0.02) == pytest.approx(0.03852, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------------
+# 2. Eqs 17, 18 at a given deflection
+# ---------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("dz", "p_hand", "fz_hand"),
+    [
+        # main tire; x = d_z / w: 0.0394 (quadratic branch of Eq 19) and 0.1575 (linear branch)
+        (0.01, 930_922.8033285612, 5_118.323999105852),
+        (0.04, 944_764.8532569793, 32_428.088564830898),
+    ],
+)
+def test_pressure_and_vertical_force_main(dz: float, p_hand: float, fz_hand: float) -> None:
+    w, r, p0, pr, c = 0.254, 0.33, 0.93e6, 0.93e6, 0.03
+    # Hand: P = P0 + (1.5 w / 2r)(P0 + 101325)(d_z/w)^2; F_z = (P + 0.08 P_r) w sqrt(2 r w) f1.
+    p = p0 + (1.5 * 0.254 / 0.66) * (0.93e6 + 101_325.0) * (dz / 0.254) ** 2
+    assert p == pytest.approx(p_hand, rel=1e-12)  # the literal is the same hand number
+    assert T.loaded_pressure(dz, w, r, p0) == pytest.approx(p_hand, rel=1e-12)
+    assert T.vertical_force(dz, w, r, p0, pr, c) == pytest.approx(fz_hand, rel=1e-12)
+    assert main_tire().vertical_force(dz) == pytest.approx(fz_hand, rel=1e-12)
+
+
+def test_pressure_and_vertical_force_tail_and_slope() -> None:
+    t = TAIL
+    w, r, p0, pr, c = t["width"], t["radius"], t["inflation"], t["rated"], t["c_tz"]
+    for dz in (0.005, 0.0152, 0.03):
+        assert T.loaded_pressure(dz, w, r, p0) == pytest.approx(hand_pressure(dz, w, r, p0), rel=1e-13)
+        assert T.vertical_force(dz, w, r, p0, pr, c) == pytest.approx(hand_fz(dz, w, r, p0, pr, c), rel=1e-12)
+        # Newton slope against a central difference of the hand F_z (away from the branch point).
+        if abs(dz / w - 10 * c / 3) > 1e-3:
+            h = 1e-7
+            fd = (hand_fz(dz + h, w, r, p0, pr, c) - hand_fz(dz - h, w, r, p0, pr, c)) / (2 * h)
+            assert T.vertical_force_slope(dz, w, r, p0, pr, c) == pytest.approx(fd, rel=1e-6)
+    assert T.loaded_pressure(0.0, w, r, p0) == p0  # unloaded: gauge inflation pressure
+
+
+# ---------------------------------------------------------------------------------------------------
+# 3. Inversion of Eq 18
+# ---------------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("load", [500.0, 5_000.0, 15_000.0, 17_000.0, 20_000.0, MAIN_STATIC, 40_000.0, 120_000.0])
+def test_main_deflection_inverts_vertical_force(load: float) -> None:
+    m = MAIN
+    args = (m["width"], m["radius"], m["inflation"], m["rated"], m["c_tz"])
+    xb_dz = m["width"] * 10.0 * m["c_tz"] / 3.0  # 0.0254 m, about 17.65 kN
+    for guess in (0.0, 0.03, 0.5, 5.0, -1.0):  # inside and outside the bracket [0, 2r]
+        dz = T.vertical_deflection(load, *args, guess)
+        assert 0.0 < dz < 2.0 * m["radius"]
+        assert hand_fz(dz, *args) == pytest.approx(load, rel=1e-10)
+    dz = main_tire().at_load(load).vertical_deflection
+    assert hand_fz(dz, *args) == pytest.approx(load, rel=1e-10)
+    # The chosen loads land on the Eq 19 branch that a hand check of F_z at the branch point predicts.
+    assert (dz <= xb_dz) == (load <= hand_fz(xb_dz, *args))
+
+
+def test_deflection_covers_both_branches_and_tail() -> None:
+    m, t = MAIN, TAIL
+    main_args = (m["width"], m["radius"], m["inflation"], m["rated"], m["c_tz"])
+    fb = hand_fz(m["width"] * 0.1, *main_args)  # F_z at x = 10 C/3 = 0.1
+    assert 17_000.0 < fb < 18_000.0  # so 15 kN is on the quadratic branch and 20 kN on the linear one
+    tail_args = (t["width"], t["radius"], t["inflation"], t["rated"], t["c_tz"])
+    for load in (2_000.0, TAIL_STATIC, 30_000.0):
+        dz = tail_tire().at_load(load).vertical_deflection
+        assert hand_fz(dz, *tail_args) == pytest.approx(load, rel=1e-10)
+        assert dz == pytest.approx(hand_deflection(load, *tail_args), rel=1e-9)
+    assert T.vertical_deflection(0.0, *main_args, 0.0) == 0.0
+    assert T.vertical_deflection(-10.0, *main_args, 0.0) == 0.0
+
+
+# ---------------------------------------------------------------------------------------------------
+# 4. Eqs 20-23
+# ---------------------------------------------------------------------------------------------------
+
+W, R, PR = 0.254, 0.33, 0.93e6
+P_FIXED = 0.94e6  # pressure held fixed so only s = d_z / 2r varies in Eq 22
+A_FIXED = (2.8 - 0.8 * P_FIXED / PR) * W  # the (2.8 - 0.8 P/P_r) w factor
+
+
+def ly_of_s(s: float) -> float:
+    return T.yawed_relaxation_length(s * 2.0 * R, W, R, P_FIXED, PR)
+
+
+@pytest.mark.parametrize(
+    ("s", "shape"),
+    [
+        (0.03, 11.0 * 0.03),  # 0.33
+        (0.06, 64.0 * 0.06 - 500.0 * 0.0036 - 1.4045),  # 3.84 - 1.8 - 1.4045 = 0.6355
+        (0.10, 0.9075 - 0.4),  # 0.5075
+    ],
+)
+def test_yawed_relaxation_length_branches(s: float, shape: float) -> None:
+    assert ly_of_s(s) == pytest.approx(shape * A_FIXED, rel=1e-12)
+
+
+@pytest.mark.parametrize(("s0", "value", "slope"), [(0.053, 0.583, 11.0), (0.068, 0.6355, -4.0)])
+def test_yawed_relaxation_length_c1_at_joins(s0: float, value: float, slope: float) -> None:
+    # Hand: at 0.053, 11 s = 0.583 and 64 s - 500 s^2 - 1.4045 = 0.583, slopes 11 and 64 - 1000 s = 11;
+    # at 0.068, 0.6355 from both sides, slopes 64 - 68 = -4 and -4.
+    for s in (s0 - 1e-12, s0, s0 + 1e-12):
+        assert ly_of_s(s) == pytest.approx(value * A_FIXED, rel=1e-9)
+    h = 1e-6
+    left = (ly_of_s(s0) - ly_of_s(s0 - h)) / h / A_FIXED
+    right = (ly_of_s(s0 + h) - ly_of_s(s0)) / h / A_FIXED
+    assert left == pytest.approx(slope, abs=2e-3)  # FD error 500 h = 5e-4
+    assert right == pytest.approx(slope, abs=2e-3)
+
+
+def test_unyawed_relaxation_length_and_stiffness() -> None:
+    dz, p = 0.04, 0.945e6
+    # Eq 21: (2.8 - 0.8 * 0.945/0.93)(1 - 4.5 * 0.04/0.66) * 0.254
+    lu = (2.8 - 0.8 * 0.945e6 / 0.93e6) * (1.0 - 4.5 * 0.04 / 0.66) * 0.254
+    assert T.unyawed_relaxation_length(dz, W, R, p, PR) == pytest.approx(lu, rel=1e-13)
+    assert lu == pytest.approx(0.3731, abs=1e-4)
+    # Eq 20: tau w (P + 0.24 P_r)(1 - 0.7 d_z / w), tau = 2 (type VII) and 3 (type I)
+    for tau in (2.0, 3.0):
+        k = tau * 0.254 * (0.945e6 + 0.24 * 0.93e6) * (1.0 - 0.7 * 0.04 / 0.254)
+        assert T.lateral_stiffness(dz, W, p, PR, tau) == pytest.approx(k, rel=1e-13)
+    assert T.lateral_stiffness(dz, W, p, PR, 2.0) == pytest.approx(527_180.4, rel=1e-6)
+
+
+@pytest.mark.parametrize("dz", [0.0, 0.001, 0.02, 0.04, 0.1])
+def test_half_footprint_and_cornering_power(dz: float) -> None:
+    lh = T.half_footprint_length(dz, R)
+    assert lh == pytest.approx(math.sqrt(2.0 * R * dz - dz**2), rel=1e-13, abs=0.0)
+    assert lh**2 + (R - dz) ** 2 == pytest.approx(R**2, rel=1e-12)  # chord of the undeflected circle
+    k, ly = 5.3e5, 0.3
+    assert T.cornering_power(k, ly, lh) == pytest.approx(k * (ly + math.sqrt(2 * R * dz - dz * dz)), rel=1e-13)
+
+
+def test_half_footprint_literal() -> None:
+    # d_z = 0.04, r = 0.33: sqrt(0.0264 - 0.0016) = sqrt(0.0248) = 0.157480...
+    assert T.half_footprint_length(0.04, 0.33) == pytest.approx(math.sqrt(0.0248), rel=1e-13)
+    assert T.half_footprint_length(0.04, 0.33) == pytest.approx(0.1574802, rel=1e-6)
+
+
+# ---------------------------------------------------------------------------------------------------
+# 5. Eqs 24-25
+# ---------------------------------------------------------------------------------------------------
+
+# N psi / (mu F_z) = 1.2e5 * 0.125 / (0.5 * 2e4) = 1.5 exactly in binary floating point.
+N_EX, LOAD_EX, MU_EX, PSI_EX = 1.2e5, 2.0e4, 0.5, 0.125
+
+
+def test_fss_equals_friction_at_phi_1p5() -> None:
+    # phi - 4 phi^3 / 27 = 1.5 - 13.5 / 27 = 1.0 exactly
+    assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, PSI_EX) == MU_EX * LOAD_EX
+    assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, -PSI_EX) == -MU_EX * LOAD_EX
+    assert T.sliding_slip_angle(N_EX, LOAD_EX, MU_EX) == pytest.approx(PSI_EX, rel=1e-15)
+
+
+def test_fss_slope_zero_at_saturation() -> None:
+    h = 1e-6  # rad
+    f0 = T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, PSI_EX)
+    left = (f0 - T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, PSI_EX - h)) / h
+    right = (T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, PSI_EX + h) - f0) / h
+    # Initial slope is N; dF/dpsi = N (1 - 4 phi^2 / 9) = 0 at phi = 1.5 (left FD ~ N * 4/3 * dphi).
+    assert abs(left) < 1e-3 * N_EX
+    assert right == 0.0
+    small = 1e-7
+    assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, small) / small == pytest.approx(N_EX, rel=1e-9)
+
+
+@pytest.mark.parametrize("psi", [1e-4, 0.01, 0.05, 0.1, 0.124])
+def test_fss_below_saturation_by_hand_and_odd(psi: float) -> None:
+    phi = 1.2e5 * psi / 1.0e4
+    expected = 1.0e4 * (phi - 4.0 * phi**3 / 27.0)
+    f = T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, psi)
+    assert f == pytest.approx(expected, rel=1e-13)
+    assert f < MU_EX * LOAD_EX
+    assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, -psi) == -f
+
+
+def test_fss_literal_and_saturation() -> None:
+    # psi = 0.05: phi = 0.6, 0.6 - 4 * 0.216 / 27 = 0.6 - 0.032 = 0.568 -> 5680 N
+    assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, 0.05) == pytest.approx(5680.0, rel=1e-12)
+    for psi in (0.1251, 0.2, 0.5, math.pi / 2):
+        assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, psi) == MU_EX * LOAD_EX
+        assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, -psi) == -MU_EX * LOAD_EX
+    assert T.steady_state_lateral_force(N_EX, LOAD_EX, MU_EX, 0.0) == 0.0
+    assert T.steady_state_lateral_force(N_EX, 0.0, MU_EX, 0.1) == 0.0  # unloaded tire: no force
+
+
+def test_fss_class_method_matches_hand() -> None:
+    ht = hand_main(MAIN_STATIC)
+    for psi in (-0.2, -0.03, 0.01, 0.05, 0.2):
+        f = main_tire().steady_state_lateral_force(MAIN_STATIC, psi, MU)
+        assert f == pytest.approx(hand_fss(ht.n, MAIN_STATIC, MU, psi), rel=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------------
+# 6. Worked table for the default main tire (and the tail tire at its static load)
+# ---------------------------------------------------------------------------------------------------
+
+TABLE_FIELDS = [
+    ("vertical_deflection", "dz"),
+    ("pressure", "p"),
+    ("lateral_stiffness", "k"),
+    ("unyawed_relaxation_length", "lu"),
+    ("yawed_relaxation_length", "ly"),
+    ("half_footprint_length", "lh"),
+    ("cornering_power", "n"),
+]
+
+
+@pytest.mark.parametrize("load", [20_000.0, MAIN_STATIC, 40_000.0])
+def test_main_tire_worked_table(load: float, capsys: pytest.CaptureFixture[str]) -> None:
+    ht = hand_main(load)
+    state = main_tire().at_load(load)
+    assert state.load == load
+    for attr, field in TABLE_FIELDS:
+        assert getattr(state, attr) == pytest.approx(getattr(ht, field), rel=1e-9), attr
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == ""
+
+
+def test_worked_table_spans_the_three_ly_branches() -> None:
+    # s = d_z / 2r from the hand bisection: 20 kN below 0.053, static in the middle, 40 kN above 0.068.
+    s = [hand_main(load).dz / 0.66 for load in (20_000.0, MAIN_STATIC, 40_000.0)]
+    assert s[0] < 0.053 < s[1] < 0.068 < s[2]
+    # Sanity against rounded hand numbers for the static main tire.
+    ht = hand_main(MAIN_STATIC)
+    assert ht.dz == pytest.approx(0.03839, abs=1e-5)
+    assert ht.n == pytest.approx(2.4957e5, rel=1e-4)
+
+
+def test_tail_tire_table_and_props_kernel() -> None:
+    t = TAIL
+    ht = hand_tire(TAIL_STATIC, t["width"], t["radius"], t["inflation"], t["rated"], t["c_tz"], t["tau"])
+    state = tail_tire().at_load(TAIL_STATIC)
+    for attr, field in TABLE_FIELDS:
+        assert getattr(state, attr) == pytest.approx(getattr(ht, field), rel=1e-9), attr
+    # The batched-plant kernel: props = (load, d_z, K_y, L_u, L_y, N).
+    props = np.zeros(6)
+    T.tire_properties(TAIL_STATIC, t["width"], t["radius"], t["inflation"], t["rated"], t["c_tz"], t["tau"], 0.0, props)
+    expected = [ht.load, ht.dz, ht.k, ht.lu, ht.ly, ht.n]
+    np.testing.assert_allclose(props, expected, rtol=1e-9)
+
+
+def test_max_load_by_hand() -> None:
+    m = MAIN
+    fmax = hand_fz(0.2 * 0.66, m["width"], m["radius"], m["inflation"], m["rated"], m["c_tz"])
+    assert main_tire().max_load() == pytest.approx(fmax, rel=1e-12)
+    state = main_tire().at_load(0.999 * fmax)
+    assert state.unyawed_relaxation_length > 0.0 and state.yawed_relaxation_length > 0.0
+
+
+# ---------------------------------------------------------------------------------------------------
+# 7. Transient lateral deflection
+# ---------------------------------------------------------------------------------------------------
+
+Rate = Callable[[float], float]
+
+
+def rk4(rate: Rate, d0: float, dt: float, steps: int) -> list[float]:
+    """Classical RK4 of d' = rate(d); returns d at every step including the start."""
+    out = [d0]
+    d = d0
+    for _ in range(steps):
+        k1 = rate(d)
+        k2 = rate(d + 0.5 * dt * k1)
+        k3 = rate(d + 0.5 * dt * k2)
+        k4 = rate(d + dt * k3)
+        d += dt * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+        out.append(d)
+    return out
+
+
+def kernel_rate(ht: HandTire, u: float, v: float, mu: float = MU) -> Rate:
+    """The kernel with hand-computed tire properties, for hub velocity (u, v) in the tire frame."""
+
+    def rate(d: float) -> float:
+        return T.lateral_deflection_rate(d, u, v, ht.k, ht.lu, ht.ly, ht.n, ht.load, mu)
+
+    return rate
+
+
+@pytest.mark.parametrize("frac", [0.05, 0.3, 0.7, 0.95, 0.995])
+@pytest.mark.parametrize("u", [1.0, -0.5])
+def test_constant_slip_converges_to_fss(frac: float, u: float) -> None:
+    ht = hand_main(MAIN_STATIC)
+    psi_sat = 1.5 * MU * ht.load / ht.n  # phi = 1.5
+    psi = frac * psi_sat
+    v = abs(u) * math.tan(psi)
+    dx = ht.ly / 100.0  # rolled distance per step
+    dt = dx / abs(u)
+    d = rk4(kernel_rate(ht, u, v), 0.0, dt, 3000)  # 30 L_y
+    f_hand = hand_fss(ht.n, ht.load, MU, psi)
+    assert ht.k * d[-1] == pytest.approx(-f_hand, rel=1e-4)
+    assert -f_hand < 0.0  # hub moving to +y: force on the hub toward -y
+    # Mirror slip gives the mirror force.
+    d_neg = rk4(kernel_rate(ht, u, -v), 0.0, dt, 3000)
+    assert ht.k * d_neg[-1] == pytest.approx(f_hand, rel=1e-4)
+
+
+def test_build_up_uses_yawed_length_and_relaxation_uses_unyawed_length() -> None:
+    ht = hand_main(MAIN_STATIC)
+    u = 1.0
+    psi = 0.5 * 1.5 * MU * ht.load / ht.n
+    v = u * math.tan(psi)
+    d_ss = -hand_fss(ht.n, ht.load, MU, psi) / ht.k
+    dx = ht.ly / 200.0
+    d = rk4(kernel_rate(ht, u, v), 0.0, dx / u, 1000)  # 5 L_y
+    for i in (100, 200, 400, 1000):
+        x = i * dx
+        assert (d[i] - d_ss) / (0.0 - d_ss) == pytest.approx(math.exp(-x / ht.ly), rel=1e-6)
+    # From beyond d_ss (still below sliding) the deflection relaxes back toward d_ss over L_u.
+    d0 = 1.6 * d_ss
+    assert abs(ht.k * d0) < MU * ht.load
+    dx = ht.lu / 200.0
+    d = rk4(kernel_rate(ht, u, v), d0, dx / u, 1000)
+    for i in (100, 200, 400, 1000):
+        x = i * dx
+        assert (d[i] - d_ss) / (d0 - d_ss) == pytest.approx(math.exp(-x / ht.lu), rel=1e-6)
+
+
+def test_slip_beyond_sliding_holds_at_friction_limit() -> None:
+    ht = hand_main(MAIN_STATIC)
+    u = 1.0
+    psi = 2.0 * 1.5 * MU * ht.load / ht.n
+    v = u * math.tan(psi)
+    dx = ht.ly / 200.0
+    d = rk4(kernel_rate(ht, u, v), 0.0, dx / u, 4000)
+    d_lim = MU * ht.load / ht.k
+    assert d[-1] == pytest.approx(-d_lim, rel=1e-3)
+    assert abs(d[-1]) >= d_lim * (1.0 - 1e-12)  # reached (held just at or past) the limit
+    assert d[-1] == d[-2]  # held
+    assert T.lateral_force(ht.k, d[-1], 0.0, 0.0, ht.load, MU) == -MU * ht.load
+
+
+@pytest.mark.parametrize("v", [0.05, -0.02])
+def test_non_rolling_tire_follows_hub_then_slides(v: float) -> None:
+    ht = hand_main(MAIN_STATIC)
+    d_lim = MU * ht.load / ht.k
+    assert T.sliding_deflection_limit(ht.k, ht.load, MU) == pytest.approx(d_lim, rel=1e-13)
+    rate = kernel_rate(ht, 0.0, v)
+    t_lim = d_lim / abs(v)
+    dt = t_lim / 1000.0
+    d, t = 0.0, 0.0
+    history: list[tuple[float, float]] = []
+    for _ in range(1500):  # fine Euler (the rate is piecewise constant)
+        d += dt * rate(d)
+        t += dt
+        history.append((t, d))
+    for t_k, d_k in history:
+        if abs(v) * t_k <= d_lim * (1.0 - 1e-9):
+            assert d_k == pytest.approx(-v * t_k, rel=1e-9)  # deflection = minus the hub's travel
+    # After the limit: |K d| = mu F_z to within one step of travel, and d no longer changes.
+    final = history[-1][1]
+    assert math.copysign(1.0, final) == -math.copysign(1.0, v)
+    assert d_lim * (1.0 - 1e-12) <= abs(final) <= d_lim + abs(v) * dt * (1.0 + 1e-9)
+    assert all(d_k == final for t_k, d_k in history if t_k > t_lim + 2 * dt)
+    assert abs(T.lateral_force(ht.k, final, 0.0, 0.0, ht.load, MU)) == MU * ht.load
+    # Exact rates: -v just inside the limit, zero at it, and the tire unloads at once when pushed back.
+    inside = -math.copysign(d_lim * (1.0 - 1e-9), v)
+    at = -math.copysign(d_lim, v)
+    assert rate(inside) == -v
+    assert rate(at) == 0.0
+    assert kernel_rate(ht, 0.0, -v)(at) == v
+
+
+@pytest.mark.parametrize("d0_frac", [0.8, -0.3])
+@pytest.mark.parametrize("u", [0.7, -1.2])
+def test_straight_rolling_decays_over_unyawed_length(d0_frac: float, u: float) -> None:
+    ht = hand_main(MAIN_STATIC)
+    d0 = d0_frac * MU * ht.load / ht.k
+    dx = ht.lu / 400.0
+    d = rk4(kernel_rate(ht, u, 0.0), d0, dx / abs(u), 2000)  # 5 L_u
+    for i in (1, 100, 400, 1000, 2000):
+        x = i * dx  # rolled distance |u| t
+        assert d[i] == pytest.approx(d0 * math.exp(-x / ht.lu), rel=1e-6)
+
+
+def test_slip_angle_and_zero_velocity() -> None:
+    assert T.slip_angle(1.0, math.tan(0.1)) == pytest.approx(0.1, rel=1e-14)
+    assert T.slip_angle(-1.0, math.tan(0.1)) == pytest.approx(0.1, rel=1e-14)
+    assert T.slip_angle(0.0, 0.3) == pytest.approx(math.pi / 2, rel=1e-15)
+    assert T.slip_angle(0.0, -0.3) == pytest.approx(-math.pi / 2, rel=1e-15)
+    ht = hand_main(MAIN_STATIC)
+    for d in (-0.01, 0.0, 0.004):
+        assert kernel_rate(ht, 0.0, 0.0)(d) == 0.0  # at rest nothing changes
+
+
+# ---------------------------------------------------------------------------------------------------
+# 8. Rolling resistance (16), axle friction (42), lateral force (31)
+# ---------------------------------------------------------------------------------------------------
+
+
+def test_rolling_resistance_by_hand() -> None:
+    mu_rr, load, beta = 0.02, MAIN_STATIC, 10.0
+    # u = 0.3 m/s: 0.02 * 30780 * (1 - e^-3) = 615.6 * 0.950213 = 584.95 N, opposing the motion.
+    expected = 0.02 * 30_780.0 * (1.0 - math.exp(-3.0))
+    assert expected == pytest.approx(584.95, abs=0.01)
+    assert T.rolling_resistance(0.3, mu_rr, load, beta) == pytest.approx(-expected, rel=1e-13)
+    assert T.rolling_resistance(-0.3, mu_rr, load, beta) == pytest.approx(expected, rel=1e-13)
+    assert T.rolling_resistance(0.0, mu_rr, load, beta) == 0.0
+    assert T.rolling_resistance(50.0, mu_rr, load, beta) == pytest.approx(-mu_rr * load, rel=1e-12)
+    # Continuous through zero: |F_x| <= mu_rr F_z beta |u|.
+    for u in (1e-9, -1e-9, 1e-6, -1e-6):
+        f = T.rolling_resistance(u, mu_rr, load, beta)
+        assert abs(f) <= mu_rr * load * beta * abs(u) * (1.0 + 1e-6)
+        assert f * u <= 0.0
+
+
+def test_axle_friction_by_hand() -> None:
+    mu_a, r_a, w, beta, fy = 0.1, 0.03, 0.254, 10.0, -8_000.0
+    # 2 * 0.1 * (0.03 / 0.254) * 8000 = 188.976 N at full speed, smoothed like Eq 16.
+    full = 2.0 * 0.1 * (0.03 / 0.254) * 8_000.0
+    assert full == pytest.approx(188.976, abs=1e-3)
+    for u in (0.3, -0.3, 2.0):
+        expected = -math.copysign(full * (1.0 - math.exp(-beta * abs(u))), u)
+        assert T.axle_friction(u, fy, mu_a, r_a, w, beta) == pytest.approx(expected, rel=1e-13)
+        assert T.axle_friction(u, -fy, mu_a, r_a, w, beta) == pytest.approx(expected, rel=1e-13)
+    assert T.axle_friction(0.0, fy, mu_a, r_a, w, beta) == 0.0
+    assert T.axle_friction(0.3, 0.0, mu_a, r_a, w, beta) == 0.0
+
+
+def test_lateral_force_clipped_at_friction() -> None:
+    k, c, load, mu = 5.3e5, 5000.0, MAIN_STATIC, MU
+    # K d + C d' = 5.3e5 * 0.01 + 5000 * 0.2 = 6300 N, below mu F_z = 15390 N
+    assert T.lateral_force(k, 0.01, c, 0.2, load, mu) == pytest.approx(6300.0, rel=1e-13)
+    assert T.lateral_force(k, -0.01, c, -0.2, load, mu) == pytest.approx(-6300.0, rel=1e-13)
+    assert T.lateral_force(k, 0.05, c, 0.0, load, mu) == mu * load  # 26500 N clipped
+    assert T.lateral_force(k, -0.05, c, -1.0, load, mu) == -mu * load
+    assert T.lateral_force(k, 0.02, c, 2.0, load, mu) == mu * load  # 10600 + 10000 clipped
+
+
+# ---------------------------------------------------------------------------------------------------
+# 9. Input validation
+# ---------------------------------------------------------------------------------------------------
+
+
+def test_bad_tire_type() -> None:
+    with pytest.raises(ValueError, match="tire_type.*'II'"):
+        SmileyHorneTire(width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6, tire_type="II")
+
+
+@pytest.mark.parametrize("field", ["width", "radius", "rated_pressure", "inflation_pressure"])
+@pytest.mark.parametrize("bad", [-0.254, 0.0, math.nan])
+def test_non_positive_dimensions(field: str, bad: float) -> None:
+    kwargs: dict[str, float] = dict(width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6)
+    kwargs[field] = bad
+    with pytest.raises(ValueError, match=f"{field}={bad!r}"):
+        SmileyHorneTire(**kwargs)
+
+
+@pytest.mark.parametrize("load", [0.0, -100.0, math.nan, math.inf])
+def test_bad_load(load: float) -> None:
+    with pytest.raises(ValueError, match="load"):
+        main_tire().at_load(load)
+
+
+def test_load_beyond_range() -> None:
+    m = MAIN
+    fmax = hand_fz(0.2 * 0.66, m["width"], m["radius"], m["inflation"], m["rated"], m["c_tz"])
+    with pytest.raises(ValueError, match=r"load=1\.5e\+06"):
+        main_tire().at_load(1.5e6)
+    with pytest.raises(ValueError, match="load"):
+        main_tire().at_load(1.001 * fmax)
