@@ -21,7 +21,7 @@ from .aero import drag_force
 from .castor import coulomb_friction_gain, friction_moment, kingpin_straightening_force, viscous_torque
 from .deck_motion import gravity_in_deck_frame, sinusoid_sum
 from .probe import damping_force, float_rate, spring_force, tail_probe_force
-from .tire import lateral_deflection_rate, lateral_force, rolling_resistance, axle_friction, slip_angle
+from .tire import axle_friction, lateral_deflection_rate, lateral_force, rolling_resistance, slip_angle
 
 
 @jit

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from .layout import MAX_LOCK_ANGLES, MAX_TIRES, N_STATIONS
-from .tire import SmileyHorneTire, TIRE_TYPES
+from .tire import TIRE_TYPES, SmileyHorneTire
 
 if sys.version_info >= (3, 11):
     import tomllib

@@ -1,0 +1,193 @@
+"""The Gymnasium classes shared by the task families: a single `gymnasium.Env` and a native
+`gymnasium.vector.VectorEnv`, both thin layers over `TaskCore` (one batched plant)."""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode
+from gymnasium.vector.utils import batch_space
+
+from . import kernels as K
+from .core import TaskCore, TaskSpec
+
+RENDER_FPS = 10
+
+
+def _spaces(core: TaskCore) -> tuple[spaces.Box, spaces.Box]:
+    obs = spaces.Box(-K.OBS_BOUND, K.OBS_BOUND, shape=(core.obs_dim,), dtype=np.float32)
+    act = spaces.Box(-1.0, 1.0, shape=(4,), dtype=np.float32)
+    return obs, act
+
+
+def _single_info(info: dict[str, np.ndarray], i: int) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in info.items():
+        x = v[i]
+        if isinstance(x, np.ndarray):
+            out[k] = x
+        elif isinstance(x, np.bool_):
+            out[k] = bool(x)
+        elif isinstance(x, np.integer):
+            out[k] = int(x)
+        elif isinstance(x, np.floating):
+            out[k] = float(x)
+        else:
+            out[k] = x
+    return out
+
+
+class HeliManEnv(gym.Env):
+    """Base single environment; the task families subclass it with their `spec` and docstring."""
+
+    spec_task: ClassVar[TaskSpec]
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": RENDER_FPS}
+
+    def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r}: allowed {self.metadata['render_modes']} or None")
+        self.render_mode = render_mode
+        self.core = TaskCore(self.spec_task, 1, **kwargs)
+        self.observation_space, self.action_space = _spaces(self.core)
+        self._renderer = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        ids = np.array([0])
+        self.core.rngs[0] = self.np_random  # Gymnasium's generator (re-created when a seed is given)
+        self.core.reset_envs(ids, options)
+        self.core.observe_reset(ids)
+        if self.render_mode == "human":
+            self.render()
+        return self.core.buf["obs"][0].copy(), _single_info(self.core.info_arrays(), 0)
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        self.core.step(np.asarray(action).reshape(1, -1) if np.ndim(action) <= 1 else action)
+        b = self.core.buf
+        info = _single_info(self.core.info_arrays(), 0)
+        if self.render_mode == "human":
+            self.render()
+        return (b["obs"][0].copy(), float(b["reward"][0]), bool(b["terminated"][0]), bool(b["truncated"][0]), info)
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            from ..sim.render import TopDownRenderer
+
+            self._renderer = TopDownRenderer(self.core.aircraft, self.core.deck)
+        frame = self._renderer.draw(self.core.plant, 0, extra_lines=[f"task: {self.core.spec.name}"])
+        if self.render_mode == "human":
+            self._renderer.show(frame)
+            return None
+        return frame
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    @property
+    def plant(self):
+        return self.core.plant
+
+
+class HeliManVectorEnv(gym.vector.VectorEnv):
+    """Base native vector environment: N aircraft in one batched plant, same-step autoreset."""
+
+    spec_task: ClassVar[TaskSpec]
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["rgb_array"],
+        "render_fps": RENDER_FPS,
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+    }
+
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r}: allowed {self.metadata['render_modes']} or None")
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+        self.num_envs = int(num_envs)
+        self.render_mode = render_mode
+        self.core = TaskCore(self.spec_task, self.num_envs, **kwargs)
+        self.single_observation_space, self.single_action_space = _spaces(self.core)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self._all = np.arange(self.num_envs)
+        self._renderer = None
+
+    def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed if isinstance(seed, int) or seed is None else None)
+        ids = self._all
+        if options and "reset_mask" in options:
+            options = dict(options)
+            ids = np.flatnonzero(np.asarray(options.pop("reset_mask"), dtype=bool))
+        if isinstance(seed, (list, tuple)):
+            if len(seed) != self.num_envs:
+                raise ValueError(f"{len(seed)} seeds given for {self.num_envs} envs")
+            for i in ids:
+                if seed[i] is not None:
+                    self.core.seed(seed[i], np.array([i]))
+        elif seed is not None:
+            self.core.seed(seed, ids)
+        self.core.reset_envs(ids, options)
+        self.core.observe_reset(ids)
+        return self.core.buf["obs"].copy(), self._vector_info(self.core.info_arrays())
+
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        core = self.core
+        core.step(actions)
+        b = core.buf
+        rewards = b["reward"].copy()
+        terminated = b["terminated"].copy()
+        truncated = b["truncated"].copy()
+        done = terminated | truncated
+        info_arrays = core.info_arrays()
+        infos = self._vector_info(info_arrays)
+        if done.any():
+            ids = np.flatnonzero(done)
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in ids:
+                final_obs[i] = b["obs"][i].copy()
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = done.copy()
+            infos["final_info"] = self._vector_info(info_arrays, mask=done)
+            infos["_final_info"] = done.copy()
+            core.reset_envs(ids)
+            core.observe_reset(ids)
+            reset_info = core.info_arrays()
+            for k, v in reset_info.items():
+                infos[k][ids] = v[ids]
+        return b["obs"].copy(), rewards, terminated, truncated, infos
+
+    def _vector_info(self, arrays: dict[str, np.ndarray], mask: np.ndarray | None = None) -> dict[str, Any]:
+        m = np.ones(self.num_envs, dtype=bool) if mask is None else mask
+        out: dict[str, Any] = {}
+        for k, v in arrays.items():
+            out[k] = v.copy() if mask is None else np.where(m.reshape(-1, *([1] * (v.ndim - 1))), v, np.zeros_like(v))
+            out[f"_{k}"] = m.copy()
+        return out
+
+    def render(self) -> tuple[np.ndarray, ...] | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if self._renderer is None:
+            from ..sim.render import TopDownRenderer
+
+            self._renderer = TopDownRenderer(self.core.aircraft, self.core.deck)
+        return tuple(self._renderer.draw(self.core.plant, i, extra_lines=[f"task: {self.core.spec.name}", f"env {i}"])
+                     for i in range(self.num_envs))
+
+    def close_extras(self, **kwargs: Any) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    @property
+    def plant(self):
+        return self.core.plant

@@ -1,0 +1,327 @@
+"""`heliman speed`: how fast the compiled plant runs on this machine.
+
+Figures (printed as a table, and written as JSON with --json):
+  1. microseconds per aircraft per RK4 step of the full model for several batch sizes N, serial and with
+     two threads (`numba.set_num_threads(2)`), the best of several repeats of `plant.step(n_substeps)`
+     calls after a warm-up;
+  2. simulated seconds per wall second per core at the default step (serial);
+  3. the same step interpreted (NUMBA_DISABLE_JIT=1, in a subprocess) and the compiled/interpreted ratio;
+  4. start-up of a new process without and with numba's on-disk cache (import, first `plant.step(1)`);
+  5. peak resident memory of a process stepping N = 4096 aircraft, less that of an import-only process
+     (see `_peak_rss_mb` for why Linux reads VmHWM rather than ru_maxrss).
+
+The state timed is a representative tow: the RSD traversing the aircraft aft (tail first) along the
+track at 0.25 m/s with some lateral motion, the aircraft starting yawed and already moving, castor free
+(it swings round to trail), tires, drag and probe on. Every repeat restores the same snapshot, so the tow
+never reaches the RSD's travel limits.
+
+`python -m heliman_env.speed --worker ...` is the subprocess side (interpreted run, start-up, memory).
+Only the standard library is imported at module level, so a start-up worker's import time is the model's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .model import Plant, PlantSnapshot
+
+TOW_SPEED = 0.25  # m/s, RSD fore-aft speed (its maximum on the frigate deck), towing toward -x
+TOW_START_X = 10.0  # m, c.m. start: 30 s of towing stays inside the RSD travel
+LATERAL_SPEED = 0.04  # m/s, RSD lateral command (sign alternates across envs)
+PRE_ROLL_STEPS = 200  # steps run before the snapshot, so the claw is at speed and the tires loaded
+MAX_SIM_STEPS = 3000  # steps per timed repeat (30 s of towing stays inside the RSD travel)
+SEED_ENVS = 16  # distinct initial conditions, tiled over the batch
+N_SUBSTEPS = 20  # RK4 steps per plant.step call
+THREADS = 2
+MEMORY_N = 4096
+TARGET_SERIAL_US_AT_256 = 3.0
+TARGET_CACHED_START_S = 2.0
+
+FULL = {"n_values": (1, 16, 256, 4096), "repeat_s": 0.2, "per_n_s": 1.5, "min_repeats": 5,
+        "interp_steps": 100, "interp_repeats": 3}
+QUICK = {"n_values": (1, 256), "repeat_s": 0.02, "per_n_s": 0.1, "min_repeats": 2,
+         "interp_steps": 20, "interp_repeats": 1}
+
+PACKAGE_ROOT = Path(__file__).resolve().parents[1]
+
+
+# ------------------------------------------------------------------------------------------------ plant
+def moving_plant(n: int, parallel: bool = False) -> tuple[Plant, PlantSnapshot]:
+    """An n-env plant in the representative towing state, and the snapshot to restore it to."""
+    import numpy as np
+
+    from .model import Plant, PlantSnapshot, load_aircraft, load_deck
+
+    aircraft, deck = load_aircraft(), load_deck()
+    m = min(n, SEED_ENVS)
+    k = np.arange(m)
+    sign = np.where(k % 2 == 0, 1.0, -1.0)
+    seed = Plant(aircraft, deck, num_envs=m)
+    seed.reset(x=TOW_START_X, heading=sign * (0.10 + 0.10 * k / max(m - 1, 1)),  # yawed 6 to 11 deg
+               velocity=np.column_stack([np.full(m, -TOW_SPEED), 0.02 * sign]), yaw_rate=0.01 * sign,
+               castor_mode=0)
+    seed.set_rsd_velocity(-TOW_SPEED, LATERAL_SPEED * sign)
+    seed.step(PRE_ROLL_STEPS)
+    src = seed.snapshot()
+    rows = np.arange(n) % m
+    snap = PlantSnapshot(np.arange(n), src.state[rows], src.tire_props[rows], src.params[rows],
+                         src.inputs[rows], src.outputs[rows])
+    plant = Plant(aircraft, deck, num_envs=n, parallel=parallel)
+    plant.restore(snap)
+    return plant, snap
+
+
+def time_plant(plant: Plant, snap: PlantSnapshot, n_substeps: int, calls: int | None = None,
+               repeats: int | None = None, repeat_s: float = 0.2, per_n_s: float = 1.5,
+               min_repeats: int = 5) -> float:
+    """Best time per aircraft per RK4 step, us, over repeats of `calls` plant.step(n_substeps) calls,
+    each repeat from the snapshot. Unless given, calls and repeats are sized from a warm-up call: a
+    repeat lasts about repeat_s (at most MAX_SIM_STEPS steps), all repeats about per_n_s."""
+    import numpy as np
+
+    plant.restore(snap)
+    plant.step(n_substeps)  # warm-up (compiles or loads the kernel on first use)
+    t = time.perf_counter()
+    plant.step(n_substeps)
+    per_call = max(time.perf_counter() - t, 1e-7)
+    if calls is None:
+        calls = int(min(max(repeat_s / per_call, 1), MAX_SIM_STEPS // n_substeps))
+    if repeats is None:
+        repeats = int(min(max(per_n_s / (calls * per_call), min_repeats), 200))
+    best = math.inf
+    for _ in range(repeats):
+        plant.restore(snap)
+        t = time.perf_counter()
+        for _ in range(calls):
+            plant.step(n_substeps)
+        best = min(best, time.perf_counter() - t)
+    if not np.isfinite(plant.state).all():
+        raise RuntimeError(f"non-finite plant state after the timed run (N = {plant.num_envs})")
+    return best / (calls * n_substeps * plant.num_envs) * 1e6
+
+
+def measure_steps(n_values: tuple[int, ...], cfg: dict[str, Any], threads: int, out: Any) -> list[dict]:
+    """Serial and threaded us per aircraft-step for each N, printing a table row as each is measured."""
+    import numba
+
+    from .model import DEFAULT_DT
+
+    timing = {k: cfg[k] for k in ("repeat_s", "per_n_s", "min_repeats")}
+    rows = []
+    previous = numba.get_num_threads()
+    try:
+        for n in n_values:
+            numba.set_num_threads(previous)
+            serial = time_plant(*moving_plant(n, parallel=False), N_SUBSTEPS, **timing)
+            numba.set_num_threads(threads)
+            threaded = time_plant(*moving_plant(n, parallel=True), N_SUBSTEPS, **timing)
+            row = {"n": n, "serial_us": serial, "parallel_us": threaded, "speedup": serial / threaded,
+                   "sim_s_per_wall_s_per_core": DEFAULT_DT / (serial * 1e-6)}
+            rows.append(row)
+            print(f"  {n:>6d}  {serial:>12.2f}  {threaded:>13.2f}  {row['speedup']:>8.2f}x"
+                  f"  {row['sim_s_per_wall_s_per_core']:>16,.0f}", file=out, flush=True)
+    finally:
+        numba.set_num_threads(previous)
+    return rows
+
+
+# ------------------------------------------------------------------------------------------------ workers
+def _worker_env(**extra: str) -> dict[str, str]:
+    env = dict(os.environ)  # keeps OPENBLAS_CORETYPE and friends
+    env.pop("NUMBA_DISABLE_JIT", None)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(PACKAGE_ROOT), env.get("PYTHONPATH")) if p)
+    env.update(extra)
+    return env
+
+
+def run_worker(args: list[str], **extra_env: str) -> dict[str, Any]:
+    """Run `python -m heliman_env.speed --worker ...` in a new process; its last stdout line is JSON."""
+    cmd = [sys.executable, "-m", "heliman_env.speed", "--worker", *args]
+    proc = subprocess.run(cmd, capture_output=True, text=True, env=_worker_env(**extra_env), timeout=600)
+    if proc.returncode != 0 or not proc.stdout.strip():
+        tail = "\n".join(proc.stderr.strip().splitlines()[-8:])
+        raise RuntimeError(f"speed worker {' '.join(args)} failed (exit {proc.returncode}):\n{tail}")
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def measure_startup() -> dict[str, float]:
+    """Import and first plant.step(1) times of new processes: fresh numba cache, then the same cache."""
+    with tempfile.TemporaryDirectory(prefix="heliman-numba-cache-") as cache:
+        fig = {}
+        for label in ("uncached", "cached"):
+            r = run_worker(["startup", repr(time.time())], NUMBA_CACHE_DIR=cache)
+            fig[f"{label}_import_s"] = r["import_s"]
+            fig[f"{label}_first_step_s"] = r["first_step_s"]
+    return fig
+
+
+def measure_memory(n: int) -> dict[str, float]:
+    """Peak RSS of a process stepping n aircraft, less that of a process that only imports, MB."""
+    base = run_worker(["memory", "0"])
+    peak = run_worker(["memory", str(n)])
+    return {"n": n, "baseline_mb": base["peak_rss_mb"], "peak_mb": peak["peak_rss_mb"],
+            "delta_mb": peak["peak_rss_mb"] - base["peak_rss_mb"], "arrays_mb": peak["arrays_mb"],
+            "source": peak["source"]}
+
+
+def _peak_rss_mb() -> tuple[float, str]:
+    """Peak resident memory of this process, MB, and where it was read.
+
+    On Linux ru_maxrss is not this process's own: exec() carries over the high-water mark of the address
+    space it replaces, which for a subprocess of the (large) benchmark process is the parent's. VmHWM in
+    /proc/self/status is the peak of this process's own address space, so it is used where it exists."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 2**10, "VmHWM"
+    except OSError:
+        pass
+    import resource
+
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return (rss / 2**20 if sys.platform == "darwin" else rss / 2**10), "ru_maxrss"  # bytes on macOS, else KiB
+
+
+def worker_main(argv: list[str]) -> int:
+    """Subprocess side: print one JSON line with the figure asked for."""
+    kind, rest = argv[0], argv[1:]
+    if kind == "startup":  # rest: launch time (time.time() of the parent just before it started us)
+        t0 = float(rest[0])
+        from .model import Plant, load_aircraft, load_deck
+
+        t_import = time.time() - t0
+        Plant(load_aircraft(), load_deck(), num_envs=1).step(1)
+        result = {"import_s": t_import, "first_step_s": time.time() - t0}
+    elif kind == "memory":  # rest: N (0: import only)
+        import numpy as np
+
+        from . import model  # noqa: F401
+
+        n = int(rest[0])
+        arrays = 0.0
+        if n > 0:
+            plant, _ = moving_plant(n)
+            plant.step(N_SUBSTEPS)
+            arrays = sum(v.nbytes for v in vars(plant).values() if isinstance(v, np.ndarray)) / 2**20
+        peak, source = _peak_rss_mb()
+        result = {"peak_rss_mb": peak, "source": source, "arrays_mb": arrays}
+    elif kind == "interpreted":  # rest: N, steps, repeats (run with NUMBA_DISABLE_JIT=1)
+        from numba import config
+
+        n, steps, repeats = (int(v) for v in rest)
+        substeps = max(1, min(10, steps))
+        us = time_plant(*moving_plant(n), substeps, calls=max(1, steps // substeps), repeats=repeats)
+        result = {"us_per_step": us, "jit_disabled": bool(config.DISABLE_JIT)}
+    else:
+        raise SystemExit(f"unknown speed worker {kind!r}")
+    print(json.dumps(result))
+    return 0
+
+
+def measure_interpreted(n: int, steps: int, repeats: int) -> dict[str, Any]:
+    r = run_worker(["interpreted", str(n), str(steps), str(repeats)], NUMBA_DISABLE_JIT="1")
+    if not r["jit_disabled"]:
+        raise RuntimeError("the interpreted worker ran with the JIT enabled")
+    return {"n": n, "steps": steps, "us_per_step": r["us_per_step"]}
+
+
+# ------------------------------------------------------------------------------------------------ CLI
+def _fmt_status(met: bool) -> str:
+    return "met" if met else "NOT met"
+
+
+def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
+    """Measure every figure, printing the table to `out` (stdout) as it goes; return them as a dict."""
+    import numba
+    import numpy as np
+
+    from .model import DEFAULT_DT
+
+    out = out or sys.stdout
+    cfg = QUICK if quick else FULL
+    threads = min(THREADS, numba.config.NUMBA_NUM_THREADS)
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+    cpus = os.cpu_count() or 1
+    env = {"python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__,
+           "machine": platform.machine(), "cpus": cpus, "threads": threads,
+           "load_average_1min": load[0]}
+    print(f"heliman speed{' --quick' if quick else ''}: Python {env['python']}, numba {env['numba']}, "
+          f"numpy {env['numpy']}, {cpus} CPUs, load average {load[0]:.2f}", file=out)
+    print(f"Full model (tires, drag, probe), RSD tow at {TOW_SPEED} m/s with lateral motion, yawed start, "
+          f"castor free; dt = {DEFAULT_DT} s, plant.step({N_SUBSTEPS}) calls, best of repeats", file=out)
+    print("\n1-2. Microseconds per aircraft per RK4 step; simulated s per wall s per core (serial)", file=out)
+    header = f"  {'N':>6}  {'serial us':>12}  {f'{threads}-thread us':>13}  {'speed-up':>9}"
+    print(f"{header}  {'sim s/s/core':>16}", file=out, flush=True)
+    rows = measure_steps(cfg["n_values"], cfg, threads, out)
+    at_256 = next((r["serial_us"] for r in rows if r["n"] == 256), None)
+    if at_256 is not None:
+        print(f"  target <= {TARGET_SERIAL_US_AT_256:g} us serial at N = 256: {at_256:.2f} us "
+              f"({_fmt_status(at_256 <= TARGET_SERIAL_US_AT_256)})", file=out)
+
+    n_interp = 1
+    interp = measure_interpreted(n_interp, cfg["interp_steps"], cfg["interp_repeats"])
+    compiled = next(r["serial_us"] for r in rows if r["n"] == n_interp)
+    interp["compiled_us_per_step"] = compiled
+    interp["ratio"] = interp["us_per_step"] / compiled
+    print(f"\n3. Interpreted (NUMBA_DISABLE_JIT=1, N = {n_interp}, {interp['steps']} steps): "
+          f"{interp['us_per_step']:,.0f} us per aircraft-step; compiled ({compiled:.2f} us) is "
+          f"{interp['ratio']:,.0f}x faster", file=out, flush=True)
+
+    print(f"\n4. Start-up of a new process, from launch{'import':>18}   first plant.step(1)", file=out,
+          flush=True)
+    startup = measure_startup()
+    compile_s = {}
+    for label, text in (("uncached", "no cache (fresh NUMBA_CACHE_DIR)"), ("cached", "with that cache")):
+        t_import, t_step = startup[f"{label}_import_s"], startup[f"{label}_first_step_s"]
+        compile_s[label] = t_step - t_import
+        print(f"  {text:<42}  {t_import:>6.2f} s  {t_step:>8.2f} s", file=out)
+    cached = startup["cached_first_step_s"]
+    print(f"  compile and first step: {compile_s['uncached']:.1f} s without the cache, "
+          f"{compile_s['cached']:.2f} s with it; target cached start < {TARGET_CACHED_START_S:g} s: "
+          f"{_fmt_status(cached < TARGET_CACHED_START_S)}", file=out, flush=True)
+
+    memory = measure_memory(MEMORY_N)
+    print(f"\n5. Peak memory at N = {MEMORY_N}: {memory['delta_mb']:.1f} MB over an import-only process "
+          f"(peak RSS {memory['peak_mb']:.1f} MB vs {memory['baseline_mb']:.1f} MB, {memory['source']});\n"
+          f"  plant arrays {memory['arrays_mb']:.1f} MB, the rest mostly the loaded kernels", file=out)
+    if load[0] > 0.5 * cpus:
+        print(f"\nNote: measured under load (load average {load[0]:.2f} on {cpus} CPUs); figures are noisy.",
+              file=out)
+    return {"quick": quick, "environment": env, "dt_s": DEFAULT_DT, "n_substeps": N_SUBSTEPS,
+            "step": rows, "target_serial_us_at_256": TARGET_SERIAL_US_AT_256, "interpreted": interp,
+            "startup": {**startup, "target_cached_s": TARGET_CACHED_START_S}, "memory": memory}
+
+
+def run_speed_cli(args: argparse.Namespace) -> int:
+    """`heliman speed [--quick] [--json FILE]`."""
+    try:
+        figures = run_speed(quick=bool(args.quick))
+    except RuntimeError as exc:
+        print(f"heliman speed: error: {exc}", file=sys.stderr)
+        return 1
+    if args.json:
+        path = Path(args.json)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(figures, indent=2) + "\n")
+        print(f"\nwrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "--worker":
+        sys.exit(worker_main(sys.argv[2:]))
+    from .cli import main
+
+    sys.exit(main(["speed", *sys.argv[1:]]))
