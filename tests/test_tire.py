@@ -89,7 +89,9 @@ class HandTire:
     n: float
 
 
-def hand_tire(load: float, w: float, r: float, inflation: float, rated: float, c_tz: float, tau: float) -> HandTire:
+def hand_tire(
+    load: float, w: float, r: float, inflation: float, rated: float, c_tz: float, tau: float
+) -> HandTire:
     """All derived properties at `load` from the corrected Eqs 17-23."""
     dz = hand_deflection(load, w, r, inflation, rated, c_tz)
     p = hand_pressure(dz, w, r, inflation)
@@ -115,11 +117,15 @@ def hand_fss(n: float, load: float, mu: float, psi: float) -> float:
 
 
 def main_tire() -> SmileyHorneTire:
-    return SmileyHorneTire(width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6, tire_type="VII")
+    return SmileyHorneTire(
+        width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6, tire_type="VII"
+    )
 
 
 def tail_tire() -> SmileyHorneTire:
-    return SmileyHorneTire(width=0.152, radius=0.19, rated_pressure=0.86e6, inflation_pressure=0.86e6, tire_type="VII")
+    return SmileyHorneTire(
+        width=0.152, radius=0.19, rated_pressure=0.86e6, inflation_pressure=0.86e6, tire_type="VII"
+    )
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -204,7 +210,9 @@ def test_pressure_and_vertical_force_tail_and_slope() -> None:
 # ---------------------------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("load", [500.0, 5_000.0, 15_000.0, 17_000.0, 20_000.0, MAIN_STATIC, 40_000.0, 120_000.0])
+@pytest.mark.parametrize(
+    "load", [500.0, 5_000.0, 15_000.0, 17_000.0, 20_000.0, MAIN_STATIC, 40_000.0, 120_000.0]
+)
 def test_main_deflection_inverts_vertical_force(load: float) -> None:
     m = MAIN
     args = (m["width"], m["radius"], m["inflation"], m["rated"], m["c_tz"])
@@ -276,12 +284,14 @@ def test_unyawed_relaxation_length_and_stiffness() -> None:
     # Eq 21: (2.8 - 0.8 * 0.945/0.93)(1 - 4.5 * 0.04/0.66) * 0.254
     lu = (2.8 - 0.8 * 0.945e6 / 0.93e6) * (1.0 - 4.5 * 0.04 / 0.66) * 0.254
     assert T.unyawed_relaxation_length(dz, W, R, p, PR) == pytest.approx(lu, rel=1e-13)
-    assert lu == pytest.approx(0.3731, abs=1e-4)
+    # 1.987097 * 0.727273 * 0.254
+    assert lu == pytest.approx(0.367071, abs=1e-6)
     # Eq 20: tau w (P + 0.24 P_r)(1 - 0.7 d_z / w), tau = 2 (type VII) and 3 (type I)
     for tau in (2.0, 3.0):
         k = tau * 0.254 * (0.945e6 + 0.24 * 0.93e6) * (1.0 - 0.7 * 0.04 / 0.254)
         assert T.lateral_stiffness(dz, W, p, PR, tau) == pytest.approx(k, rel=1e-13)
-    assert T.lateral_stiffness(dz, W, p, PR, 2.0) == pytest.approx(527_180.4, rel=1e-6)
+    # 0.508 * 1.1682e6 * 0.889764
+    assert T.lateral_stiffness(dz, W, p, PR, 2.0) == pytest.approx(528_026.4, rel=1e-7)
 
 
 @pytest.mark.parametrize("dz", [0.0, 0.001, 0.02, 0.04, 0.1])
@@ -290,7 +300,9 @@ def test_half_footprint_and_cornering_power(dz: float) -> None:
     assert lh == pytest.approx(math.sqrt(2.0 * R * dz - dz**2), rel=1e-13, abs=0.0)
     assert lh**2 + (R - dz) ** 2 == pytest.approx(R**2, rel=1e-12)  # chord of the undeflected circle
     k, ly = 5.3e5, 0.3
-    assert T.cornering_power(k, ly, lh) == pytest.approx(k * (ly + math.sqrt(2 * R * dz - dz * dz)), rel=1e-13)
+    assert T.cornering_power(k, ly, lh) == pytest.approx(
+        k * (ly + math.sqrt(2 * R * dz - dz * dz)), rel=1e-13
+    )
 
 
 def test_half_footprint_literal() -> None:
@@ -397,7 +409,9 @@ def test_tail_tire_table_and_props_kernel() -> None:
         assert getattr(state, attr) == pytest.approx(getattr(ht, field), rel=1e-9), attr
     # The batched-plant kernel: props = (load, d_z, K_y, L_u, L_y, N).
     props = np.zeros(6)
-    T.tire_properties(TAIL_STATIC, t["width"], t["radius"], t["inflation"], t["rated"], t["c_tz"], t["tau"], 0.0, props)
+    T.tire_properties(
+        TAIL_STATIC, t["width"], t["radius"], t["inflation"], t["rated"], t["c_tz"], t["tau"], 0.0, props
+    )
     expected = [ht.load, ht.dz, ht.k, ht.lu, ht.ly, ht.n]
     np.testing.assert_allclose(props, expected, rtol=1e-9)
 
@@ -470,7 +484,7 @@ def test_build_up_uses_yawed_length_and_relaxation_uses_unyawed_length() -> None
         x = i * dx
         assert (d[i] - d_ss) / (0.0 - d_ss) == pytest.approx(math.exp(-x / ht.ly), rel=1e-6)
     # From beyond d_ss (still below sliding) the deflection relaxes back toward d_ss over L_u.
-    d0 = 1.6 * d_ss
+    d0 = 1.3 * d_ss  # |F_ss| / (mu F_z) = 0.6875 at phi = 0.75, so 1.3 d_ss is still below sliding
     assert abs(ht.k * d0) < MU * ht.load
     dx = ht.lu / 200.0
     d = rk4(kernel_rate(ht, u, v), d0, dx / u, 1000)
@@ -487,8 +501,11 @@ def test_slip_beyond_sliding_holds_at_friction_limit() -> None:
     dx = ht.ly / 200.0
     d = rk4(kernel_rate(ht, u, v), 0.0, dx / u, 4000)
     d_lim = MU * ht.load / ht.k
-    assert d[-1] == pytest.approx(-d_lim, rel=1e-3)
-    assert abs(d[-1]) >= d_lim * (1.0 - 1e-12)  # reached (held just at or past) the limit
+    # Near the limit the unheld rate is about -(v - u tan psi_sat): an RK4 step can carry d past the
+    # limit by at most about that times dt before the hold stops it.
+    overshoot = (v - u * math.tan(1.5 * MU * ht.load / ht.n)) * dx / u
+    assert d_lim * (1.0 - 1e-12) <= abs(d[-1]) <= d_lim + 1.5 * overshoot
+    assert d[-1] < 0.0
     assert d[-1] == d[-2]  # held
     assert T.lateral_force(ht.k, d[-1], 0.0, 0.0, ht.load, MU) == -MU * ht.load
 
@@ -596,14 +613,18 @@ def test_lateral_force_clipped_at_friction() -> None:
 
 
 def test_bad_tire_type() -> None:
-    with pytest.raises(ValueError, match="tire_type.*'II'"):
-        SmileyHorneTire(width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6, tire_type="II")
+    with pytest.raises(ValueError, match=r"tire_type.*'II'"):
+        SmileyHorneTire(
+            width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6, tire_type="II"
+        )
 
 
 @pytest.mark.parametrize("field", ["width", "radius", "rated_pressure", "inflation_pressure"])
 @pytest.mark.parametrize("bad", [-0.254, 0.0, math.nan])
 def test_non_positive_dimensions(field: str, bad: float) -> None:
-    kwargs: dict[str, float] = dict(width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6)
+    kwargs: dict[str, float] = dict(
+        width=0.254, radius=0.33, rated_pressure=0.93e6, inflation_pressure=0.93e6
+    )
     kwargs[field] = bad
     with pytest.raises(ValueError, match=f"{field}={bad!r}"):
         SmileyHorneTire(**kwargs)

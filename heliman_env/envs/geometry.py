@@ -23,7 +23,7 @@ OFF_DECK_OBSTACLES = 3  # the first three segments are deck edges (aft, port, st
 def obstacle_segments(deck: Deck) -> np.ndarray:
     """(8, 4) array of boundary segments (x0, y0, x1, y1), deck frame, m: deck aft, port and starboard
     edges, hangar face port and starboard of the door, hangar side walls, back wall."""
-    x0, x1 = deck.deck_x
+    x0, _x1 = deck.deck_x
     y0, y1 = deck.deck_y
     door, back = deck.hangar_door_x, deck.hangar_back_x
     half_door, half_hangar = deck.hangar_door_width / 2, deck.hangar_width / 2

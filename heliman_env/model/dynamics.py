@@ -153,7 +153,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
     e6 = 0.0
 
     # Deck motion: in-plane gravity on both bodies.
-    roll, pitch, gx, gy, gz = deck_gravity(s[L.S_TIME] + tau, p)
+    roll, pitch, gx, gy, _gz = deck_gravity(s[L.S_TIME] + tau, p)
     e1 += mh * gx
     e2 += mh * gy
     e4 += mc * gx

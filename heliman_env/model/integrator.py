@@ -28,7 +28,7 @@ from .tire import sliding_deflection_limit, tire_properties
 def update_tire_loads(y, p, tp, t):
     """Quasi-static tire loads at time t with deck motion: the three station loads solved for the
     normal and in-plane gravity (shares precomputed per tire), then each tire's derived properties."""
-    roll, pitch, gx, gy, gz = deck_gravity(t, p)
+    _roll, _pitch, gx, gy, gz = deck_gravity(t, p)
     c = math.cos(y[L.Y_PSI])
     s = math.sin(y[L.Y_PSI])
     gxh = c * gx + s * gy
@@ -112,10 +112,10 @@ def enforce_discrete_limits(y, dt, p, tp, u, s, out):
             s[L.S_CLAW_VY] = 0.0
             out[L.O_TRAVEL_HIT_Y] = 1.0
         if p[L.P_ENABLE_PROBE] > 0.5:
-            px, py, pvx, pvy, rpx, rpy = probe_kinematics(y, p)
+            px, py, _pvx, _pvy, _rpx, _rpy = probe_kinematics(y, p)
             dx = y[L.Y_CLAW_X] - px
             dyy = y[L.Y_CLAW_Y] - py
-            fsx, fsy, fs = probe_spring(dx, dyy, p)
+            _fsx, _fsy, fs = probe_spring(dx, dyy, p)
             fmax = p[L.P_RSD_FORCE_MAX]
             if fs >= fmax * (1.0 - 1e-6):
                 out[L.O_FORCE_LIMITED] = 1.0
@@ -173,7 +173,7 @@ def step_env(state, p, tp, u, work, mat, out, dt, n_substeps):
         if not force_mode:
             s[L.S_CLAW_VX] += ax * dt
             if floating:
-                px, py, pvx, pvy, rpx, rpy = probe_kinematics(y, p)
+                _px, py, _pvx, pvy, _rpx, _rpy = probe_kinematics(y, p)
                 s[L.S_CLAW_VY] = float_rate(y[L.Y_CLAW_Y], py, pvy, p[L.P_FLOAT_TAU])
             else:
                 s[L.S_CLAW_VY] += ay * dt

@@ -1,0 +1,146 @@
+"""Top-down renderer: frame shape and type, content, headless operation, panel text from the plant."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pygame")
+
+from heliman_env.model import Plant, load_aircraft, load_deck
+from heliman_env.sim import render
+from heliman_env.sim.render import TopDownRenderer
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def aircraft_deck():
+    return load_aircraft("sh60b"), load_deck("frigate")
+
+
+@pytest.fixture(scope="module")
+def plant(aircraft_deck) -> Plant:
+    """Two envs at different poses, moved a little by the RSD."""
+    p = Plant(*aircraft_deck, num_envs=2)
+    p.reset(1, x=2.0, y=-0.6, heading=math.radians(20.0), castor_angle=math.radians(40.0))
+    p.set_rsd_velocity(0.2, 0.05)
+    p.step(50)
+    return p
+
+
+@pytest.fixture(scope="module")
+def renderer(aircraft_deck) -> TopDownRenderer:
+    return TopDownRenderer(*aircraft_deck)
+
+
+def test_frames_have_the_frame_shape_and_dtype(plant, renderer):
+    for i in range(plant.num_envs):
+        frame = renderer.draw(plant, i)
+        assert frame.shape == (600, 800, 3)
+        assert frame.dtype == np.uint8
+        assert frame.flags["C_CONTIGUOUS"]
+
+
+def test_frames_differ_between_poses(plant, renderer):
+    f0, f1 = renderer.draw(plant, 0), renderer.draw(plant, 1)
+    changed = np.any(f0 != f1, axis=2)
+    assert changed.mean() > 0.005, "two different poses should change more than 0.5 % of the pixels"
+    assert not np.array_equal(f0, renderer.draw(plant, 0, extra_lines=["reward +1.0"]))
+    assert np.array_equal(f0, renderer.draw(plant, 0)), "drawing is deterministic (cached background reused)"
+
+
+def test_frame_is_not_blank(plant, renderer):
+    frame = renderer.draw(plant, 0)
+    assert frame.std() > 20.0
+    assert len(np.unique(frame.reshape(-1, 3), axis=0)) > 50
+
+
+def test_claw_and_stow_target_drawn_where_the_plant_says(plant, renderer):
+    frame = renderer.draw(plant, 1)
+    view = renderer._overview  # the fixed main view starts at pixel (0, 0)
+    cx, cy = view.pt(*plant.claw_position[1])
+    patch = frame[cy - 8 : cy + 9, cx - 8 : cx + 9].reshape(-1, 3)
+    assert np.any(np.all(patch == render.CLAW, axis=1)), "claw marker at the plant's claw position"
+    assert np.any(np.all(frame.reshape(-1, 3) == render.STOW, axis=1)), "stow target outline"
+
+
+def test_panel_reports_castor_mode_float_and_probe_force(aircraft_deck, renderer):
+    p = Plant(*aircraft_deck, num_envs=3)
+    p.reset(0, castor_angle=0.0, castor_mode=1)  # at the lock angle: engaged at once
+    p.reset(1, castor_angle=math.radians(30.0), castor_mode=1)  # selected, not yet reached: armed
+    p.reset(2, castor_angle=math.radians(30.0), castor_mode=0)
+    p.set_float(True, env_ids=2)
+    p.set_probe_force(3000.0, -4000.0, env_ids=2)
+    p.step(1)
+
+    def text(i: int) -> str:
+        return "\n".join(line for block in renderer._text_blocks(p, i, ["extra line"]) for line, _ in block)
+
+    assert "locked at 0 deg" in text(0)
+    assert "armed (lock 0 deg)" in text(1)
+    t2 = text(2)
+    assert "free" in t2 and "float     on" in t2 and "extra line" in t2
+    assert f"{math.hypot(*p.probe_force[2]) * 1e-3:8.2f} kN" in t2
+    for name in p.tire_names:
+        assert name in t2
+
+
+def test_follow_view_and_other_sizes(plant, aircraft_deck, renderer):
+    follow = TopDownRenderer(*aircraft_deck, width=640, height=480, follow=True)
+    frame = follow.draw(plant, 1, extra_lines=["a", "b"])
+    assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8
+    small = TopDownRenderer(*aircraft_deck, width=640, height=480).draw(plant, 1)
+    assert not np.array_equal(frame, small)
+    plain = TopDownRenderer(*aircraft_deck, inset=False).draw(plant, 1)
+    assert not np.array_equal(plain, renderer.draw(plant, 1))
+
+
+def test_bad_arguments(plant, aircraft_deck, renderer):
+    with pytest.raises(IndexError):
+        renderer.draw(plant, 2)
+    with pytest.raises(ValueError, match="render_mode"):
+        TopDownRenderer(*aircraft_deck, render_mode="ansi")
+
+
+def test_dummy_driver_is_set_for_rgb_array(aircraft_deck, monkeypatch):
+    monkeypatch.delenv("SDL_VIDEODRIVER", raising=False)
+    TopDownRenderer(*aircraft_deck, render_mode="human")
+    assert "SDL_VIDEODRIVER" not in os.environ, "human mode must not force the dummy driver"
+    TopDownRenderer(*aircraft_deck)
+    assert os.environ["SDL_VIDEODRIVER"] == "dummy"
+
+
+def test_runs_headless_with_the_dummy_driver(tmp_path):
+    """A fresh process without a display: draw, show in the (dummy) window, close, save an example."""
+    script = textwrap.dedent(f"""
+        import numpy as np
+        from heliman_env.model import Plant, load_aircraft, load_deck
+        from heliman_env.sim.render import TopDownRenderer, _example
+        a, d = load_aircraft("sh60b"), load_deck("frigate")
+        p = Plant(a, d, num_envs=2)
+        p.set_rsd_velocity(0.2, 0.05)
+        p.step(50)
+        r = TopDownRenderer(a, d)
+        f = r.draw(p, 1)
+        assert f.shape == (600, 800, 3) and f.dtype == np.uint8
+        r.show(f)
+        r.show(r.draw(p, 0))
+        r.close()
+        _example({str(tmp_path / "example.png")!r})
+        print("ok")
+    """)
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["SDL_VIDEODRIVER"] = "dummy"
+    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env, capture_output=True, text=True,
+                         timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().endswith("ok")
+    assert (tmp_path / "example.png").stat().st_size > 10_000
