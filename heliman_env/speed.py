@@ -238,6 +238,12 @@ def measure_interpreted(n: int, steps: int, repeats: int) -> dict[str, Any]:
 
 
 # ------------------------------------------------------------------------------------------------ CLI
+def _model_fingerprint() -> tuple[tuple[str, int, int], ...]:
+    """Names, mtimes and sizes of the model sources: an edit during the run invalidates numba's cache."""
+    return tuple((f.name, f.stat().st_mtime_ns, f.stat().st_size)
+                 for f in sorted((Path(__file__).parent / "model").glob("*.py")))
+
+
 def _fmt_status(met: bool) -> str:
     return "met" if met else "NOT met"
 
@@ -250,6 +256,7 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
     from .model import DEFAULT_DT
 
     out = out or sys.stdout
+    sources = _model_fingerprint()
     cfg = QUICK if quick else FULL
     threads = min(THREADS, numba.config.NUMBA_NUM_THREADS)
     load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
@@ -296,12 +303,17 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
     print(f"\n5. Peak memory at N = {MEMORY_N}: {memory['delta_mb']:.1f} MB over an import-only process "
           f"(peak RSS {memory['peak_mb']:.1f} MB vs {memory['baseline_mb']:.1f} MB, {memory['source']});\n"
           f"  plant arrays {memory['arrays_mb']:.1f} MB, the rest mostly the loaded kernels", file=out)
+    changed = _model_fingerprint() != sources
+    if changed:
+        print("\nWarning: model sources changed during the run; the start-up and memory figures "
+              "may include recompilation.", file=out)
     if load[0] > 0.5 * cpus:
-        print(f"\nNote: measured under load (load average {load[0]:.2f} on {cpus} CPUs); figures are noisy.",
-              file=out)
-    return {"quick": quick, "environment": env, "dt_s": DEFAULT_DT, "n_substeps": N_SUBSTEPS,
-            "step": rows, "target_serial_us_at_256": TARGET_SERIAL_US_AT_256, "interpreted": interp,
-            "startup": {**startup, "target_cached_s": TARGET_CACHED_START_S}, "memory": memory}
+        print(f"\nNote: the machine was busy (load average {load[0]:.2f} on {cpus} CPUs at the start); "
+              "timings are noisy.", file=out)
+    return {"quick": quick, "model_sources_changed": changed, "environment": env, "dt_s": DEFAULT_DT,
+            "n_substeps": N_SUBSTEPS, "step": rows, "target_serial_us_at_256": TARGET_SERIAL_US_AT_256,
+            "interpreted": interp, "startup": {**startup, "target_cached_s": TARGET_CACHED_START_S},
+            "memory": memory}
 
 
 def run_speed_cli(args: argparse.Namespace) -> int:

@@ -9,7 +9,7 @@ arithmetic, so sub-env i of a vector env seeded with s reproduces the single env
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -88,23 +88,6 @@ def _check_range(name: str, value: Any) -> tuple[float, float] | None:
     if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
         raise ValueError(f"randomisation {name}=({lo}, {hi}): need finite low <= high")
     return (lo, hi)
-
-
-def shifted_cg(aircraft: Aircraft, dx: float, dy: float) -> Aircraft:
-    """The aircraft with its c.m. moved by (dx, dy), helicopter frame, m: every airframe point shifts by
-    (-dx, -dy); castor-frame offsets are unchanged."""
-    if dx == 0.0 and dy == 0.0:
-        return aircraft
-
-    def sh(p: tuple[float, float]) -> tuple[float, float]:
-        return (p[0] - dx, p[1] - dy)
-
-    tires = tuple(t if t.on_castor else replace(t, position=sh(t.position)) for t in aircraft.tires)
-    return aircraft.replace(
-        castor_pivot=sh(aircraft.castor_pivot), tires=tires, probe_position=sh(aircraft.probe_position),
-        centre_of_pressure_x=sh(aircraft.centre_of_pressure_x), centre_of_pressure_y=sh(aircraft.centre_of_pressure_y),
-        tail_probe_position=sh(aircraft.tail_probe_position), outline_nose=aircraft.outline_nose - dx,
-    )
 
 
 class TaskCore:
@@ -278,7 +261,7 @@ class TaskCore:
         if r.cg_offset_x is not None or r.cg_offset_y is not None:
             dx = rng.uniform(*r.cg_offset_x) if r.cg_offset_x else 0.0
             dy = rng.uniform(*r.cg_offset_y) if r.cg_offset_y else 0.0
-            aircraft = shifted_cg(aircraft, dx, dy)
+            aircraft = aircraft.with_cg_offset(dx, dy)
         if aircraft is not self.aircraft or deck is not self.deck or self._randomised:
             self.plant.set_parameters(aircraft, deck, env_ids=[i])
             self._randomised = True

@@ -234,6 +234,22 @@ class Aircraft:
         counts = {s: sum(t.station == s for t in self.tires) for s in STATIONS}
         return np.array([station[STATIONS.index(t.station)] / counts[t.station] for t in self.tires])
 
+    def with_cg_offset(self, dx: float, dy: float) -> Aircraft:
+        """The aircraft with its c.m. moved by (dx, dy), helicopter frame, m (domain randomisation): every
+        airframe point shifts by (-dx, -dy); castor-frame offsets are unchanged."""
+        if dx == 0.0 and dy == 0.0:
+            return self
+
+        def sh(p: tuple[float, float]) -> tuple[float, float]:
+            return (p[0] - dx, p[1] - dy)
+
+        tires = tuple(t if t.on_castor else replace(t, position=sh(t.position)) for t in self.tires)
+        return self.replace(
+            castor_pivot=sh(self.castor_pivot), tires=tires, probe_position=sh(self.probe_position),
+            centre_of_pressure_x=sh(self.centre_of_pressure_x), centre_of_pressure_y=sh(self.centre_of_pressure_y),
+            tail_probe_position=sh(self.tail_probe_position), outline_nose=self.outline_nose - dx,
+        )
+
     def replace(self, **changes: Any) -> Aircraft:
         """A copy with fields changed (domain randomisation); re-validated."""
         new = replace(self, **changes)

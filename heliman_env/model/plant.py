@@ -483,21 +483,28 @@ class Plant:
         return self.outputs[:, L.O_ROLL : L.O_PITCH + 1]
 
     # ---------------------------------------------------------------- energy (invariant checks)
-    def kinetic_energy(self) -> np.ndarray:
-        """(N,): kinetic energy of helicopter and castor, J."""
-        p = self.params
-        x = self.state
+    def _castor_kinematics(self) -> tuple[np.ndarray, ...]:
+        """Castor c.m. position and velocity (deck frame) and its absolute yaw rate, per env."""
+        p, x = self.params, self.state
         h, g = x[:, L.Y_PSI], x[:, L.Y_GAMMA]
-        psid, gamd = x[:, L.Y_PSID], x[:, L.Y_GAMMAD]
+        psid, wc = x[:, L.Y_PSID], x[:, L.Y_PSID] + x[:, L.Y_GAMMAD]
         rbh_x = np.cos(h) * p[:, L.P_R_BH_X] - np.sin(h) * p[:, L.P_R_BH_Y]
         rbh_y = np.sin(h) * p[:, L.P_R_BH_X] + np.cos(h) * p[:, L.P_R_BH_Y]
         rbc_x = np.cos(h + g) * p[:, L.P_R_BC_X] - np.sin(h + g) * p[:, L.P_R_BC_Y]
         rbc_y = np.sin(h + g) * p[:, L.P_R_BC_X] + np.cos(h + g) * p[:, L.P_R_BC_Y]
-        wc = psid + gamd
+        cx = x[:, L.Y_X] + rbh_x - rbc_x
+        cy = x[:, L.Y_Y] + rbh_y - rbc_y
         vcx = x[:, L.Y_XD] - psid * rbh_y + wc * rbc_y
         vcy = x[:, L.Y_YD] + psid * rbh_x - wc * rbc_x
-        return 0.5 * (p[:, L.P_MASS_H] * (x[:, L.Y_XD] ** 2 + x[:, L.Y_YD] ** 2) + p[:, L.P_INERTIA_H] * psid**2
-                      + p[:, L.P_MASS_C] * (vcx**2 + vcy**2) + p[:, L.P_INERTIA_C] * wc**2)
+        return cx, cy, vcx, vcy, wc
+
+    def kinetic_energy(self) -> np.ndarray:
+        """(N,): kinetic energy of helicopter and castor, J."""
+        p, x = self.params, self.state
+        _, _, vcx, vcy, wc = self._castor_kinematics()
+        helicopter = p[:, L.P_MASS_H] * (x[:, L.Y_XD] ** 2 + x[:, L.Y_YD] ** 2) + p[:, L.P_INERTIA_H] * x[:, L.Y_PSID] ** 2
+        castor = p[:, L.P_MASS_C] * (vcx**2 + vcy**2) + p[:, L.P_INERTIA_C] * wc**2
+        return 0.5 * (helicopter + castor)
 
     def potential_energy(self) -> np.ndarray:
         """(N,): elastic energy of the tires (1/2 K_y d^2) and of the probe spring, J.
@@ -518,22 +525,11 @@ class Plant:
 
     def momentum(self) -> np.ndarray:
         """(N, 3): linear momentum (x, y), kg m/s, and angular momentum about the deck origin, kg m^2/s."""
-        p = self.params
-        x = self.state
-        h, g = x[:, L.Y_PSI], x[:, L.Y_GAMMA]
-        psid, gamd = x[:, L.Y_PSID], x[:, L.Y_GAMMAD]
-        rbh_x = np.cos(h) * p[:, L.P_R_BH_X] - np.sin(h) * p[:, L.P_R_BH_Y]
-        rbh_y = np.sin(h) * p[:, L.P_R_BH_X] + np.cos(h) * p[:, L.P_R_BH_Y]
-        rbc_x = np.cos(h + g) * p[:, L.P_R_BC_X] - np.sin(h + g) * p[:, L.P_R_BC_Y]
-        rbc_y = np.sin(h + g) * p[:, L.P_R_BC_X] + np.cos(h + g) * p[:, L.P_R_BC_Y]
-        wc = psid + gamd
-        vcx = x[:, L.Y_XD] - psid * rbh_y + wc * rbc_y
-        vcy = x[:, L.Y_YD] + psid * rbh_x - wc * rbc_x
-        cx = x[:, L.Y_X] + rbh_x - rbc_x
-        cy = x[:, L.Y_Y] + rbh_y - rbc_y
+        p, x = self.params, self.state
+        cx, cy, vcx, vcy, wc = self._castor_kinematics()
         mh, mc = p[:, L.P_MASS_H], p[:, L.P_MASS_C]
         px = mh * x[:, L.Y_XD] + mc * vcx
         py = mh * x[:, L.Y_YD] + mc * vcy
-        lz = (p[:, L.P_INERTIA_H] * psid + mh * (x[:, L.Y_X] * x[:, L.Y_YD] - x[:, L.Y_Y] * x[:, L.Y_XD])
+        lz = (p[:, L.P_INERTIA_H] * x[:, L.Y_PSID] + mh * (x[:, L.Y_X] * x[:, L.Y_YD] - x[:, L.Y_Y] * x[:, L.Y_XD])
               + p[:, L.P_INERTIA_C] * wc + mc * (cx * vcy - cy * vcx))
         return np.stack([px, py, lz], axis=1)

@@ -46,7 +46,8 @@ def bilinear_spring_energy(deflection, soft_stiffness, clearance, stiffness):
     if deflection <= clearance:
         return 0.5 * soft_stiffness * deflection * deflection
     extra = deflection - clearance
-    return 0.5 * soft_stiffness * clearance * clearance + soft_stiffness * clearance * extra + 0.5 * stiffness * extra**2
+    knee = soft_stiffness * clearance
+    return 0.5 * knee * clearance + knee * extra + 0.5 * stiffness * extra**2
 
 
 @jit

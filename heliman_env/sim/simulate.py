@@ -25,7 +25,9 @@ def build_plant(scenario: Scenario) -> Plant:
     return plant
 
 
-def run_scenario(scenario: Scenario, duration: float | None = None, progress: bool = True) -> tuple[Plant, HistoryRecorder]:
+def run_scenario(
+    scenario: Scenario, duration: float | None = None, progress: bool = True
+) -> tuple[Plant, HistoryRecorder]:
     """Run a scenario to its end; returns the plant and the recorded history (every output_interval)."""
     plant = build_plant(scenario)
     rec = HistoryRecorder(plant)
@@ -79,5 +81,6 @@ def run_simulate_cli(args: argparse.Namespace) -> int:
     print(f"  final pose x = {h['x'][-1]:.3f} m, y = {h['y'][-1]:.3f} m, heading = {np.degrees(h['psi'][-1]):.2f} deg,"
           f" castor = {np.degrees(h['castor'][-1]):.2f} deg")
     print(f"  probe force (helicopter frame) at the end: x = {h['probe_fx_h'][-1] / 1e3:.3f} kN, "
-          f"y = {h['probe_fy_h'][-1] / 1e3:.3f} kN; peak |F| = {np.max(np.hypot(h['probe_fx'], h['probe_fy'])) / 1e3:.2f} kN")
+          f"y = {h['probe_fy_h'][-1] / 1e3:.3f} kN; "
+          f"peak |F| = {np.max(np.hypot(h['probe_fx'], h['probe_fy'])) / 1e3:.2f} kN")
     return 0
