@@ -502,7 +502,8 @@ class Plant:
         """(N,): kinetic energy of helicopter and castor, J."""
         p, x = self.params, self.state
         _, _, vcx, vcy, wc = self._castor_kinematics()
-        helicopter = p[:, L.P_MASS_H] * (x[:, L.Y_XD] ** 2 + x[:, L.Y_YD] ** 2) + p[:, L.P_INERTIA_H] * x[:, L.Y_PSID] ** 2
+        speed2 = x[:, L.Y_XD] ** 2 + x[:, L.Y_YD] ** 2
+        helicopter = p[:, L.P_MASS_H] * speed2 + p[:, L.P_INERTIA_H] * x[:, L.Y_PSID] ** 2
         castor = p[:, L.P_MASS_C] * (vcx**2 + vcy**2) + p[:, L.P_INERTIA_C] * wc**2
         return 0.5 * (helicopter + castor)
 
