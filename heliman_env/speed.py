@@ -68,7 +68,7 @@ def moving_plant(n: int, parallel: bool = False) -> tuple[Plant, PlantSnapshot]:
     k = np.arange(m)
     sign = np.where(k % 2 == 0, 1.0, -1.0)
     seed = Plant(aircraft, deck, num_envs=m)
-    seed.reset(x=TOW_START_X, heading=sign * (0.10 + 0.10 * k / max(m - 1, 1)),  # yawed 6 to 11 deg
+    seed.reset(x=TOW_START_X, heading=sign * (0.10 + 0.10 * k / max(m - 1, 1)),  # yawed 6-11 deg
                velocity=np.column_stack([np.full(m, -TOW_SPEED), 0.02 * sign]), yaw_rate=0.01 * sign,
                castor_mode=0)
     seed.set_rsd_velocity(-TOW_SPEED, LATERAL_SPEED * sign)
@@ -122,7 +122,6 @@ def measure_steps(n_values: tuple[int, ...], cfg: dict[str, Any], threads: int, 
     previous = numba.get_num_threads()
     try:
         for n in n_values:
-            numba.set_num_threads(previous)
             serial = time_plant(*moving_plant(n, parallel=False), N_SUBSTEPS, **timing)
             numba.set_num_threads(threads)
             threaded = time_plant(*moving_plant(n, parallel=True), N_SUBSTEPS, **timing)

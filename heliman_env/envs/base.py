@@ -65,7 +65,11 @@ class HeliManEnv(gym.Env):
         return self.core.buf["obs"][0].copy(), _single_info(self.core.info_arrays(), 0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        self.core.step(np.asarray(action).reshape(1, -1) if np.ndim(action) <= 1 else action)
+        a = np.asarray(action)
+        if a.shape != self.action_space.shape:
+            raise ValueError(f"action of shape {a.shape}: expected {self.action_space.shape} "
+                             "[rsd_vx, rsd_vy, float, steer] in [-1, 1]")
+        self.core.step(a.reshape(1, -1))
         b = self.core.buf
         info = _single_info(self.core.info_arrays(), 0)
         if self.render_mode == "human":
@@ -90,6 +94,11 @@ class HeliManEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None  # pygame surfaces do not pickle; a copy opens its own renderer when asked
+        return state
 
     @property
     def plant(self):
@@ -133,7 +142,8 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
                 if seed[i] is not None:
                     self.core.seed(seed[i], np.array([i]))
         elif seed is not None:
-            self.core.seed(seed, ids)
+            for i in ids:  # env i gets seed + i, also under a reset_mask (as SyncVectorEnv does)
+                self.core.seed(seed + int(i), np.array([i]))
         self.core.reset_envs(ids, options)
         self.core.observe_reset(ids)
         return self.core.buf["obs"].copy(), self._vector_info(self.core.info_arrays())
@@ -187,6 +197,11 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state
 
     @property
     def plant(self):

@@ -19,13 +19,13 @@ from gymnasium.utils import seeding
 from ..model import DEFAULT_DT, Plant, load_aircraft, load_deck
 from ..model import layout as L
 from ..model.params import Aircraft, Deck
+from ..sim.controls import joystick_velocity
 from . import kernels as K
 from .geometry import free_region, obstacle_segments, outline_box
 
 ACTION_MODES = ("velocity", "joystick")
 CASTOR_POLICIES = ("agent", "free", "locked")
 DISTURBANCES = ("calm", "windy", "sea_state")
-JOYSTICK_DEADBAND = 0.1
 
 
 @dataclass(frozen=True)
@@ -283,8 +283,6 @@ class TaskCore:
     def validate_actions(self, actions: Any) -> np.ndarray:
         a = np.asarray(actions, dtype=np.float64)
         if a.shape != (self.num_envs, 4):
-            a = a.reshape(self.num_envs, 4) if a.size == self.num_envs * 4 else a
-        if a.shape != (self.num_envs, 4):
             raise ValueError(f"action of shape {np.shape(actions)}: expected ({self.num_envs}, 4) "
                              "[rsd_vx, rsd_vy, float, steer] in [-1, 1]")
         bad = ~np.isfinite(a)
@@ -300,11 +298,7 @@ class TaskCore:
         vmax_x = p.params[:, L.P_RSD_VMAX_X]
         vmax_y = p.params[:, L.P_RSD_VMAX_Y]
         if self.action_mode == "joystick":
-            # Fig 14: fore-aft ramp beyond a deadband, lateral on/off beyond it.
-            jx, jy = a[:, 0], a[:, 1]
-            db = JOYSTICK_DEADBAND
-            vx = np.sign(jx) * np.maximum(np.abs(jx) - db, 0.0) / (1.0 - db) * vmax_x
-            vy = np.where(np.abs(jy) > db, np.sign(jy), 0.0) * vmax_y
+            vx, vy = joystick_velocity(a[:, 0], a[:, 1], vmax_x, vmax_y)  # Fig 14 profile
         else:
             vx = a[:, 0] * vmax_x
             vy = a[:, 1] * vmax_y

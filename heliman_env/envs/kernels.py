@@ -198,6 +198,9 @@ def evaluate(state, params, outputs, inputs, n_tires, task, ep, cfg, box, segmen
                     and abs(s[L.Y_PSID]) < cfg[C_TOL_YAW_RATE])
         ep[i, E_HOLD] = ep[i, E_HOLD] + 1.0 if good else 0.0
         ep[i, E_STEPS] += 1.0
+        # the step count and hold of this step (the observation above was filled before they advanced)
+        ob[24] = min(ep[i, E_STEPS] / cfg[C_MAX_STEPS], OBS_BOUND)
+        ob[27] = min(ep[i, E_HOLD] / max(cfg[C_HOLD_STEPS], 1.0), OBS_BOUND)
         done_ok = ep[i, E_HOLD] >= cfg[C_HOLD_STEPS]
         code = FAIL_NONE
         if not finite:

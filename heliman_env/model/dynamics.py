@@ -23,6 +23,10 @@ from .deck_motion import gravity_in_deck_frame, sinusoid_sum
 from .probe import damping_force, float_rate, spring_force, tail_probe_force
 from .tire import axle_friction, lateral_deflection_rate, lateral_force, rolling_resistance, slip_angle
 
+YIELD_TOLERANCE = 1e-9
+"""Relative margin under the RSD force limit at which the claw counts as yielding (the end-of-step
+projection leaves the spring force at the limit to round-off)."""
+
 
 @jit
 def solve_augmented(mat, n, n_rhs):
@@ -176,7 +180,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
             dyy = y[L.Y_CLAW_Y] - py
             fsx, fsy, fs = probe_spring(dx, dyy, p)
             fmax = p[L.P_RSD_FORCE_MAX]
-            if fs >= fmax:
+            if fs >= fmax * (1.0 - YIELD_TOLERANCE):
                 # The claw yields: it cannot push the deflection, hence the force, further.
                 nrm = math.hypot(dx, dyy)
                 nx = dx / nrm

@@ -23,6 +23,9 @@ from .dynamics import deck_gravity, derivatives, probe_kinematics, probe_spring
 from .probe import bilinear_spring_deflection, ellipse_radius, float_rate, rate_limited_acceleration
 from .tire import sliding_deflection_limit, tire_properties
 
+TRAVEL_CONTACT = 0.005
+"""m: a claw this close to a travel end, commanded outward, counts as a travel-limit hit."""
+
 
 @jit
 def update_tire_loads(y, p, tp, t):
@@ -39,6 +42,19 @@ def update_tire_loads(y, p, tp, t):
         load = max(load, 1.0)
         tire_properties(load, p[b + L.TIRE_WIDTH], p[b + L.TIRE_RADIUS], p[b + L.TIRE_P0], p[b + L.TIRE_PR],
                         p[b + L.TIRE_CTZ], p[b + L.TIRE_TAU], tp[i, L.T_DZ], tp[i])
+
+
+@jit
+def travel_limited_command(command, position, low, high, max_acceleration, dt):
+    """The claw command with the RSD's end-of-travel slowdown: toward a travel end the speed is capped at
+    what the RSD can still brake to rest in the remaining distance, sqrt(2 a d) (less one step's lag)."""
+    if command > 0.0:
+        room = max(high - position, 0.0)
+        return min(command, max(math.sqrt(2.0 * max_acceleration * room) - max_acceleration * dt, 0.0))
+    if command < 0.0:
+        room = max(position - low, 0.0)
+        return max(command, -max(math.sqrt(2.0 * max_acceleration * room) - max_acceleration * dt, 0.0))
+    return command
 
 
 @jit
@@ -84,7 +100,7 @@ def capture_lock(s, y, p, previous_error, crossed_check):
     error = wrap_angle(y[L.Y_GAMMA] - target)
     crossed = crossed_check and previous_error * error <= 0.0 and abs(previous_error - error) < math.pi
     if abs(error) <= p[L.P_LOCK_CAPTURE] or crossed:
-        y[L.Y_GAMMA] -= error
+        y[L.Y_GAMMA] = target + 2.0 * math.pi * round((y[L.Y_GAMMA] - target) / (2.0 * math.pi))
         y[L.Y_GAMMAD] = 0.0
         s[L.S_LOCK_ENGAGED] = 1.0
 
@@ -99,17 +115,23 @@ def enforce_discrete_limits(y, dt, p, tp, u, s, out):
             y[L.Y_CLAW_X] = min(max(cx, p[L.P_RSD_X_MIN]), p[L.P_RSD_X_MAX])
         if cy > p[L.P_RSD_Y_MAX] or cy < p[L.P_RSD_Y_MIN]:
             y[L.Y_CLAW_Y] = min(max(cy, p[L.P_RSD_Y_MIN]), p[L.P_RSD_Y_MAX])
-        at_x = (y[L.Y_CLAW_X] >= p[L.P_RSD_X_MAX] and s[L.S_CLAW_VX] > 0.0) or (
+        ux = u[L.U_RSD_VX]
+        uy = u[L.U_RSD_VY]
+        if (y[L.Y_CLAW_X] >= p[L.P_RSD_X_MAX] and s[L.S_CLAW_VX] > 0.0) or (
             y[L.Y_CLAW_X] <= p[L.P_RSD_X_MIN] and s[L.S_CLAW_VX] < 0.0
-        )
-        at_y = (y[L.Y_CLAW_Y] >= p[L.P_RSD_Y_MAX] and s[L.S_CLAW_VY] > 0.0) or (
-            y[L.Y_CLAW_Y] <= p[L.P_RSD_Y_MIN] and s[L.S_CLAW_VY] < 0.0
-        )
-        if at_x:
+        ):
             s[L.S_CLAW_VX] = 0.0
-            out[L.O_TRAVEL_HIT_X] = 1.0
-        if at_y:
+        if (y[L.Y_CLAW_Y] >= p[L.P_RSD_Y_MAX] and s[L.S_CLAW_VY] > 0.0) or (
+            y[L.Y_CLAW_Y] <= p[L.P_RSD_Y_MIN] and s[L.S_CLAW_VY] < 0.0
+        ):
             s[L.S_CLAW_VY] = 0.0
+        if (y[L.Y_CLAW_X] >= p[L.P_RSD_X_MAX] - TRAVEL_CONTACT and ux > 0.0) or (
+            y[L.Y_CLAW_X] <= p[L.P_RSD_X_MIN] + TRAVEL_CONTACT and ux < 0.0
+        ):
+            out[L.O_TRAVEL_HIT_X] = 1.0
+        if (y[L.Y_CLAW_Y] >= p[L.P_RSD_Y_MAX] - TRAVEL_CONTACT and uy > 0.0) or (
+            y[L.Y_CLAW_Y] <= p[L.P_RSD_Y_MIN] + TRAVEL_CONTACT and uy < 0.0
+        ):
             out[L.O_TRAVEL_HIT_Y] = 1.0
         if p[L.P_ENABLE_PROBE] > 0.5:
             px, py, _pvx, _pvy, _rpx, _rpy = probe_kinematics(y, p)
@@ -163,9 +185,13 @@ def step_env(state, p, tp, u, work, mat, out, dt, n_substeps):
         ax = 0.0
         ay = 0.0
         if not force_mode:
-            ax = rate_limited_acceleration(s[L.S_CLAW_VX], cmd_x, p[L.P_RSD_AMAX_X], dt)
+            vx_cmd = travel_limited_command(cmd_x, y[L.Y_CLAW_X], p[L.P_RSD_X_MIN], p[L.P_RSD_X_MAX],
+                                            p[L.P_RSD_AMAX_X], dt)
+            ax = rate_limited_acceleration(s[L.S_CLAW_VX], vx_cmd, p[L.P_RSD_AMAX_X], dt)
             if not floating:
-                ay = rate_limited_acceleration(s[L.S_CLAW_VY], cmd_y, p[L.P_RSD_AMAX_Y], dt)
+                vy_cmd = travel_limited_command(cmd_y, y[L.Y_CLAW_Y], p[L.P_RSD_Y_MIN], p[L.P_RSD_Y_MAX],
+                                                p[L.P_RSD_AMAX_Y], dt)
+                ay = rate_limited_acceleration(s[L.S_CLAW_VY], vy_cmd, p[L.P_RSD_AMAX_Y], dt)
         mode = int(s[L.S_MODE])
         previous_error = wrap_angle(y[L.Y_GAMMA] - p[L.P_LOCK_0 + mode - 1]) if mode > 0 else 0.0
         rk4_step(y, dt, ax, ay, p, tp, u, s, work, mat, out)

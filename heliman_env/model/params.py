@@ -106,6 +106,9 @@ def _section(source: str, name: str, data: Any, schema: dict[str, tuple[str, Any
     return out
 
 
+_KIND_NAMES = {"aircraft": "aircraft", "decks": "deck", "scenarios": "scenario"}
+
+
 def _read_toml(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str]:
     path = Path(name_or_path)
     if path.suffix != ".toml":
@@ -114,9 +117,9 @@ def _read_toml(kind: str, name_or_path: str | Path) -> tuple[dict[str, Any], str
             return tomllib.loads(packaged.read_text()), f"{kind}/{name_or_path}.toml"
         available = sorted(p.name[:-5] for p in (resources.files("heliman_env") / "data" / kind).iterdir()
                            if p.name.endswith(".toml"))
-        raise ParameterError(f"{kind[:-1]} {name_or_path!r} not found: give a .toml path or one of {available}")
+        raise ParameterError(f"{_KIND_NAMES[kind]} {name_or_path!r} not found: give a .toml path or one of {available}")
     if not path.is_file():
-        raise ParameterError(f"{kind[:-1]} file {str(path)!r} does not exist")
+        raise ParameterError(f"{_KIND_NAMES[kind]} file {str(path)!r} does not exist")
     try:
         return tomllib.loads(path.read_text()), str(path)
     except tomllib.TOMLDecodeError as exc:

@@ -1,0 +1,151 @@
+"""Control sources for the simulator (paper section II.B): a table file, the joystick profile of Fig 14,
+and the command record/replay format.
+
+A control table is CSV with a time column `t` (s, strictly increasing) and one column set:
+- RSD velocities: `rsd_vx, rsd_vy` (m/s, deck frame) and optional buttons `float, steer`;
+- joystick: `jx, jy` (-1..1, through the Fig 14 profile) and optional buttons `float_button, steer_button`;
+- probe forces: `probe_fx, probe_fy` (N, deck frame, applied directly in place of the RSD).
+Continuous columns are interpolated linearly (held at the end values outside the table); buttons are held
+from one row to the next (zero-order hold). A `steer`/`steer_button` rising edge steps the castor mode
+(free -> lock 1 -> ... -> free), as the real steer button does. Optional `tail_probe` (0/1, held).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+JOYSTICK_DEADBAND = 0.1
+FORMS = {
+    "rsd": (("rsd_vx", "rsd_vy"), ("float", "steer")),
+    "joystick": (("jx", "jy"), ("float_button", "steer_button")),
+    "probe_force": (("probe_fx", "probe_fy"), ()),
+}
+OPTIONAL_BUTTONS = ("tail_probe",)
+
+
+def joystick_velocity(jx: ArrayLike, jy: ArrayLike, max_speed_x: ArrayLike, max_speed_y: ArrayLike,
+                      deadband: float = JOYSTICK_DEADBAND) -> tuple[np.ndarray, np.ndarray]:
+    """Claw velocity commanded by the joystick, m/s, paper Fig 14: fore-aft ramp from the deadband to full
+    deflection, lateral on/off beyond the deadband (scalars or arrays; axes clipped to [-1, 1])."""
+    jx = np.clip(jx, -1.0, 1.0)
+    jy = np.clip(jy, -1.0, 1.0)
+    vx = np.sign(jx) * np.maximum(np.abs(jx) - deadband, 0.0) / (1.0 - deadband) * max_speed_x
+    vy = np.where(np.abs(jy) > deadband, np.sign(jy), 0.0) * max_speed_y
+    return vx, vy
+
+
+class ControlTableError(ValueError):
+    """A control table is invalid; the message names the file, row, column and value."""
+
+
+@dataclass(frozen=True)
+class ControlCommand:
+    """Commands for one control interval (deck frame, SI)."""
+
+    mode: str  # "rsd" or "probe_force"
+    vx: float = 0.0
+    vy: float = 0.0
+    float_on: bool = False
+    steer: bool = False  # button state (a rising edge steps the castor mode)
+    fx: float = 0.0
+    fy: float = 0.0
+    tail_probe: bool = False
+
+
+class ControlTable:
+    """A parsed control table: `command(t)` gives the command at time t, s."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise ControlTableError(f"control table {str(self.path)!r} does not exist")
+        with open(self.path, newline="") as fh:
+            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+        if len(rows) < 2:
+            raise ControlTableError(f"{self.path}: needs a header row and at least one data row")
+        header = [h.strip() for h in rows[0]]
+        if header[0] != "t":
+            raise ControlTableError(f"{self.path}: the first column must be 't' (s), got {header[0]!r}")
+        if len(set(header)) != len(header):
+            raise ControlTableError(f"{self.path}: duplicate column names in {header}")
+        form = next((f for f, (cont, _) in FORMS.items() if set(cont) <= set(header)), None)
+        if form is None:
+            raise ControlTableError(
+                f"{self.path}: columns {header[1:]} match no control form; give t plus one of "
+                + "; ".join(f"{', '.join(c + b)}" for c, b in FORMS.values()))
+        continuous, buttons = FORMS[form]
+        allowed = {"t", *continuous, *buttons, *OPTIONAL_BUTTONS}
+        for name in header:
+            if name not in allowed:
+                raise ControlTableError(f"{self.path}: unknown column {name!r} for the {form} form; "
+                                        f"allowed: {', '.join(sorted(allowed))}")
+        data = np.zeros((len(rows) - 1, len(header)))
+        for r, row in enumerate(rows[1:], start=2):
+            if len(row) != len(header):
+                raise ControlTableError(f"{self.path}: row {r} has {len(row)} values, the header {len(header)}")
+            for c, text in enumerate(row):
+                try:
+                    v = float(text)
+                except ValueError:
+                    raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text!r} is not a "
+                                            "number") from None
+                if not math.isfinite(v):
+                    raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text!r}: values must "
+                                            "be finite")
+                data[r - 2, c] = v
+        t = data[:, 0]
+        bad = np.flatnonzero(np.diff(t) <= 0)
+        if bad.size:
+            r = bad[0] + 3
+            raise ControlTableError(f"{self.path}: time must increase strictly: row {r} has t = {t[bad[0] + 1]!r} "
+                                    f"after {t[bad[0]]!r}")
+        self.form = form
+        self.columns = {name: data[:, k] for k, name in enumerate(header)}
+        self.t = t
+        self.continuous = continuous
+        self.buttons = tuple(b for b in (*buttons, *OPTIONAL_BUTTONS) if b in self.columns)
+
+    @property
+    def end_time(self) -> float:
+        return float(self.t[-1])
+
+    def _held(self, name: str, t: float) -> float:
+        k = int(np.searchsorted(self.t, t, side="right")) - 1
+        return float(self.columns[name][max(k, 0)])
+
+    def _interp(self, name: str, t: float) -> float:
+        return float(np.interp(t, self.t, self.columns[name]))
+
+    def command(self, t: float, max_speed: tuple[float, float] = (0.25, 0.10)) -> ControlCommand:
+        tail = self._held("tail_probe", t) > 0.5 if "tail_probe" in self.columns else False
+        if self.form == "probe_force":
+            return ControlCommand("probe_force", fx=self._interp("probe_fx", t), fy=self._interp("probe_fy", t),
+                                  tail_probe=tail)
+        if self.form == "joystick":
+            vx, vy = (float(v) for v in joystick_velocity(self._interp("jx", t), self._interp("jy", t), *max_speed))
+            f = self._held("float_button", t) if "float_button" in self.columns else 0.0
+            s = self._held("steer_button", t) if "steer_button" in self.columns else 0.0
+        else:
+            vx, vy = self._interp("rsd_vx", t), self._interp("rsd_vy", t)
+            f = self._held("float", t) if "float" in self.columns else 0.0
+            s = self._held("steer", t) if "steer" in self.columns else 0.0
+        return ControlCommand("rsd", vx=vx, vy=vy, float_on=f > 0.5, steer=s > 0.5, tail_probe=tail)
+
+
+def write_joystick_table(path: Path, times: list[float], jx: list[float], jy: list[float],
+                         float_button: list[float], steer_button: list[float]) -> None:
+    """Write recorded joystick inputs (one row per control step) in the table format; `repr` keeps every
+    float exact, so a replay samples the very same values at the same times."""
+    from .recorder import atomic_file
+
+    with atomic_file(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t", "jx", "jy", "float_button", "steer_button"])
+        for row in zip(times, jx, jy, float_button, steer_button):
+            w.writerow([repr(float(v)) for v in row])

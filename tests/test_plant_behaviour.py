@@ -1,0 +1,502 @@
+"""Behaviour, convergence and consistency tests of the whole HeliMan plant (DESIGN.md sections 3-5, 8).
+
+Every expected value is either worked out by hand in the test from the documented parameters (section 5
+of the design, the values of heliman_env/data/*.toml) or is an invariant (symmetry, bit-for-bit
+reproducibility). No expected number is taken from a run of the code under test.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heliman_env.model import Plant, load_aircraft, load_deck
+from heliman_env.model import layout as L
+
+# ---- the documented SH-60B-class values the hand calculations use (DESIGN.md section 5) ----------------
+M_HELI = 8940.0  # kg, helicopter body
+M_CASTOR = 60.0  # kg, castor assembly
+M_TOTAL = M_HELI + M_CASTOR
+X_MAIN, Y_MAIN = 1.50, 1.395  # main wheels: 1.50 m ahead of the c.m., track 2.79 m
+X_PIVOT = -3.33  # castor pivot B behind the c.m.
+TRAIL = 0.20  # tail axle behind the pivot
+CASTOR_CM_AFT = 0.10  # castor c.m. behind the pivot
+Y_TAIL = 0.22  # dual tail tires 0.44 m apart
+X_PROBE = 0.10  # main probe ahead of the c.m.
+MU_RR, BETA_T = 0.025, 20.0  # rolling resistance and its smoothing, s/m
+RHO, AREA_X = 1.225, 6.0  # air density, longitudinal drag area C_D A
+K_SOFT, CLEARANCE, DAMPING = 5.0e4, 0.010, 2.0e4  # probe (isotropic)
+F_RSD_MAX = 25_000.0
+TAU_FLOAT = 0.5
+G = 9.81
+
+BENCHMARK = Path(__file__).resolve().parents[1] / "benchmarks" / "convergence.py"
+
+
+@pytest.fixture(scope="module")
+def aircraft():
+    return load_aircraft("sh60b")
+
+
+@pytest.fixture(scope="module")
+def deck():
+    return load_deck("frigate")
+
+
+def wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def test_packaged_values_are_the_documented_ones(aircraft, deck):
+    """The hand calculations below use the design's numbers: check the packaged files carry them."""
+    assert aircraft.helicopter_mass == M_HELI and aircraft.castor_mass == M_CASTOR
+    mains = [t for t in aircraft.tires if not t.on_castor]
+    tails = [t for t in aircraft.tires if t.on_castor]
+    assert sorted(t.position for t in mains) == [(X_MAIN, -Y_MAIN), (X_MAIN, Y_MAIN)]
+    assert aircraft.castor_pivot == (X_PIVOT, 0.0)
+    assert aircraft.castor_cm_from_pivot == (-CASTOR_CM_AFT, 0.0)
+    for t in tails:
+        pos = aircraft.tire_position_in_helicopter_frame(t)
+        assert pos[0] == pytest.approx(X_PIVOT - TRAIL, abs=1e-12)
+        assert abs(pos[1]) == pytest.approx(Y_TAIL, abs=1e-12)
+    assert aircraft.probe_position == (X_PROBE, 0.0)
+    assert aircraft.drag_area[0] == AREA_X
+    assert aircraft.probe_soft_stiffness == (K_SOFT, K_SOFT)
+    assert aircraft.probe_clearance == (CLEARANCE, CLEARANCE)
+    assert aircraft.probe_damping == (DAMPING, DAMPING)
+    assert (deck.rolling_resistance, deck.rolling_smoothing, deck.air_density) == (MU_RR, BETA_T, RHO)
+    assert (deck.rsd_max_force, deck.float_time_constant, deck.gravity) == (F_RSD_MAX, TAU_FLOAT, G)
+    assert deck.rsd_max_speed == (0.25, 0.10) and deck.rsd_max_acceleration == (0.25, 0.25)
+
+
+# ======================================================================================= 1. statics
+def hand_static_loads() -> tuple[float, float]:
+    """Per-tire static load of a main and of a tail tire, N, from the 3-station statics by hand.
+
+    Vertical: F_main_station + F_tail_station = m g.  Pitch moments about the helicopter c.m. (helicopter
+    weight there, castor weight at its own c.m. x_c): F_main x_main + F_tail x_tail = m_c g x_c.
+    Roll: symmetric gear, c.m. on the centreline -> equal left/right, dual tail tires share equally."""
+    x_tail = X_PIVOT - TRAIL
+    x_c = X_PIVOT - CASTOR_CM_AFT
+    f_tail = G * (M_TOTAL * X_MAIN - M_CASTOR * x_c) / (X_MAIN - x_tail)
+    f_main = M_TOTAL * G - f_tail
+    return f_main / 2.0, f_tail / 2.0
+
+
+def test_static_tire_loads_match_hand_statics(aircraft, deck):
+    main, tail = hand_static_loads()
+    expected = np.array([main if not t.on_castor else tail for t in aircraft.tires])
+    np.testing.assert_allclose(aircraft.static_tire_loads(G), expected, rtol=1e-12)
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset()
+    np.testing.assert_allclose(plant.tire_normal_load[0], expected, rtol=1e-12)
+    plant.step(100)  # level deck, at rest: the loads stay
+    np.testing.assert_allclose(plant.tire_normal_load[0], expected, rtol=1e-12)
+
+
+def test_static_tire_loads_balance_weight_and_moments(aircraft):
+    loads = aircraft.static_tire_loads(G)
+    weight = aircraft.total_mass * G
+    assert loads.sum() == pytest.approx(weight, rel=1e-12)
+    # moment about the helicopter c.m. of the tire reactions and the two weights (castor at its c.m.)
+    moment = np.zeros(2)
+    for tire, f in zip(aircraft.tires, loads):
+        moment += f * aircraft.tire_position_in_helicopter_frame(tire)
+    moment -= aircraft.castor_mass * G * aircraft.castor_cm_in_helicopter_frame()
+    assert np.all(np.abs(moment) < 1e-9 * weight)
+    assert np.all(loads > 0)
+
+
+# ======================================================================================= 2. steady tow
+def hand_tow_force(speed: float, wind_x: float) -> float:
+    """Fore-aft probe force for a steady straight tow at `speed` in a deck-x wind, N, by hand:
+    rolling resistance mu_rr F_z (1 - exp(-beta_t v)) summed over the tires (sum F_z = m g), plus the drag
+    0.5 rho V|V| A_x of the air velocity relative to the aircraft V = wind - speed (Eq 16, 38)."""
+    rolling = MU_RR * M_TOTAL * G * (1.0 - math.exp(-BETA_T * speed))
+    v_air = wind_x - speed
+    drag = 0.5 * RHO * v_air * abs(v_air) * AREA_X  # force on the aircraft along +x
+    return rolling - drag
+
+
+@pytest.mark.parametrize("wind_x", [0.0, -10.0, 10.0])
+def test_steady_tow_force_is_rolling_resistance_plus_drag(aircraft, deck, wind_x):
+    plant = Plant(aircraft, deck, num_envs=1, dt=0.01)
+    plant.reset()
+    plant.set_wind(wind_x, 0.0)
+    plant.set_rsd_velocity(0.25, 0.0)
+    plant.step(2000)  # 20 s: 1 s ramp, then the probe transient dies out; 5 m of the 24 m travel
+    expected = hand_tow_force(0.25, wind_x)
+    assert plant.qd[0, 0] == pytest.approx(0.25, rel=1e-6)
+    assert plant.probe_force[0, 0] == pytest.approx(expected, rel=0.01)
+    assert abs(plant.probe_force[0, 1]) < 1e-6 * expected
+    assert abs(plant.q[0, 2]) < 1e-9 and abs(plant.q[0, 3]) < 1e-9  # straight, castor trailing
+    # every tire carries its own share: F_x = -mu_rr F_z (1 - exp(-beta_t v)) on each
+    np.testing.assert_allclose(plant.tire_longitudinal_force[0],
+                               -MU_RR * aircraft.static_tire_loads(G) * (1.0 - math.exp(-BETA_T * 0.25)),
+                               rtol=1e-6)
+
+
+# ======================================================================================= 3. castor
+def tow(plant: Plant, vx: float, seconds: float) -> None:
+    plant.set_rsd_velocity(vx, 0.0)
+    plant.step(round(seconds / plant.dt))
+
+
+@pytest.mark.parametrize("start_deg", [90.0, -90.0])
+def test_free_castor_at_90_deg_trails_after_a_short_forward_tow(aircraft, deck, start_deg):
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(castor_angle=math.radians(start_deg))
+    tow(plant, 0.25, 9.0)  # about 2.1 m
+    assert plant.q[0, 0] > 2.0
+    assert abs(math.degrees(wrap(plant.q[0, 3]))) < 2.0
+
+
+def test_free_castor_mirror_symmetry(aircraft, deck):
+    """Starting at +90 and -90 deg are mirror images: y, psi, gamma and F_y change sign, x does not."""
+    runs = []
+    for start in (90.0, -90.0):
+        plant = Plant(aircraft, deck, num_envs=1)
+        plant.reset(castor_angle=math.radians(start))
+        tow(plant, 0.25, 9.0)
+        runs.append((plant.q[0].copy(), plant.probe_force[0].copy()))
+    (qa, fa), (qb, fb) = runs
+    np.testing.assert_allclose(qa * [1, -1, -1, -1], qb, atol=1e-9)
+    np.testing.assert_allclose(fa * [1, -1], fb, atol=1e-6)
+
+
+def test_free_castor_near_180_deg_swings_round_to_trail_when_towed_forward(aircraft, deck):
+    """Castor pointing forward (180 deg) is an unstable equilibrium for a forward tow: exactly 180 deg
+    it stays only by symmetry (not tested); perturbed to 175 deg it swings round and trails."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(castor_angle=math.radians(175.0))
+    tow(plant, 0.25, 10.0)
+    assert abs(math.degrees(wrap(plant.q[0, 3]))) < 2.0
+
+
+@pytest.mark.parametrize("start_deg", [90.0, 180.0, 170.0])
+def test_free_castor_trails_forward_of_the_pivot_when_backing(aircraft, deck, start_deg):
+    """Backing (-x), trailing means the tail wheel ahead of the pivot in the helicopter frame: 180 deg."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(x=15.0, castor_angle=math.radians(start_deg))
+    tow(plant, -0.25, 12.0)
+    assert abs(math.degrees(wrap(plant.q[0, 3] - math.pi))) < 2.0
+
+
+def yaw_rate_fit(plant: Plant, vx: float, t_from: float, t_to: float) -> float:
+    plant.set_rsd_velocity(vx, 0.0)
+    t, psi = [], []
+    while plant.time[0] < t_to - 1e-9:
+        plant.step(50)
+        t.append(plant.time[0])
+        psi.append(plant.q[0, 2])
+    t, psi = np.array(t), np.array(psi)
+    sel = t >= t_from - 1e-9
+    return float(np.polyfit(t[sel], np.log(np.abs(psi[sel])), 1)[0])
+
+
+def test_forward_tow_with_free_castor_diverges_like_a_reversing_trailer(aircraft, deck):
+    """Towed nose-first from a probe 1.40 m behind the main axle, with the castor free, the aircraft is a
+    single-axle trailer pushed backwards. Kinematics (no main-tire side slip, probe held on the track):
+    l psi' = v sin(psi), so a small heading error grows as exp(v t / l), v / l = 0.25 / 1.40 = 0.179 /s.
+    Tire compliance lowers the rate a little: 10 % tolerance."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(heading=math.radians(0.01))
+    rate = yaw_rate_fit(plant, 0.25, 10.0, 25.0)
+    assert rate == pytest.approx(0.25 / (X_MAIN - X_PROBE), rel=0.10)
+
+
+def test_backing_with_free_castor_is_directionally_stable(aircraft, deck):
+    """Backing, the same kinematics give l psi' = -v sin(psi): the heading error decays at v / l."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(x=15.0, heading=math.radians(2.0), castor_angle=math.pi)
+    rate = yaw_rate_fit(plant, -0.25, 5.0, 25.0)
+    assert rate == pytest.approx(-0.25 / (X_MAIN - X_PROBE), rel=0.10)
+
+
+# ======================================================================================= 4. castor lock
+def test_locked_castor_holds_exactly_under_side_load(aircraft, deck):
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(castor_angle=0.0, castor_mode=1)
+    assert plant.castor_locked[0]
+    plant.set_rsd_velocity(0.0, 0.10)  # push the aircraft sideways at the probe
+    side_loads = []
+    for _ in range(40):  # 0.4 s: 20 mm of claw travel, below the RSD force limit
+        plant.step(1)
+        assert plant.q[0, 3] == 0.0 and plant.qd[0, 3] == 0.0
+        assert plant.castor_locked[0]
+        side_loads.append(plant.lock_side_load[0])
+    assert side_loads[-1] > 1000.0
+    assert not plant.force_limited[0]
+    plant.set_rsd_velocity(0.0, 0.0)
+    for _ in range(20):  # hold the deflected aircraft until it is at rest
+        plant.step(100)
+        assert plant.q[0, 3] == 0.0
+    assert np.all(np.abs(plant.qd[0]) < 1e-9)
+    # Static castor about its pivot: the lock carries the moment of the tail tires' side forces, which
+    # act at the trail (their rolling resistance is zero at rest), so side load = |sum F_y,tail|.
+    tail = [i for i, t in enumerate(aircraft.tires) if t.on_castor]
+    tail_side = abs(plant.tire_lateral_force[0, tail].sum())
+    assert tail_side > 1000.0
+    assert plant.lock_side_load[0] == pytest.approx(tail_side, rel=1e-6)
+    assert abs(plant.joint_moment[0]) == pytest.approx(TRAIL * tail_side, rel=1e-6)
+
+
+def test_the_same_push_turns_a_free_castor(aircraft, deck):
+    """Control for the lock test: without the lock the same side push does turn the castor."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(castor_angle=0.0, castor_mode=0)
+    plant.set_rsd_velocity(0.0, 0.10)
+    plant.step(40)
+    assert abs(math.degrees(plant.q[0, 3])) > 1.0
+    assert plant.lock_side_load[0] == 0.0
+
+
+# ======================================================================================= 5. RSD limits
+def run_force_limited_push(plant: Plant, fmax: float, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    forces, flags = np.empty(steps), np.empty(steps, dtype=bool)
+    for k in range(steps):
+        plant.step(1)
+        forces[k] = np.hypot(*plant.probe_force[0])
+        flags[k] = plant.force_limited[0]
+    return forces, flags
+
+
+@pytest.mark.parametrize("fmax", [F_RSD_MAX, 5000.0])
+def test_rsd_force_limit_against_a_held_aircraft(aircraft, deck, fmax):
+    """Castor locked, the claw drives laterally into the aircraft; the tires could take up to
+    mu m g = 70 kN before sliding, so the claw must yield at the RSD limit."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.params[:, L.P_RSD_FORCE_MAX] = fmax
+    plant.reset(castor_mode=1)
+    plant.set_rsd_velocity(0.0, 0.10)
+    forces, flags = run_force_limited_push(plant, fmax, 300)
+    assert forces.max() <= fmax * (1.0 + 1e-6)
+    assert flags.any()
+    assert not flags[:5].any()  # the first 50 ms are far below the limit (0.3 mm of claw travel)
+    assert flags[forces >= fmax * (1.0 - 1e-6)].all()  # at the limit -> reported
+    assert forces[flags].min() >= 0.9 * fmax  # reported only near the limit
+
+
+def hand_creep_speed(fmax: float) -> float:
+    """Steady tow speed, m/s, at which rolling resistance + drag equal the RSD force limit (Newton)."""
+    u = 0.05
+    for _ in range(50):
+        f = MU_RR * M_TOTAL * G * (1.0 - math.exp(-BETA_T * u)) + 0.5 * RHO * u * u * AREA_X - fmax
+        df = MU_RR * M_TOTAL * G * BETA_T * math.exp(-BETA_T * u) + RHO * u * AREA_X
+        u -= f / df
+    return u
+
+
+@pytest.mark.parametrize("fmax", [1500.0, 1000.0])
+def test_force_limited_tow_creeps_where_resistance_equals_the_limit(aircraft, deck, fmax):
+    """With the limit below the rolling resistance at 0.25 m/s (2192 N) the claw yields and the aircraft
+    settles at the speed where mu_rr m g (1 - exp(-beta_t u)) + drag = F_max."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.params[:, L.P_RSD_FORCE_MAX] = fmax
+    plant.reset()
+    plant.set_rsd_velocity(0.25, 0.0)
+    plant.step(2000)
+    assert plant.force_limited[0]
+    assert np.hypot(*plant.probe_force[0]) == pytest.approx(fmax, rel=1e-6)
+    assert plant.qd[0, 0] == pytest.approx(hand_creep_speed(fmax), rel=1e-4)
+
+
+def test_claw_velocity_reports_the_yielding_claw(aircraft, deck):
+    """claw_velocity is documented as the claw velocity 'after float, limits and yield': while the claw
+    yields in a force-limited tow it moves with the aircraft, so that is what must be reported."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.params[:, L.P_RSD_FORCE_MAX] = 1500.0
+    plant.reset()
+    plant.set_rsd_velocity(0.25, 0.0)
+    plant.step(1500)
+    before = plant.claw_position[0].copy()
+    plant.step(1)
+    actual = (plant.claw_position[0] - before) / plant.dt
+    assert actual[0] == pytest.approx(hand_creep_speed(1500.0), rel=1e-3)
+    assert plant.claw_velocity[0, 0] == pytest.approx(actual[0], rel=1e-2)
+
+
+@pytest.mark.parametrize(
+    ("start", "command", "axis", "bound"),
+    [
+        ({"x": 19.0}, (0.25, 0.0), 0, 1),  # fore-aft, into the hangar end of the travel
+        ({"x": -2.0}, (-0.25, 0.0), 0, 0),
+        ({"y": 1.3}, (0.0, 0.10), 1, 1),  # lateral, to port
+        ({"y": -1.3}, (0.0, -0.10), 1, 0),
+    ],
+)
+def test_claw_stays_in_its_travel_and_reports_the_limit(aircraft, deck, start, command, axis, bound):
+    box = np.array([deck.rsd_travel_x, deck.rsd_travel_y])  # [[x_min, x_max], [y_min, y_max]]
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(**start)
+    plant.set_rsd_velocity(*command)
+    hits, at_limit, speeds, gaps = [], [], [], []
+    for _ in range(1200):
+        plant.step(1)
+        c = plant.claw_position[0]
+        assert box[0, 0] <= c[0] <= box[0, 1] and box[1, 0] <= c[1] <= box[1, 1]
+        hits.append(plant.travel_limit_hit[0])
+        # "at the limit": within the contact distance the integrator documents (TRAVEL_CONTACT, 5 mm)
+        at_limit.append(abs(c[axis] - box[axis, bound]) <= 0.005)
+        speeds.append(abs(plant.claw_velocity[0, axis]))
+        gaps.append(abs(c[axis] - box[axis, bound]))
+    hits, at_limit = np.array(hits), np.array(at_limit)
+    assert at_limit[-1] and hits[-1]  # pressed against the limit and reported as such
+    assert not hits[~at_limit].any()  # never reported away from it
+    first = int(np.argmax(at_limit))
+    assert first > 100 and at_limit[first:].all()  # reached after travelling, then held there
+    # The RSD brakes at its acceleration limit before the travel end: it arrives (almost) at rest instead
+    # of stopping dead from full speed (hand bound: a few steps of braking, a dt each).
+    amax = deck.rsd_max_acceleration[axis]
+    arrive = int(np.argmax(np.array(gaps) < 1e-4))
+    assert gaps[arrive] < 1e-4
+    assert speeds[arrive] <= 3 * amax * plant.dt
+
+
+# ======================================================================================= 6. float
+def test_float_relieves_the_lateral_deflection_exponentially(aircraft, deck):
+    """Float law R_RSD,y' = R_P,y' - (R_RSD,y - R_P,y) / tau: the deflection e = R_RSD,y - R_P,y obeys
+    e' = -e / tau whatever the aircraft does, so e(t) = e0 exp(-t / tau)."""
+    e0 = 0.020  # m: 20.5 kN on the probe, below the RSD limit
+    plant = Plant(aircraft, deck, num_envs=1, dt=0.01)
+    plant.reset(claw=(X_PROBE, e0))
+    assert plant.probe_deflection[0, 1] == pytest.approx(e0, abs=1e-15)
+    f0 = plant.probe_force[0, 1]
+    assert f0 == pytest.approx(K_SOFT * CLEARANCE + 2.0e6 * (e0 - CLEARANCE), rel=1e-12)  # bilinear, Eq 32
+    plant.set_float(True)
+    for t in (0.1, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0):
+        plant.step(round((t - plant.time[0]) / plant.dt))
+        assert plant.time[0] == pytest.approx(t, abs=1e-9)
+        e = plant.claw_position[0, 1] - plant.probe_position[0, 1]
+        assert e == pytest.approx(e0 * math.exp(-plant.time[0] / TAU_FLOAT), rel=1e-3)
+        if t >= 1.0:
+            # inside the clearance the probe force is F_y = K_soft e + C e' = e (K_soft - C / tau)
+            assert np.hypot(*plant.probe_deflection[0]) < CLEARANCE
+            assert plant.probe_force[0, 1] == pytest.approx(e * (K_SOFT - DAMPING / TAU_FLOAT), rel=1e-6)
+    assert abs(plant.probe_force[0, 1]) < 1e-3 * f0  # relieved
+
+
+# ======================================================================================= 7. convergence
+def load_benchmark():
+    spec = importlib.util.spec_from_file_location("heliman_convergence_benchmark", BENCHMARK)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_halving_the_default_step_changes_the_trajectory_by_under_half_a_percent(aircraft, deck):
+    """The 60 s convergence trajectory of benchmarks/convergence.py (yawed start, lateral straightening,
+    fore-aft traverse and backing with float toggles, castor free): DESIGN.md's criterion for dt."""
+    bench = load_benchmark()
+    coarse = bench.run_trajectory(0.01, aircraft, deck)
+    fine = bench.run_trajectory(0.005, aircraft, deck)
+    # the trajectory is a real test: it yaws, swings the castor round and loads the probe
+    assert np.ptp(fine["psi"]) > math.radians(20.0)
+    assert np.ptp(fine["gamma"]) > math.radians(150.0)
+    assert np.ptp(fine["probe_fx"]) > 5000.0 and np.ptp(fine["probe_fy"]) > 5000.0
+    errors = bench.relative_errors(coarse, fine)
+    assert set(errors) == {"x", "y", "psi", "gamma", "probe_fx", "probe_fy"}
+    for name, err in errors.items():
+        assert err < 0.005, f"{name}: {100 * err:.3g} % change when halving dt = 0.01 s"
+
+
+# ======================================================================================= 8-9. batches
+N_BATCH = 5
+BATCH_INITIAL = {
+    "x": np.array([0.0, 1.0, 2.0, -1.0, 5.0]),
+    "y": np.array([0.0, 0.2, -0.3, 0.1, 0.0]),
+    "heading": np.radians([0.0, 5.0, -10.0, 20.0, 3.0]),
+    "castor_angle": np.radians([0.0, 90.0, -45.0, 170.0, 10.0]),
+    "castor_mode": np.array([0, 0, 1, 0, 0]),
+}
+
+
+def batch_inputs(k: int):
+    """Different, time-varying inputs per env at outer step k."""
+    i = np.arange(N_BATCH)
+    vx = 0.25 * np.sin(0.01 * k + i)
+    vy = 0.10 * np.cos(0.013 * k + 2.0 * i)
+    float_on = (k // 100 + i) % 3 == 0
+    wind_x = np.array([-10.0, 0.0, 5.0, -3.0, 8.0]) * (k > 200)
+    wind_y = np.array([0.0, 3.0, -2.0, 1.0, 0.0])
+    mode = np.where((k > 300) & (i == 1), 1, BATCH_INITIAL["castor_mode"])
+    return vx, vy, float_on, wind_x, wind_y, mode
+
+
+def apply_inputs(plant: Plant, k: int, env: int | None = None) -> None:
+    vx, vy, float_on, wind_x, wind_y, mode = batch_inputs(k)
+    sel = slice(None) if env is None else env
+    plant.set_rsd_velocity(vx[sel], vy[sel])
+    plant.set_float(float_on[sel])
+    plant.set_wind(wind_x[sel], wind_y[sel])
+    plant.set_castor_mode(mode[sel])
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_batch_env_equals_a_single_env_bit_for_bit(aircraft, deck, parallel):
+    batch = Plant(aircraft, deck, num_envs=N_BATCH, parallel=parallel)
+    batch.reset(**BATCH_INITIAL)
+    singles = [Plant(aircraft, deck, num_envs=1) for _ in range(N_BATCH)]
+    for i, single in enumerate(singles):
+        single.reset(**{key: value[i] for key, value in BATCH_INITIAL.items()})
+    for k in range(500):  # 500 x 2 steps of 0.01 s
+        apply_inputs(batch, k)
+        batch.step(2)
+        for i, single in enumerate(singles):
+            apply_inputs(single, k, env=i)
+            single.step(2)
+    assert len({tuple(np.round(batch.q[i], 6)) for i in range(N_BATCH)}) == N_BATCH  # envs really differ
+    for i, single in enumerate(singles):
+        assert np.array_equal(batch.state[i], single.state[0]), f"env {i} state"
+        assert np.array_equal(batch.outputs[i], single.outputs[0]), f"env {i} outputs"
+        assert np.array_equal(batch.tire_props[i], single.tire_props[0]), f"env {i} tire properties"
+
+
+def run_recorded(plant: Plant, k0: int, n: int) -> np.ndarray:
+    rows = []
+    for k in range(k0, k0 + n):
+        apply_inputs(plant, k)
+        plant.step(3)
+        rows.append(np.concatenate([plant.state.ravel(), plant.outputs.ravel()]))
+    return np.array(rows)
+
+
+def test_snapshot_restore_reproduces_the_continuation_bit_for_bit(aircraft, deck):
+    plant = Plant(aircraft, deck, num_envs=N_BATCH)
+    plant.reset(**BATCH_INITIAL)
+    run_recorded(plant, 0, 150)
+    snap = plant.snapshot()
+    first = run_recorded(plant, 150, 200)
+    plant.restore(snap)
+    second = run_recorded(plant, 150, 200)
+    assert np.array_equal(first, second)
+    # restoring into a fresh plant continues the same way
+    other = Plant(aircraft, deck, num_envs=N_BATCH)
+    other.restore(snap)
+    assert np.array_equal(run_recorded(other, 150, 200), first)
+
+
+def test_snapshot_of_one_env_restored_into_another(aircraft, deck):
+    plant = Plant(aircraft, deck, num_envs=N_BATCH)
+    plant.reset(**BATCH_INITIAL)
+    run_recorded(plant, 0, 100)
+    snap = plant.snapshot(env_ids=1)
+    plant.restore(snap, env_ids=3)
+    assert np.array_equal(plant.state[3], plant.state[1])
+    plant.step(200)  # the same inputs now held in both (restore copies the inputs too)
+    assert np.array_equal(plant.state[3], plant.state[1])
+    assert np.array_equal(plant.outputs[3], plant.outputs[1])
+
+
+def test_fresh_plants_are_deterministic(aircraft, deck):
+    runs = []
+    for _ in range(2):
+        plant = Plant(aircraft, deck, num_envs=N_BATCH)
+        plant.reset(**BATCH_INITIAL)
+        runs.append(run_recorded(plant, 0, 300))
+    assert np.all(np.isfinite(runs[0]))
+    assert np.array_equal(runs[0], runs[1])
