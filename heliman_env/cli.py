@@ -12,6 +12,12 @@ def _simulate(args: argparse.Namespace) -> int:
     return run_simulate_cli(args)
 
 
+def _play(args: argparse.Namespace) -> int:
+    from .sim.play import run_play_cli
+
+    return run_play_cli(args)
+
+
 def _speed(args: argparse.Namespace) -> int:
     from .speed import run_speed_cli
 
@@ -27,9 +33,24 @@ def build_parser() -> argparse.ArgumentParser:
                      help="scenario TOML file or packaged scenario name (default: %(default)s)")
     sim.add_argument("--out", default="runs/simulate", help="output folder (default: %(default)s)")
     sim.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    src = sim.add_mutually_exclusive_group()
+    src.add_argument("--controls", default=None, help="control table CSV (overrides the scenario's control)")
+    src.add_argument("--controller", default=None,
+                     help="drive with a controller: pid, lqr, operator, zero, random or module:Class")
+    sim.add_argument("--plot", action="store_true", default=True, help="write history.png (default)")
     sim.add_argument("--no-plot", action="store_true", help="skip the plots")
+    sim.add_argument("--video", action="store_true", help="also write an animation of the top-down view")
     sim.add_argument("--duration", type=float, default=None, help="override the scenario duration, s")
     sim.set_defaults(func=_simulate)
+
+    play = sub.add_parser("play", help="fly the RSD interactively (gamepad or keyboard) and record the inputs")
+    play.add_argument("scenario", nargs="?", default="default", help="scenario TOML file or packaged name")
+    play.add_argument("--out", default="runs/play", help="output folder (default: %(default)s)")
+    play.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    play.add_argument("--duration", type=float, default=None, help="override the scenario duration, s")
+    play.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
+    play.add_argument("--headless", action="store_true", help="SDL dummy driver, no pacing (tests, CI)")
+    play.set_defaults(func=_play)
 
     speed = sub.add_parser("speed", help="benchmark the plant (and envs) on this machine")
     speed.add_argument("--quick", action="store_true", help="fewer repetitions (smoke run)")

@@ -449,7 +449,7 @@ def kernel_rate(ht: HandTire, u: float, v: float, mu: float = MU) -> Rate:
     """The kernel with hand-computed tire properties, for hub velocity (u, v) in the tire frame."""
 
     def rate(d: float) -> float:
-        return T.lateral_deflection_rate(d, u, v, ht.k, ht.lu, ht.ly, ht.n, ht.load, mu)
+        return T.lateral_deflection_rate(d, u, v, ht.k, ht.lu, ht.n, ht.load, mu)
 
     return rate
 
@@ -472,17 +472,19 @@ def test_constant_slip_converges_to_fss(frac: float, u: float) -> None:
     assert ht.k * d_neg[-1] == pytest.approx(f_hand, rel=1e-4)
 
 
-def test_build_up_uses_yawed_length_and_relaxation_uses_unyawed_length() -> None:
+def test_build_up_uses_passive_length_and_relaxation_uses_unyawed_length() -> None:
+    # Build-up over the secant length F_ss / (K tan psi) (docs/model.md, tire transient).
     ht = hand_main(MAIN_STATIC)
     u = 1.0
     psi = 0.5 * 1.5 * MU * ht.load / ht.n
     v = u * math.tan(psi)
     d_ss = -hand_fss(ht.n, ht.load, MU, psi) / ht.k
-    dx = ht.ly / 200.0
-    d = rk4(kernel_rate(ht, u, v), 0.0, dx / u, 1000)  # 5 L_y
+    build = hand_fss(ht.n, ht.load, MU, psi) / (ht.k * math.tan(psi))  # secant length by hand
+    dx = build / 200.0
+    d = rk4(kernel_rate(ht, u, v), 0.0, dx / u, 1000)  # 5 build-up lengths
     for i in (100, 200, 400, 1000):
         x = i * dx
-        assert (d[i] - d_ss) / (0.0 - d_ss) == pytest.approx(math.exp(-x / ht.ly), rel=1e-6)
+        assert (d[i] - d_ss) / (0.0 - d_ss) == pytest.approx(math.exp(-x / build), rel=1e-6)
     # From beyond d_ss (still below sliding) the deflection relaxes back toward d_ss over L_u.
     d0 = 1.3 * d_ss  # |F_ss| / (mu F_z) = 0.6875 at phi = 0.75, so 1.3 d_ss is still below sliding
     assert abs(ht.k * d0) < MU * ht.load
@@ -491,6 +493,31 @@ def test_build_up_uses_yawed_length_and_relaxation_uses_unyawed_length() -> None
     for i in (100, 200, 400, 1000):
         x = i * dx
         assert (d[i] - d_ss) / (d0 - d_ss) == pytest.approx(math.exp(-x / ht.lu), rel=1e-6)
+
+
+@pytest.mark.parametrize("frac", [1e-6, 0.1, 0.5, 0.9, 1.0, 3.0])
+def test_build_up_from_rest_follows_the_hub_travel(frac: float) -> None:
+    # From d = 0 the deflection grows exactly as fast as the hub moves sideways, at any slip (passivity),
+    # and the secant length tends to L_y + L_h at small slip.
+    ht = hand_main(MAIN_STATIC)
+    u = 0.5
+    v = u * math.tan(frac * 1.5 * MU * ht.load / ht.n)
+    assert T.lateral_deflection_rate(0.0, u, v, ht.k, ht.lu, ht.n, ht.load, MU) == pytest.approx(-v, rel=1e-12)
+    if frac < 1e-3:
+        psi = math.atan(v / u)
+        assert hand_fss(ht.n, ht.load, MU, psi) / (ht.k * math.tan(psi)) == pytest.approx(ht.ly + ht.lh, rel=1e-5)
+
+
+@pytest.mark.parametrize("psi_frac", [0.2, 0.8, 1.5])
+@pytest.mark.parametrize("d_frac", [-1.2, -0.5, 0.3, 0.9])
+def test_transient_is_passive(psi_frac: float, d_frac: float) -> None:
+    # d (d' + v) <= 0: the spring energy 1/2 K d^2 never rises faster than the hub's work on the tire.
+    ht = hand_main(MAIN_STATIC)
+    u = 0.4
+    v = u * math.tan(psi_frac * 1.5 * MU * ht.load / ht.n)
+    d = d_frac * MU * ht.load / ht.k
+    rate = T.lateral_deflection_rate(d, u, v, ht.k, ht.lu, ht.n, ht.load, MU)
+    assert d * (rate + v) <= 1e-15
 
 
 def test_slip_beyond_sliding_holds_at_friction_limit() -> None:

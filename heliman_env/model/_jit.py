@@ -2,11 +2,54 @@
 
 With ``NUMBA_DISABLE_JIT=1`` numba returns the plain Python functions, so the very same code runs
 interpreted: that is how the compiled/interpreted ratio of ``heliman speed`` is measured.
+
+numba's on-disk cache checks only the source file of the function it caches, so a kernel that inlines a
+function from another file (integrator -> dynamics -> tire) would keep running stale code after that
+file is edited. On import, a hash of every compiled source file of the package is compared with the one
+stored beside the caches; on a mismatch the package's cache files are removed before anything compiles.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 from numba import njit
+
+_PACKAGE = Path(__file__).resolve().parent.parent
+# The modules that hold @jit kernels or constants compiled into them, by folder.
+_COMPILED_SOURCES = {
+    "model": ("_jit", "layout", "tire", "castor", "probe", "aero", "deck_motion", "dynamics", "integrator"),
+    "envs": ("geometry", "kernels"),
+}
+
+
+def _invalidate_stale_caches() -> None:
+    files = [_PACKAGE / folder / f"{name}.py" for folder, names in _COMPILED_SOURCES.items() for name in names]
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()[:16]
+    for folder in _COMPILED_SOURCES:
+        cache = _PACKAGE / folder / "__pycache__"
+        stamp = cache / "numba-sources.sha"
+        try:
+            if stamp.read_text() == digest:
+                continue
+        except OSError:
+            pass
+        for old in (*cache.glob("*.nbi"), *cache.glob("*.nbc")):
+            try:
+                old.unlink()
+            except OSError:
+                pass  # another process removed it, or a read-only install: numba then recompiles
+        try:
+            cache.mkdir(exist_ok=True)
+            stamp.write_text(digest)
+        except OSError:
+            pass
+
+
+if os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0"):
+    _invalidate_stale_caches()
 
 jit = njit(cache=True, fastmath=False, error_model="numpy")
 """Scalar kernels: compiled, cached on disk, NumPy error model (no Python exceptions on x/0)."""

@@ -252,7 +252,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
         ftx = 0.0
         fty = 0.0
         if tires_on:
-            ddot = lateral_deflection_rate(d, ut, vt, k, tp[i, L.T_LU], tp[i, L.T_LY], tp[i, L.T_CORNERING],
+            ddot = lateral_deflection_rate(d, ut, vt, k, tp[i, L.T_LU], tp[i, L.T_CORNERING],
                                            load, mu)
             fty = lateral_force(k, d, p[base + L.TIRE_DAMPING], ddot, load, mu)
             ftx = rolling_resistance(ut, p[L.P_MU_RR], load, p[L.P_RR_SMOOTHING])

@@ -177,7 +177,6 @@ def lateral_deflection_rate(
     lateral_velocity,
     stiffness,
     unyawed_length,
-    yawed_length,
     cornering_power_value,
     load,
     mu,
@@ -185,8 +184,14 @@ def lateral_deflection_rate(
     """Rate of the lateral deflection d, m/s: the consistent transient replacing Eqs (26)-(30).
 
     d' = -(|u|/L)(d - d_ss(psi)) - (v - |u| tan psi_c), d_ss = -F_ss/K_y (26), psi_c = clip(psi, +-psi_sat),
-    L = L_y while |d| builds toward d_ss (force generation, Eq 28) and L_u while it relaxes (Eq 27);
-    held at the sliding limit |K_y d| = mu F_z (30) when it would grow past it."""
+    held at the sliding limit |K_y d| = mu F_z (30) when it would grow past it. L = L_u while d relaxes
+    toward d_ss (Eq 27) and, while it builds (force generation, Eq 28), the secant length
+    L_b = F_ss(psi) / (K_y tan psi_c), which is N/K_y = L_y + L_h at small slip.
+
+    Why L_b: with F = K_y d the tire is passive (never returns more work to the hub than it took) only if
+    d (d' + v) <= 0; with the build-up length L_b the build-up law reduces to d' = -(|u|/L_b) d - v, which
+    satisfies it exactly and still settles at d_ss (property a). Eq 28's L_y would charge the tire
+    1 + L_h/L_y times faster than the hub moves (docs/model.md, tire transient)."""
     u = abs(longitudinal_velocity)
     v = lateral_velocity
     psi = slip_angle(longitudinal_velocity, lateral_velocity)
@@ -194,7 +199,11 @@ def lateral_deflection_rate(
     psi_c = min(max(psi, -psi_sat), psi_sat)
     d_ss = -steady_state_lateral_force(cornering_power_value, load, mu, psi) / stiffness
     building = d_ss * (d_ss - deflection) > 0.0
-    length = yawed_length if building else unyawed_length
+    if building:
+        tan_c = math.tan(psi_c)
+        length = -d_ss / tan_c if tan_c != 0.0 else cornering_power_value / stiffness
+    else:
+        length = unyawed_length
     rate = -(u / length) * (deflection - d_ss) - (v - u * math.tan(psi_c))
     if abs(stiffness * deflection) >= mu * load and rate * deflection > 0.0:
         rate = 0.0

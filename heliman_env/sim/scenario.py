@@ -14,7 +14,8 @@ from typing import Any
 
 from ..model.params import ParameterError, _check, tomllib
 
-CONTROL_TYPES = ("constant",)
+CONTROL_TYPES = ("constant", "table", "controller")
+CONTROLLER_TASKS = ("straighten", "traverse", "stow")
 
 
 @dataclass(frozen=True)
@@ -24,15 +25,22 @@ class InitialState:
     heading: float = 0.0  # rad
     castor_angle: float = 0.0  # rad
     castor_mode: int = 0  # 0 free, k lock angle k-1
+    claw_offset: tuple[float, float] | None = None  # claw relative to the probe, deck frame, m (None: under it)
+    tire_deflections: tuple[float, ...] = ()  # initial lateral deflections per tire, m
+    tail_probe: bool = False  # tail probe engaged in the deck track
 
 
 @dataclass(frozen=True)
 class ControlSpec:
-    """How the RSD is driven. `constant`: fixed claw velocity command, float and castor mode."""
+    """How the RSD is driven: `constant` (fixed claw velocity command and float), `table` (a control table
+    file, path relative to the scenario) or `controller` (a baseline by name, for a task's observations)."""
 
     type: str = "constant"
     rsd_velocity: tuple[float, float] = (0.0, 0.0)
     float_on: bool = False
+    table: str = ""
+    controller: str = ""
+    task: str = "stow"
 
 
 @dataclass(frozen=True)
@@ -43,6 +51,7 @@ class Scenario:
     deck: str
     duration: float
     dt: float
+    control_period: float
     output_interval: float
     seed: int
     initial: InitialState
@@ -66,11 +75,14 @@ _TOP = {
     "deck": "str",
     "duration": "positive",
     "dt": "positive",
+    "control_period": "positive",
     "output_interval": "positive",
     "seed": "nonnegative",
 }
-_INITIAL = {"x": "float", "y": "float", "heading_deg": "float", "castor_deg": "float", "castor_mode": "str"}
-_CONTROL = {"type": "str", "rsd_velocity": "vec2", "float": "bool"}
+_INITIAL = {"x": "float", "y": "float", "heading_deg": "float", "castor_deg": "float", "castor_mode": "str",
+            "claw_offset": "vec2", "tire_deflections": "list", "tail_probe": "bool"}
+_CONTROL = {"type": "str", "rsd_velocity": "vec2", "float": "bool", "table": "str", "controller": "str",
+            "task": "str"}
 
 
 def _table(source: str, name: str, data: Any, schema: dict[str, str]) -> dict[str, Any]:
@@ -108,11 +120,21 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
     ctype = ctrl.get("type", "constant")
     if ctype not in CONTROL_TYPES:
         raise ParameterError(f"{source}: control.type = {ctype!r} is invalid: allowed {list(CONTROL_TYPES)}")
+    if ctype == "table" and not ctrl.get("table"):
+        raise ParameterError(f"{source}: control.type = 'table' needs control.table = 'FILE.csv'")
+    if ctype == "controller" and not ctrl.get("controller"):
+        raise ParameterError(f"{source}: control.type = 'controller' needs control.controller = 'NAME'")
+    task = ctrl.get("task", "stow")
+    if task not in CONTROLLER_TASKS:
+        raise ParameterError(f"{source}: control.task = {task!r} is invalid: allowed {list(CONTROLLER_TASKS)}")
     dt = top.get("dt", 0.01)
-    interval = top.get("output_interval", 0.1)
-    ratio = interval / dt
-    if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-        raise ParameterError(f"{source}: output_interval = {interval} must be a whole multiple of dt = {dt}")
+    period = top.get("control_period", 0.1)
+    interval = top.get("output_interval", period)
+    for name, value, base, base_name in (("control_period", period, dt, "dt"),
+                                         ("output_interval", interval, period, "control_period")):
+        ratio = value / base
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ParameterError(f"{source}: {name} = {value} must be a whole multiple of {base_name} = {base}")
     return Scenario(
         name=top.get("name", Path(source).stem),
         description=top.get("description", ""),
@@ -120,12 +142,17 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
         deck=top.get("deck", "frigate"),
         duration=top.get("duration", 60.0),
         dt=dt,
+        control_period=period,
         output_interval=interval,
         seed=int(top.get("seed", 0)),
-        initial=InitialState(init.get("x", 0.0), init.get("y", 0.0), math.radians(init.get("heading_deg", 0.0)),
-                             math.radians(init.get("castor_deg", 0.0)), mode),
+        initial=InitialState(
+            init.get("x", 0.0), init.get("y", 0.0), math.radians(init.get("heading_deg", 0.0)),
+            math.radians(init.get("castor_deg", 0.0)), mode, init.get("claw_offset"),
+            tuple(init.get("tire_deflections", ())), init.get("tail_probe", False),
+        ),
         wind=wind.get("velocity", (0.0, 0.0)),
-        control=ControlSpec(ctype, ctrl.get("rsd_velocity", (0.0, 0.0)), ctrl.get("float", False)),
+        control=ControlSpec(ctype, ctrl.get("rsd_velocity", (0.0, 0.0)), ctrl.get("float", False),
+                            ctrl.get("table", ""), ctrl.get("controller", ""), task),
         source=source,
         base_dir=base_dir,
     )

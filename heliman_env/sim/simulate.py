@@ -1,51 +1,171 @@
-"""`heliman simulate`: run a scenario on the plant, record its time history, write CSV, metadata, plots."""
+"""`heliman simulate`: run a scenario on the plant from a control source, record its time history, write
+CSV, metadata, plots and optionally an animation of the top-down view.
+
+Control sources (paper section II.B) share one interface, `command(t, plant) -> ControlCommand`, sampled
+at the start of every control period: constant commands, a table file (controls.ControlTable), a
+controller (a baseline by name, wired in by the CLI), or the interactive joystick (`heliman play`).
+"""
 
 from __future__ import annotations
 
 import argparse
 import time
 from dataclasses import asdict
+from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
 from .. import __version__
 from ..model import Plant, load_aircraft, load_deck
+from ..model import layout as L
+from .controls import ControlCommand, ControlTable
 from .plots import plot_history
 from .recorder import HistoryRecorder, RunFolder, write_json
 from .scenario import Scenario, load_scenario
 
 
+class ControlSource(Protocol):
+    """Anything that gives the command for the control period starting at time t."""
+
+    def command(self, t: float, plant: Plant) -> ControlCommand: ...
+
+
+class ConstantSource:
+    """The scenario's constant claw velocity and float."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        c = scenario.control
+        self.cmd = ControlCommand("rsd", vx=c.rsd_velocity[0], vy=c.rsd_velocity[1], float_on=c.float_on,
+                                  tail_probe=scenario.initial.tail_probe)
+
+    def command(self, t: float, plant: Plant) -> ControlCommand:
+        return self.cmd
+
+
+class TableSource:
+    """A control table file (RSD velocities, joystick through Fig 14, or probe forces)."""
+
+    def __init__(self, table: ControlTable) -> None:
+        self.table = table
+
+    def command(self, t: float, plant: Plant) -> ControlCommand:
+        return self.table.command(t, (plant.deck.rsd_max_speed[0], plant.deck.rsd_max_speed[1]))
+
+
+class Driver:
+    """Applies commands to a one-env plant: RSD or probe-force mode, float, the steer button's rising edge
+    stepping the castor mode (free -> lock 1 -> ... -> free), tail probe."""
+
+    def __init__(self, plant: Plant) -> None:
+        self.plant = plant
+        self.steer_prev = False
+
+    def apply(self, cmd: ControlCommand) -> None:
+        p = self.plant
+        if cmd.mode == "probe_force":
+            p.set_probe_force(cmd.fx, cmd.fy)
+        else:
+            p.set_rsd_velocity(cmd.vx, cmd.vy)
+            p.set_float(cmd.float_on)
+        if cmd.steer and not self.steer_prev:
+            n_locks = len(p.aircraft.lock_angles)
+            mode = int(p.inputs[0, L.U_CASTOR_MODE])
+            p.set_castor_mode((mode + 1) % (n_locks + 1))
+        self.steer_prev = cmd.steer
+        p.set_tail_probe(cmd.tail_probe)
+
+
 def build_plant(scenario: Scenario) -> Plant:
     """A one-env plant set to the scenario's initial state and wind."""
-    plant = Plant(load_aircraft(scenario.resolve(scenario.aircraft)), load_deck(scenario.resolve(scenario.deck)),
-                  num_envs=1, dt=scenario.dt)
+    aircraft = load_aircraft(scenario.resolve(scenario.aircraft))
+    deck = load_deck(scenario.resolve(scenario.deck))
+    plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)
     s = scenario.initial
-    plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode)
+    plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode,
+                claw=None if s.claw_offset is None else plant.probe_position[0] + np.array(s.claw_offset),
+                tire_deflections=np.array(s.tire_deflections) if s.tire_deflections else 0.0)
     plant.set_wind(*scenario.wind)
+    plant.set_tail_probe(s.tail_probe)
     return plant
 
 
-def run_scenario(
-    scenario: Scenario, duration: float | None = None, progress: bool = True
-) -> tuple[Plant, HistoryRecorder]:
-    """Run a scenario to its end; returns the plant and the recorded history (every output_interval)."""
-    plant = build_plant(scenario)
-    rec = HistoryRecorder(plant)
-    rec.sample()
-    substeps = round(scenario.output_interval / scenario.dt)
-    n_rows = round((duration or scenario.duration) / scenario.output_interval)
+def source_for(scenario: Scenario, controls: str | Path | None = None) -> ControlSource:
+    """The scenario's own control source, or a table file given on the command line."""
+    if controls is not None:
+        return TableSource(ControlTable(controls))
     c = scenario.control
-    plant.set_rsd_velocity(*c.rsd_velocity)
-    plant.set_float(c.float_on)
-    plant.set_castor_mode(scenario.initial.castor_mode)
+    if c.type == "table":
+        return TableSource(ControlTable(scenario.resolve(c.table)))
+    if c.type == "constant":
+        return ConstantSource(scenario)
+    raise ValueError(f"{scenario.source}: control.type = {c.type!r} needs a controller: run it with "
+                     "`heliman simulate SCENARIO --controller NAME`")
+
+
+class VideoWriter:
+    """Frames of the top-down view every `interval` s of simulated time, written as an animated GIF (or MP4
+    when imageio's ffmpeg plugin is installed)."""
+
+    def __init__(self, plant: Plant, interval: float = 0.5, size: tuple[int, int] = (640, 480)) -> None:
+        from .render import TopDownRenderer
+
+        self.renderer = TopDownRenderer(plant.aircraft, plant.deck, width=size[0], height=size[1])
+        self.interval = interval
+        self.next_time = 0.0
+        self.frames: list[np.ndarray] = []
+
+    def maybe_capture(self, plant: Plant, label: str) -> None:
+        if plant.time[0] + 1e-9 >= self.next_time:
+            self.frames.append(self.renderer.draw(plant, 0, extra_lines=[label]))
+            self.next_time += self.interval
+
+    def write(self, path_stem: Path) -> Path:
+        import imageio.v2 as imageio
+
+        self.renderer.close()
+        fps = 10
+        try:
+            import imageio_ffmpeg  # noqa: F401
+
+            path = path_stem.with_suffix(".mp4")
+            imageio.mimwrite(path, self.frames, fps=fps, macro_block_size=8)
+        except ImportError:
+            path = path_stem.with_suffix(".gif")
+            imageio.mimwrite(path, self.frames, duration=1000 / fps, loop=0)
+        return path
+
+
+def run_scenario(scenario: Scenario, source: ControlSource | None = None, duration: float | None = None,
+                 progress: bool = True, plant: Plant | None = None,
+                 video: VideoWriter | None = None) -> tuple[Plant, HistoryRecorder]:
+    """Run a scenario to its end; returns the plant and the history recorded every output_interval."""
+    plant = plant or build_plant(scenario)
+    source = source or source_for(scenario)
+    driver = Driver(plant)
+    rec = HistoryRecorder(plant)
+    substeps = round(scenario.control_period / scenario.dt)
+    record_every = round(scenario.output_interval / scenario.control_period)
+    n_steps = round((duration if duration is not None else scenario.duration) / scenario.control_period)
+    # Outputs at t = 0 with the first command applied.
+    driver.apply(source.command(0.0, plant))
+    plant._refresh(np.array([0]))
+    rec.sample()
+    if video is not None:
+        video.maybe_capture(plant, scenario.name)
     bar = None
-    if progress and n_rows * substeps > 20_000:
+    if progress and n_steps * substeps > 20_000:
         from tqdm import tqdm
 
-        bar = tqdm(total=n_rows, unit="row", desc=scenario.name, leave=False)
-    for _ in range(n_rows):
+        bar = tqdm(total=n_steps, unit="step", desc=scenario.name, leave=False)
+    for k in range(n_steps):
+        if k > 0:
+            driver.apply(source.command(k * scenario.control_period, plant))
         plant.step(substeps)
-        rec.sample()
+        if (k + 1) % record_every == 0:
+            rec.sample()
+        if video is not None:
+            video.maybe_capture(plant, scenario.name)
         if bar is not None:
             bar.update()
     if bar is not None:
@@ -53,34 +173,55 @@ def run_scenario(
     return plant, rec
 
 
-def run_simulate_cli(args: argparse.Namespace) -> int:
+def write_outputs(out: Path, scenario: Scenario, plant: Plant, rec: HistoryRecorder, wall: float, plot: bool,
+                  source_name: str, extra_meta: dict | None = None) -> dict[str, np.ndarray]:
+    rec.write_csv(out / "history.csv")
+    h = rec.to_arrays()
+    meta = {
+        "heliman_version": __version__,
+        "scenario": {k: v for k, v in asdict(scenario).items() if k != "base_dir"},
+        "control_source": source_name,
+        "dt": scenario.dt,
+        "control_period": scenario.control_period,
+        "output_interval": scenario.output_interval,
+        "seed": scenario.seed,
+        "aircraft": plant.aircraft.source,
+        "deck": plant.deck.source,
+        "wall_time_s": wall,
+        "columns": rec.columns,
+        **(extra_meta or {}),
+    }
+    write_json(out / "meta.json", meta)
+    if plot:
+        plot_history(h, plant.tire_names, out / "history.png", title=f"{scenario.name}: {scenario.description}")
+    return h
+
+
+def print_summary(scenario: Scenario, h: dict[str, np.ndarray], wall: float, out: str | Path) -> None:
+    peak = np.max(np.hypot(h["probe_fx"], h["probe_fy"])) / 1e3
+    print(f"scenario {scenario.name!r}: {h['t'][-1]:.1f} s simulated in {wall:.2f} s wall -> {out}")
+    print(f"  final pose x = {h['x'][-1]:.3f} m, y = {h['y'][-1]:.3f} m, "
+          f"heading = {np.degrees(h['psi'][-1]):.2f} deg, castor = {np.degrees(h['castor'][-1]):.2f} deg")
+    print(f"  probe force (helicopter frame) at the end: x = {h['probe_fx_h'][-1] / 1e3:.3f} kN, "
+          f"y = {h['probe_fy_h'][-1] / 1e3:.3f} kN; peak |F| = {peak:.2f} kN")
+
+
+def run_simulate_cli(args: argparse.Namespace, source: ControlSource | None = None, plant: Plant | None = None,
+                     source_name: str | None = None) -> int:
     scenario = load_scenario(args.scenario)
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration {args.duration}: must be positive")
+    if source is None:
+        source = source_for(scenario, args.controls)
+        source_name = f"table:{args.controls}" if args.controls else scenario.control.type
     t0 = time.perf_counter()
     with RunFolder(args.out, force=args.force) as out:
-        plant, rec = run_scenario(scenario, args.duration)
+        plant = plant or build_plant(scenario)
+        video = VideoWriter(plant) if args.video else None
+        plant, rec = run_scenario(scenario, source, args.duration, plant=plant, video=video)
         wall = time.perf_counter() - t0
-        rec.write_csv(out / "history.csv")
-        h = rec.to_arrays()
-        meta = {
-            "heliman_version": __version__,
-            "scenario": {k: v for k, v in asdict(scenario).items() if k not in ("base_dir",)},
-            "dt": scenario.dt,
-            "output_interval": scenario.output_interval,
-            "seed": scenario.seed,
-            "aircraft": plant.aircraft.source,
-            "deck": plant.deck.source,
-            "wall_time_s": wall,
-            "columns": rec.columns,
-        }
-        write_json(out / "meta.json", meta)
-        if not args.no_plot:
-            plot_history(h, plant.tire_names, out / "history.png", title=f"{scenario.name}: {scenario.description}")
-    print(f"scenario {scenario.name!r}: {h['t'][-1]:.1f} s simulated in {wall:.2f} s wall -> {args.out}")
-    print(f"  final pose x = {h['x'][-1]:.3f} m, y = {h['y'][-1]:.3f} m, heading = {np.degrees(h['psi'][-1]):.2f} deg,"
-          f" castor = {np.degrees(h['castor'][-1]):.2f} deg")
-    print(f"  probe force (helicopter frame) at the end: x = {h['probe_fx_h'][-1] / 1e3:.3f} kN, "
-          f"y = {h['probe_fy_h'][-1] / 1e3:.3f} kN; "
-          f"peak |F| = {np.max(np.hypot(h['probe_fx'], h['probe_fy'])) / 1e3:.2f} kN")
+        h = write_outputs(out, scenario, plant, rec, wall, not args.no_plot, source_name or "")
+        if video is not None:
+            video.write(out / "animation")
+    print_summary(scenario, h, wall, args.out)
     return 0

@@ -1,0 +1,145 @@
+"""Run a controller on a benchmark suite with the native vector env.
+
+The suite's scenarios are run in batches of up to `batch_size` envs of one native vector env (all 100
+at once by default). Each env plays exactly one episode: when it ends (same-step autoreset), its final
+info is scored, the controller's `reset(mask)` is called for it, and whatever it does afterwards is
+ignored. Padded envs of a short last batch are ignored from the start.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from .. import __version__
+from .controller import controller_name, make_controller
+from .metrics import TRACE_FIELDS, EpisodeAccumulator, summarise, worst_episode
+from .suite import DEFAULT_VERSION, Suite, load_suite
+
+DEFAULT_BATCH = 100
+
+
+@dataclass
+class BenchResult:
+    """Episodes, summary and (optionally) the per-step traces of a bench run."""
+
+    suite: Suite
+    controller: str
+    episodes: list[dict[str, Any]]
+    summary: dict[str, Any]
+    traces: dict[int, dict[str, np.ndarray]] = field(default_factory=dict)  # episode index -> fields
+    deck: Any = None
+    aircraft: Any = None
+
+    def worst(self) -> dict[str, Any] | None:
+        return worst_episode(self.episodes)
+
+
+def _merge_final_info(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
+    """The info of every env after the step: for envs that ended, their final info (the vector env has
+    already reset them, and `info` holds their new episode's first state)."""
+    if not done.any() or "final_info" not in info:
+        return info
+    final = info["final_info"]
+    merged = {}
+    for k, v in info.items():
+        if k.startswith("_") or k in ("final_info", "final_obs"):
+            continue
+        if k in final:
+            fv = final[k]
+            mask = done.reshape(-1, *([1] * (np.ndim(v) - 1)))
+            merged[k] = np.where(mask, fv, v)
+        else:
+            merged[k] = v
+    return merged
+
+
+def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int | None = None,
+              version: str = DEFAULT_VERSION, batch_size: int = DEFAULT_BATCH, options: dict | None = None,
+              record_traces: bool = True, progress: bool = False, env_kwargs: dict | None = None) -> BenchResult:
+    """Score a controller (name, import path, class or instance) on the suite `task`/`suite`.
+
+    Returns a BenchResult with one dict per episode (metrics.EPISODE_COLUMNS) and the summary."""
+    spec = load_suite(task, suite, version)
+    seeds = spec.seeds(episodes)
+    n_total = len(seeds)
+    if not isinstance(batch_size, int) or batch_size < 1:
+        raise ValueError(f"batch_size={batch_size!r}: must be a positive integer")
+    ctrl = make_controller(controller, options)
+    name = controller_name(ctrl, controller)
+    kw = spec.env_kwargs()
+    for attr in ("action_mode", "castor_policy"):
+        value = getattr(ctrl, attr, None)
+        if value is not None:
+            kw[attr] = value
+    kw.update(env_kwargs or {})
+    n_envs = min(batch_size, n_total)
+    env = gym.make_vec(spec.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
+    core = env.unwrapped.core
+    force_max = float(core.deck.rsd_max_force)
+    t0 = time.perf_counter()
+    if hasattr(ctrl, "setup"):
+        ctrl.setup(env)
+    all_episodes: list[dict[str, Any]] = []
+    traces: dict[int, dict[str, np.ndarray]] = {}
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=n_total, unit="ep", desc=f"{name} {spec.name}", leave=False)
+    try:
+        for first in range(0, n_total, n_envs):
+            batch_seeds = seeds[first : first + n_envs]
+            real = len(batch_seeds)
+            pad = [seeds[-1] + 1 + k for k in range(n_envs - real)]
+            obs, info = env.reset(seed=batch_seeds + pad)
+            if hasattr(ctrl, "reset"):
+                ctrl.reset(np.ones(n_envs, dtype=bool))
+            acc = EpisodeAccumulator(n_envs, core.control_period, force_max, record_traces, core.max_episode_steps)
+            acc.start(info, obs)
+            live = np.zeros(n_envs, dtype=bool)
+            live[:real] = True
+            acc.finished[real:] = True
+            plant = core.plant
+            steps = 0
+            while live.any():
+                actions = np.asarray(ctrl(obs, info), dtype=np.float32)
+                obs, rewards, terminated, truncated, info = env.step(actions)
+                steps += 1
+                done = terminated | truncated
+                step_info = _merge_final_info(info, done)
+                # the plant's force-limit flag of the step is valid for envs that were not reset
+                acc.update(step_info, actions, rewards, live, np.where(done, False, plant.force_limited))
+                ended = done & live
+                acc.finish(ended, truncated)
+                live &= ~done
+                if done.any() and hasattr(ctrl, "reset"):
+                    ctrl.reset(done)
+                if bar is not None and ended.any():
+                    bar.update(int(ended.sum()))
+                if steps > core.max_episode_steps + 1:
+                    raise RuntimeError("bench: episodes did not end within the horizon")
+            eps = acc.episodes(batch_seeds + pad, first, mask=np.arange(n_envs) < real)
+            all_episodes.extend(eps)
+            if record_traces and acc.traces is not None:
+                for i in range(real):
+                    rows = acc.traces[:, i]
+                    keep = np.isfinite(rows[:, 0])
+                    traces[first + i] = {f: rows[keep, k].astype(float) for k, f in enumerate(TRACE_FIELDS)}
+    finally:
+        if bar is not None:
+            bar.close()
+        env.close()
+    wall = time.perf_counter() - t0
+    summary = summarise(all_episodes, task=task, suite=suite, controller=name, force_max=force_max)
+    summary.update({
+        "suite_version": spec.version, "suite_base_seed": spec.base_seed, "env_id": spec.env_id,
+        "env_kwargs": {k: v for k, v in kw.items()}, "heliman_version": __version__,
+        "rsd_force_limit_kN": force_max / 1e3, "wall_time_s": wall,
+        "controller_settings": ctrl.describe() if hasattr(ctrl, "describe") else {},
+    })  # fmt: skip
+    return BenchResult(spec, name, all_episodes, summary, traces, deck=core.deck, aircraft=core.aircraft)

@@ -1,0 +1,136 @@
+"""`heliman play`: fly the RSD interactively, as the ASIST operator does (paper section II.B.1).
+
+A gamepad (pygame joystick: left stick, buttons 0 float and 1 steer) is used when present, else the
+keyboard: arrow keys are the joystick axes (up: toward the hangar, left: to port), SPACE holds float,
+S is the steer button, ESC or Q ends. The joystick goes through the Fig 14 profile. The run is paced in
+real time (or faster with --speed), shows the top-down view with a live panel of forces and tire
+deflections, and records the inputs, one row per control period, to `inputs.csv` in the joystick table
+form: `heliman simulate SCENARIO --controls OUT/inputs.csv` replays the same trajectory bit for bit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .controls import ControlCommand, joystick_velocity, write_joystick_table
+from .recorder import HistoryRecorder, RunFolder
+from .scenario import load_scenario
+from .simulate import Driver, build_plant, print_summary, write_outputs
+
+
+@dataclass
+class InputState:
+    """The operator's joystick and buttons; keyboard keys held are tracked from KEYDOWN/KEYUP events (so
+    scripted events work under the SDL dummy driver too)."""
+
+    jx: float = 0.0
+    jy: float = 0.0
+    float_button: bool = False
+    steer_button: bool = False
+    quit: bool = False
+    keys: set[int] = field(default_factory=set)
+
+    def handle(self, event: object, pygame: object) -> None:
+        pg = pygame
+        if event.type == pg.QUIT:
+            self.quit = True
+        elif event.type == pg.KEYDOWN:
+            if event.key in (pg.K_ESCAPE, pg.K_q):
+                self.quit = True
+            self.keys.add(event.key)
+        elif event.type == pg.KEYUP:
+            self.keys.discard(event.key)
+        k = self.keys
+        self.jx = (1.0 if pg.K_UP in k else 0.0) - (1.0 if pg.K_DOWN in k else 0.0)
+        self.jy = (1.0 if pg.K_LEFT in k else 0.0) - (1.0 if pg.K_RIGHT in k else 0.0)
+        self.float_button = pg.K_SPACE in k
+        self.steer_button = pg.K_s in k
+
+    def read_gamepad(self, pad: object) -> None:
+        # Left stick: up (negative axis 1) toward the hangar, left (negative axis 0) to port.
+        self.jx = -float(pad.get_axis(1))
+        self.jy = -float(pad.get_axis(0))
+        self.float_button = bool(pad.get_numbuttons() > 0 and pad.get_button(0))
+        self.steer_button = bool(pad.get_numbuttons() > 1 and pad.get_button(1))
+
+
+def run_play(scenario_name: str, out: str, force: bool = False, duration: float | None = None,
+             speed: float = 1.0, scripted_events: Iterable[tuple[float, object]] | None = None,
+             headless: bool = False) -> int:
+    """Run the interactive session; `scripted_events` (time, pygame event) replace the operator (tests)."""
+    if headless:
+        os.environ["SDL_VIDEODRIVER"] = "dummy"
+    import pygame
+
+    from .render import TopDownRenderer
+
+    if not speed > 0:
+        raise ValueError(f"--speed {speed}: must be positive")
+    scenario = load_scenario(scenario_name)
+    with RunFolder(out, force=force) as folder:
+        plant = build_plant(scenario)
+        driver = Driver(plant)
+        rec = HistoryRecorder(plant)
+        renderer = TopDownRenderer(plant.aircraft, plant.deck, render_mode="human", follow=False)
+        pygame.init()
+        pad = None
+        if pygame.joystick.get_count() > 0:
+            pad = pygame.joystick.Joystick(0)
+            pad.init()
+        state = InputState()
+        script = sorted(scripted_events or [], key=lambda e: e[0])
+        substeps = round(scenario.control_period / scenario.dt)
+        record_every = round(scenario.output_interval / scenario.control_period)
+        n_steps = round((duration if duration is not None else scenario.duration) / scenario.control_period)
+        vmax = plant.deck.rsd_max_speed
+        log: dict[str, list[float]] = {"t": [], "jx": [], "jy": [], "float_button": [], "steer_button": []}
+        t_wall0 = time.perf_counter()
+        for k in range(n_steps):
+            t = k * scenario.control_period
+            while script and script[0][0] <= t + 1e-9:
+                state.handle(script.pop(0)[1], pygame)
+            for event in pygame.event.get():
+                state.handle(event, pygame)
+            if pad is not None:
+                state.read_gamepad(pad)
+            if state.quit:
+                break
+            jx, jy = float(np.clip(state.jx, -1, 1)), float(np.clip(state.jy, -1, 1))
+            vx, vy = joystick_velocity(jx, jy, vmax[0], vmax[1])
+            driver.apply(ControlCommand("rsd", vx=float(vx), vy=float(vy), float_on=state.float_button,
+                                        steer=state.steer_button, tail_probe=scenario.initial.tail_probe))
+            for name, v in (("t", t), ("jx", jx), ("jy", jy), ("float_button", float(state.float_button)),
+                            ("steer_button", float(state.steer_button))):
+                log[name].append(v)
+            if k == 0:
+                plant._refresh(np.array([0]))
+                rec.sample()
+            plant.step(substeps)
+            if (k + 1) % record_every == 0:
+                rec.sample()
+            frame = renderer.draw(plant, 0, extra_lines=["arrows: joystick  SPACE: float  S: steer  ESC: quit",
+                                                         f"joystick x {jx:+.1f}  y {jy:+.1f}"])
+            renderer.show(frame)
+            if not headless:
+                lag = (t + scenario.control_period) / speed - (time.perf_counter() - t_wall0)
+                if lag > 0:
+                    time.sleep(lag)
+        renderer.close()
+        wall = time.perf_counter() - t_wall0
+        write_joystick_table(folder / "inputs.csv", log["t"], log["jx"], log["jy"], log["float_button"],
+                             log["steer_button"])
+        h = write_outputs(folder, scenario, plant, rec, wall, plot=True, source_name="play (joystick)")
+    print_summary(scenario, h, wall, out)
+    print(f"  inputs recorded to {out}/inputs.csv: replay with heliman simulate {scenario_name} "
+          f"--controls {out}/inputs.csv")
+    return 0
+
+
+def run_play_cli(args: argparse.Namespace) -> int:
+    return run_play(args.scenario, args.out, args.force, args.duration, args.speed, headless=args.headless)
