@@ -24,6 +24,12 @@ def _speed(args: argparse.Namespace) -> int:
     return run_speed_cli(args)
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from .bench.cli import run_bench_cli
+
+    return run_bench_cli(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="heliman", description="HeliMan shipboard helicopter handling simulator")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -56,6 +62,12 @@ def build_parser() -> argparse.ArgumentParser:
     speed.add_argument("--quick", action="store_true", help="fewer repetitions (smoke run)")
     speed.add_argument("--json", default=None, help="also write the figures to this JSON file")
     speed.set_defaults(func=_speed)
+
+    from .bench.cli import add_bench_arguments
+
+    bench = sub.add_parser("bench", help="score a controller on a benchmark scenario suite")
+    add_bench_arguments(bench)
+    bench.set_defaults(func=_bench)
     return parser
 
 

@@ -90,7 +90,9 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
     if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n_total, unit="ep", desc=f"{name} {spec.name}", leave=False)
+        n_batches = -(-n_total // n_envs)
+        bar = tqdm(total=n_batches * core.max_episode_steps, unit="step", desc=f"{name} {spec.name}", leave=False)
+        done_count = 0
     try:
         for first in range(0, n_total, n_envs):
             batch_seeds = seeds[first : first + n_envs]
@@ -119,10 +121,15 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
                 live &= ~done
                 if done.any() and hasattr(ctrl, "reset"):
                     ctrl.reset(done)
-                if bar is not None and ended.any():
-                    bar.update(int(ended.sum()))
+                if bar is not None:
+                    done_count += int(ended.sum())
+                    bar.update(1)
+                    if ended.any():
+                        bar.set_postfix(episodes=f"{done_count}/{n_total}")
                 if steps > core.max_episode_steps + 1:
                     raise RuntimeError("bench: episodes did not end within the horizon")
+            if bar is not None:
+                bar.update(max(0, core.max_episode_steps - steps))
             eps = acc.episodes(batch_seeds + pad, first, mask=np.arange(n_envs) < real)
             all_episodes.extend(eps)
             if record_traces and acc.traces is not None:

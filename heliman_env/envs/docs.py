@@ -83,4 +83,6 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
 - `castor_policy`: "agent" (the steer action toggles the castor mode), "free" or "locked" (steer ignored).
 - `action_mode`: "velocity" or "joystick".
 - `reward_weights`: dict overriding `RewardWeights`.
-- `max_episode_steps`: truncation horizon (default: the task's episode time / control_period)."""
+- `max_episode_steps`: truncation horizon (default: the task's episode time / control_period).
+- `parallel`: share the plant step among numba's threads (default: from 64 envs on; results are the same
+  bit for bit, each aircraft being computed independently)."""

@@ -205,7 +205,7 @@ def evaluate(state, params, outputs, inputs, n_tires, task, ep, cfg, box, segmen
         code = FAIL_NONE
         if not finite:
             code = FAIL_NUMERICAL
-        elif clr < 0.0:
+        elif clr <= 0.0:
             code = FAIL_OFF_DECK if nearest < OFF_DECK_OBSTACLES else FAIL_COLLISION
         failure[i] = code
         success[i] = done_ok and code == FAIL_NONE

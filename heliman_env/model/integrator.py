@@ -20,7 +20,7 @@ from . import layout as L
 from ._jit import jit
 from .castor import wrap_angle
 from .dynamics import deck_gravity, derivatives, probe_kinematics, probe_spring
-from .probe import bilinear_spring_deflection, ellipse_radius, float_rate, rate_limited_acceleration
+from .probe import bilinear_spring_deflection, ellipse_radius_along, float_rate, rate_limited_acceleration
 from .tire import sliding_deflection_limit, tire_properties
 
 TRAVEL_CONTACT = 0.005
@@ -142,14 +142,16 @@ def enforce_discrete_limits(y, dt, p, tp, u, s, out):
             if fs >= fmax * (1.0 - 1e-6):
                 out[L.O_FORCE_LIMITED] = 1.0
             if fs > fmax:
-                xi = math.atan2(dyy, dx)
+                mag = math.hypot(dx, dyy)
+                c = dx / mag
+                sn = dyy / mag
                 allowed = bilinear_spring_deflection(
                     fmax,
-                    ellipse_radius(p[L.P_PROBE_SOFT_X], p[L.P_PROBE_SOFT_Y], xi),
-                    ellipse_radius(p[L.P_PROBE_CLEAR_X], p[L.P_PROBE_CLEAR_Y], xi),
-                    ellipse_radius(p[L.P_PROBE_STIFF_X], p[L.P_PROBE_STIFF_Y], xi),
+                    ellipse_radius_along(p[L.P_PROBE_SOFT_X], p[L.P_PROBE_SOFT_Y], c, sn),
+                    ellipse_radius_along(p[L.P_PROBE_CLEAR_X], p[L.P_PROBE_CLEAR_Y], c, sn),
+                    ellipse_radius_along(p[L.P_PROBE_STIFF_X], p[L.P_PROBE_STIFF_Y], c, sn),
                 )
-                scale = allowed / math.hypot(dx, dyy)
+                scale = allowed / mag
                 y[L.Y_CLAW_X] = px + dx * scale
                 y[L.Y_CLAW_Y] = py + dyy * scale
                 out[L.O_FORCE_LIMITED] = 1.0

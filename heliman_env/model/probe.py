@@ -18,9 +18,16 @@ from ._jit import jit
 @jit
 def ellipse_radius(value_x, value_y, direction):
     """Value of an x/y property in direction xi (rad) on its ellipse, Eq (35) corrected."""
-    c = math.cos(direction)
-    s = math.sin(direction)
-    return value_x * value_y / math.sqrt(value_y * value_y * c * c + value_x * value_x * s * s)
+    return ellipse_radius_along(value_x, value_y, math.cos(direction), math.sin(direction))
+
+
+@jit
+def ellipse_radius_along(value_x, value_y, cos_xi, sin_xi):
+    """Eq (35) corrected for the direction given by its cosine and sine (no trigonometry in the hot path):
+    value_x value_y / sqrt(value_y^2 cos^2 xi + value_x^2 sin^2 xi)."""
+    if value_x == value_y:
+        return value_x
+    return value_x * value_y / math.sqrt(value_y * value_y * cos_xi * cos_xi + value_x * value_x * sin_xi * sin_xi)
 
 
 @jit
@@ -57,12 +64,13 @@ def spring_force(dx, dy, soft_x, soft_y, clearance_x, clearance_y, stiff_x, stif
     magnitude = math.hypot(dx, dy)
     if magnitude == 0.0:
         return 0.0, 0.0, 0.0
-    xi = math.atan2(dy, dx)
+    c = dx / magnitude  # direction xi = atan2(dy, dx) by its cosine and sine
+    s = dy / magnitude
     force = bilinear_spring_magnitude(
         magnitude,
-        ellipse_radius(soft_x, soft_y, xi),
-        ellipse_radius(clearance_x, clearance_y, xi),
-        ellipse_radius(stiff_x, stiff_y, xi),
+        ellipse_radius_along(soft_x, soft_y, c, s),
+        ellipse_radius_along(clearance_x, clearance_y, c, s),
+        ellipse_radius_along(stiff_x, stiff_y, c, s),
     )
     return force * dx / magnitude, force * dy / magnitude, force
 
@@ -74,7 +82,7 @@ def damping_force(dvx, dvy, damping_x, damping_y):
     speed = math.hypot(dvx, dvy)
     if speed == 0.0:
         return 0.0, 0.0
-    c = ellipse_radius(damping_x, damping_y, math.atan2(dvy, dvx))
+    c = ellipse_radius_along(damping_x, damping_y, dvx / speed, dvy / speed)
     return c * dvx, c * dvy
 
 

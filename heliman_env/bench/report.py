@@ -1,0 +1,217 @@
+"""Bench outputs: episodes.csv, summary.json, summary.md (markdown table) and plots (matplotlib, Agg):
+distributions.png (histograms over the suite) and worst_episode.png (the worst episode's trajectory)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..sim.recorder import atomic_file, write_json
+from .metrics import EPISODE_COLUMNS
+
+SUMMARY_ROWS = (
+    ("success_rate", "success rate", "{:.0%}"),
+    ("mean_time_s", "time to complete, mean (s)", "{:.1f}"),
+    ("p95_time_s", "time to complete, p95 (s)", "{:.1f}"),
+    ("peak_probe_force_kN", "peak probe force (kN)", "{:.1f}"),
+    ("peak_probe_force_pct", "peak probe force (% of RSD limit)", "{:.0f}"),
+    ("mean_peak_probe_force_kN", "peak probe force, mean over episodes (kN)", "{:.1f}"),
+    ("force_limit_episodes", "episodes reaching the RSD force limit", "{}"),
+    ("peak_side_force_ratio", "peak tire side-force ratio", "{:.2f}"),
+    ("mean_sliding_time_s", "tire sliding time, mean (s)", "{:.1f}"),
+    ("travel_limit_hits", "travel-limit hits (total)", "{}"),
+    ("lock_side_load_exceedances", "lock side-load exceedances (total)", "{}"),
+    ("min_clearance_m", "minimum outline clearance (m)", "{:.2f}"),
+    ("mean_control_effort", "control effort, mean (s)", "{:.1f}"),
+    ("cost", "cumulative cost, mean per episode", "{:.1f}"),
+    ("mean_return", "return, mean", "{:.1f}"),
+)
+
+
+def fmt(value: Any, pattern: str) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return pattern.format(value)
+
+
+def write_episodes_csv(path: Path, episodes: list[dict[str, Any]]) -> None:
+    with atomic_file(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(EPISODE_COLUMNS)
+        for e in episodes:
+            row = []
+            for k in EPISODE_COLUMNS:
+                v = e.get(k)
+                if isinstance(v, float):
+                    row.append("nan" if not math.isfinite(v) else f"{v:.6g}")
+                else:
+                    row.append(v)
+            w.writerow(row)
+
+
+def read_episodes_csv(path: Path) -> list[dict[str, Any]]:
+    ints = {"episode", "seed", "steps", "force_limit_steps", "travel_limit_hits", "lock_side_load_exceedances"}
+    out = []
+    with open(path, newline="") as fh:
+        for row in csv.DictReader(fh):
+            e: dict[str, Any] = {}
+            for k, v in row.items():
+                if k == "success":
+                    e[k] = v == "True"
+                elif k == "failure":
+                    e[k] = v
+                elif k in ints:
+                    e[k] = int(v)
+                else:
+                    e[k] = float(v)
+            out.append(e)
+    return out
+
+
+def summary_markdown(summary: dict[str, Any]) -> str:
+    head = (f"# {summary['controller']} on {summary['task']} / {summary['suite']} "
+            f"(suite {summary.get('suite_version', '?')}, {summary['episodes']} episodes)\n\n")
+    lines = ["| metric | value |", "|---|---|"]
+    for key, label, pattern in SUMMARY_ROWS:
+        lines.append(f"| {label} | {fmt(summary.get(key), pattern)} |")
+    fails = summary.get("failures") or {}
+    lines.append(f"| failures | {', '.join(f'{k}: {v}' for k, v in sorted(fails.items())) or 'none'} |")
+    return head + "\n".join(lines) + "\n"
+
+
+def write_outputs(out: Path, result: Any, plots: bool = True) -> None:
+    """Write every bench output of a BenchResult into folder `out`."""
+    out = Path(out)
+    write_episodes_csv(out / "episodes.csv", result.episodes)
+    write_json(out / "summary.json", result.summary)
+    with atomic_file(out / "summary.md") as tmp:
+        tmp.write_text(summary_markdown(result.summary))
+    if plots:
+        plot_distributions(result.episodes, result.summary, out / "distributions.png")
+        worst = result.worst()
+        if worst is not None and worst["episode"] in result.traces:
+            plot_episode(result.traces[worst["episode"]], worst, result.summary, out / "worst_episode.png",
+                         deck=result.deck, aircraft=result.aircraft)
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_distributions(episodes: list[dict[str, Any]], summary: dict[str, Any], path: Path) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7), constrained_layout=True)
+    limit = summary.get("rsd_force_limit_kN", 25.0)
+
+    def hist(ax, key, label, vline=None):
+        v = np.asarray([e[key] for e in episodes], dtype=float)
+        v = v[np.isfinite(v)]
+        if v.size:
+            ax.hist(v, bins=min(30, max(5, v.size // 3)), color="C0", alpha=0.8)
+        if vline is not None:
+            ax.axvline(vline, color="C3", ls="--", label="limit")
+            ax.legend()
+        ax.set(xlabel=label, ylabel="episodes")
+        ax.grid(True, alpha=0.3)
+
+    hist(axes[0, 0], "time_to_complete_s", "time to complete (s), successes")
+    hist(axes[0, 1], "peak_probe_force_kN", "peak probe force (kN)", vline=limit)
+    hist(axes[0, 2], "peak_side_force_ratio", "peak tire side-force ratio", vline=1.0)
+    hist(axes[1, 0], "min_clearance_m", "minimum outline clearance (m)", vline=0.0)
+    hist(axes[1, 1], "cost", "cumulative cost")
+    ax = axes[1, 2]
+    outcomes: dict[str, int] = {"success": sum(e["success"] for e in episodes)}
+    for e in episodes:
+        if not e["success"]:
+            outcomes[e["failure"]] = outcomes.get(e["failure"], 0) + 1
+    ax.bar(list(outcomes), list(outcomes.values()), color=["C2"] + ["C3"] * (len(outcomes) - 1))
+    ax.set(ylabel="episodes", title="outcome")
+    ax.grid(True, axis="y", alpha=0.3)
+    fig.suptitle(f"{summary['controller']} on {summary['task']} / {summary['suite']}: "
+                 f"{summary['success_rate']:.0%} success over {summary['episodes']} episodes")
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=80)
+    plt.close(fig)
+
+
+def _outline(ax, deck: Any) -> None:
+    if deck is None:
+        return
+    x0, x1 = deck.deck_x
+    y0, y1 = deck.deck_y
+    door, back = deck.hangar_door_x, deck.hangar_back_x
+    hd, hh = deck.hangar_door_width / 2, deck.hangar_width / 2
+    kw = {"color": "0.3", "lw": 1.0}
+    ax.plot([x1, x0, x0, x1], [y1, y1, y0, y0], **kw)
+    ax.plot([door, door], [y1, hd], **kw)
+    ax.plot([door, door], [y0, -hd], **kw)
+    ax.plot([door, back, back, door], [hh, hh, -hh, -hh], **kw)
+
+
+def plot_episode(trace: dict[str, np.ndarray], episode: dict[str, Any], summary: dict[str, Any], path: Path,
+                 deck: Any = None, aircraft: Any = None) -> None:
+    """Trajectory of one episode: ground track (with outlines), heading and castor, probe force, side-force
+    ratio, RSD commands."""
+    plt = _plt()
+    t = trace["t"]
+    fig, axes = plt.subplots(3, 2, figsize=(13, 10), constrained_layout=True)
+    ax = axes[0, 0]
+    _outline(ax, deck)
+    ax.plot(trace["x"], trace["y"], label="c.m.")
+    ax.plot(trace["claw_x"], trace["claw_y"], "--", label="RSD claw")
+    if aircraft is not None and len(t):
+        nose, tail, hw = aircraft.outline_nose, aircraft.outline_length - aircraft.outline_nose, aircraft.outline_width / 2
+        for k in np.unique(np.linspace(0, len(t) - 1, 6).astype(int)):
+            c, s = math.cos(trace["heading"][k]), math.sin(trace["heading"][k])
+            px = np.array([nose, -tail, -tail, nose, nose])
+            py = np.array([hw, hw, -hw, -hw, hw])
+            ax.plot(trace["x"][k] + c * px - s * py, trace["y"][k] + s * px + c * py, color="C2", lw=0.6, alpha=0.7)
+    ax.set(xlabel="deck x (m)", ylabel="deck y (m)", title="ground track (folded outline every 1/5 of the episode)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="best")
+    ax = axes[0, 1]
+    ax.plot(t, np.degrees(trace["heading"]), label="heading")
+    castor = np.degrees(np.arctan2(np.sin(trace["castor"]), np.cos(trace["castor"])))
+    ax.plot(t, castor, label="castor angle")
+    ax.plot(t, 10 * trace["locked"], ":", label="castor locked (x10)")
+    ax.set(xlabel="time (s)", ylabel="deg", title="heading and castor")
+    ax.legend()
+    ax = axes[1, 0]
+    ax.plot(t, trace["probe_force"] / 1e3, label="|F| probe")
+    ax.plot(t, trace["probe_fy_h"] / 1e3, label="F_y (helicopter)")
+    ax.axhline(summary.get("rsd_force_limit_kN", 25.0), color="C3", ls="--", label="RSD limit")
+    ax.set(xlabel="time (s)", ylabel="kN", title="probe force")
+    ax.legend()
+    ax = axes[1, 1]
+    ax.plot(t, trace["side_force_ratio"], label="max tire |F_y| / mu F_z")
+    ax.axhline(1.0, color="C3", ls="--", label="sliding")
+    ax.set(xlabel="time (s)", ylabel="-", title="tire side force")
+    ax.legend()
+    ax = axes[2, 0]
+    ax.plot(t, trace["cmd_vx"], label="fore-aft command")
+    ax.plot(t, trace["cmd_vy"], label="lateral command")
+    ax.plot(t, trace["float"], ":", label="float")
+    ax.set(xlabel="time (s)", ylabel="normalised", title="RSD commands")
+    ax.legend()
+    ax = axes[2, 1]
+    ax.plot(t, trace["y"], label="c.m. y")
+    ax.plot(t, trace["clearance"], label="outline clearance")
+    ax.set(xlabel="time (s)", ylabel="m", title="lateral position and clearance")
+    ax.legend()
+    for a in axes.flat:
+        a.grid(True, alpha=0.3)
+    outcome = "success" if episode["success"] else episode["failure"]
+    fig.suptitle(f"worst episode of {summary['controller']} on {summary['task']} / {summary['suite']}: "
+                 f"episode {episode['episode']} (seed {episode['seed']}), {outcome}, cost {episode['cost']:.0f}")
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=80)
+    plt.close(fig)
