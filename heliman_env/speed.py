@@ -8,7 +8,10 @@ Figures (printed as a table, and written as JSON with --json):
   3. the same step interpreted (NUMBA_DISABLE_JIT=1, in a subprocess) and the compiled/interpreted ratio;
   4. start-up of a new process without and with numba's on-disk cache (import, first `plant.step(1)`);
   5. peak resident memory of a process stepping N = 4096 aircraft, less that of an import-only process
-     (see `_peak_rss_mb` for why Linux reads VmHWM rather than ru_maxrss).
+     (see `_peak_rss_mb` for why Linux reads VmHWM rather than ru_maxrss);
+  6. environment steps per second (HeliMan/Traverse-v0, default control period 0.1 s and step 0.01 s):
+     the single env through gym.make, the native vector env for several N, Gymnasium's SyncVectorEnv of
+     single envs, AsyncVectorEnv with 2 workers, and the peak memory of a native env with N = 1024.
 
 The state timed is a representative tow: the RSD traversing the aircraft aft (tail first) along the
 track at 0.25 m/s with some lateral motion, the aircraft starting yawed and already moving, castor free
@@ -47,11 +50,17 @@ THREADS = 2
 MEMORY_N = 4096
 TARGET_SERIAL_US_AT_256 = 3.0
 TARGET_CACHED_START_S = 2.0
+ENV_ID = "HeliMan/Traverse-v0"
+ENV_MEMORY_N = 1024
+TARGET_SINGLE_ENV = 5_000.0  # steps/s
+TARGET_NATIVE_256 = 40_000.0  # env-steps/s
+TARGET_NATIVE_OVER_SYNC_64 = 20.0
 
 FULL = {"n_values": (1, 16, 256, 4096), "repeat_s": 0.2, "per_n_s": 1.5, "min_repeats": 5,
-        "interp_steps": 100, "interp_repeats": 3}
+        "interp_steps": 100, "interp_repeats": 3, "env_native": (1, 16, 64, 256, 1024), "env_sync": (16, 64),
+        "env_s": 1.0}
 QUICK = {"n_values": (1, 256), "repeat_s": 0.02, "per_n_s": 0.1, "min_repeats": 2,
-         "interp_steps": 20, "interp_repeats": 1}
+         "interp_steps": 20, "interp_repeats": 1, "env_native": (1, 64), "env_sync": (16,), "env_s": 0.2}
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
@@ -223,6 +232,20 @@ def worker_main(argv: list[str]) -> int:
         substeps = max(1, min(10, steps))
         us = time_plant(*moving_plant(n), substeps, calls=max(1, steps // substeps), repeats=repeats)
         result = {"us_per_step": us, "jit_disabled": bool(config.DISABLE_JIT)}
+    elif kind == "envmemory":  # rest: N
+        import gymnasium as gym
+        import numpy as np
+
+        import heliman_env  # noqa: F401
+
+        n = int(rest[0])
+        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+        venv.reset(seed=0)
+        actions = np.tile(np.array([1.0, 0.2, -1.0, -1.0], dtype=np.float32), (n, 1))
+        for _ in range(20):
+            venv.step(actions)
+        peak, source = _peak_rss_mb()
+        result = {"peak_rss_mb": peak, "source": source}
     else:
         raise SystemExit(f"unknown speed worker {kind!r}")
     print(json.dumps(result))
@@ -234,6 +257,80 @@ def measure_interpreted(n: int, steps: int, repeats: int) -> dict[str, Any]:
     if not r["jit_disabled"]:
         raise RuntimeError("the interpreted worker ran with the JIT enabled")
     return {"n": n, "steps": steps, "us_per_step": r["us_per_step"]}
+
+
+# ------------------------------------------------------------------------------------------------ envs
+def _env_rate(step, n_envs: int, seconds: float, min_calls: int = 5) -> float:
+    """Env-steps per second of `step()` (one call advances n_envs envs), best of three timed blocks."""
+    for _ in range(3):
+        step()  # warm-up
+    calls = min_calls
+    best = 0.0
+    for _ in range(3):
+        t0 = time.perf_counter()
+        for _ in range(calls):
+            step()
+        elapsed = time.perf_counter() - t0
+        best = max(best, calls * n_envs / elapsed)
+        calls = max(min_calls, int(calls * seconds / 3 / max(elapsed, 1e-9)))
+    return best
+
+
+def measure_envs(cfg: dict[str, Any]) -> dict[str, Any]:
+    """Steps per second of the single env, native vector env, Sync and Async vector envs."""
+    import gymnasium as gym
+    import numpy as np
+
+    import heliman_env  # noqa: F401  (registers the ids)
+
+    action = np.array([1.0, 0.2, -1.0, -1.0], dtype=np.float32)  # tow, some lateral, no float, no steer
+
+    def single_stepper() -> Any:
+        env = gym.make(ENV_ID)
+        env.reset(seed=0)
+
+        def step() -> None:
+            _, _, term, trunc, _ = env.step(action)
+            if term or trunc:
+                env.reset()
+
+        return step
+
+    def vector_stepper(venv: Any, n: int) -> Any:
+        venv.reset(seed=0)
+        actions = np.tile(action, (n, 1))
+
+        def step() -> None:
+            venv.step(actions)
+
+        return step
+
+    seconds = cfg["env_s"]
+    fig: dict[str, Any] = {"env_id": ENV_ID, "single": _env_rate(single_stepper(), 1, seconds), "native": {},
+                           "sync": {}}
+    fig["native_2_threads"] = {}
+    for n in cfg["env_native"]:
+        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
+        fig["native"][n] = _env_rate(vector_stepper(venv, n), n, seconds)
+        venv.close()
+        if n >= 64:
+            venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="vector_entry_point", parallel=True)
+            fig["native_2_threads"][n] = _env_rate(vector_stepper(venv, n), n, seconds)
+            venv.close()
+    for n in cfg["env_sync"]:
+        venv = gym.make_vec(ENV_ID, num_envs=n, vectorization_mode="sync")
+        fig["sync"][n] = _env_rate(vector_stepper(venv, n), n, seconds)
+        venv.close()
+    venv = gym.make_vec(ENV_ID, num_envs=2, vectorization_mode="async")
+    fig["async_2_workers"] = _env_rate(vector_stepper(venv, 2), 2, seconds)
+    venv.close()
+    return fig
+
+
+def measure_env_memory(n: int) -> dict[str, float]:
+    base = run_worker(["memory", "0"])
+    peak = run_worker(["envmemory", str(n)])
+    return {"n": n, "peak_mb": peak["peak_rss_mb"], "delta_mb": peak["peak_rss_mb"] - base["peak_rss_mb"]}
 
 
 # ------------------------------------------------------------------------------------------------ CLI
@@ -302,6 +399,34 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
     print(f"\n5. Peak memory at N = {MEMORY_N}: {memory['delta_mb']:.1f} MB over an import-only process "
           f"(peak RSS {memory['peak_mb']:.1f} MB vs {memory['baseline_mb']:.1f} MB, {memory['source']});\n"
           f"  plant arrays {memory['arrays_mb']:.1f} MB, the rest mostly the loaded kernels", file=out)
+    print(f"\n6. Environment steps per second ({ENV_ID}, control period 0.1 s, {round(0.1 / DEFAULT_DT)} RK4 "
+          "steps per env step)", file=out, flush=True)
+    envs = measure_envs(cfg)
+    print(f"  single env (gym.make)           {envs['single']:>10,.0f} steps/s   target >= "
+          f"{TARGET_SINGLE_ENV:,.0f}: {_fmt_status(envs['single'] >= TARGET_SINGLE_ENV)}", file=out)
+    for n, rate in envs["native"].items():
+        threaded = envs["native_2_threads"].get(n)
+        extra = f"   2 threads: {threaded:>10,.0f}" if threaded else ""
+        print(f"  native vector env N = {n:<5}     {rate:>10,.0f} env-steps/s{extra}", file=out)
+    for n, rate in envs["sync"].items():
+        ratio = envs["native"].get(n, math.nan) / rate
+        print(f"  SyncVectorEnv N = {n:<5}         {rate:>10,.0f} env-steps/s   native / sync = {ratio:,.1f}x",
+              file=out)
+    print(f"  AsyncVectorEnv, 2 workers       {envs['async_2_workers']:>10,.0f} env-steps/s", file=out)
+    if 256 in envs["native"]:
+        best = max(envs["native"][256], envs["native_2_threads"].get(256, 0.0))
+        print(f"  target native >= {TARGET_NATIVE_256:,.0f} env-steps/s at N = 256 on 2 cores: {best:,.0f} "
+              f"({_fmt_status(best >= TARGET_NATIVE_256)})", file=out)
+    if 64 in envs["native"] and 64 in envs["sync"]:
+        ratio = envs["native"][64] / envs["sync"][64]
+        envs["native_over_sync_64"] = ratio
+        print(f"  target native >= {TARGET_NATIVE_OVER_SYNC_64:g}x SyncVectorEnv at N = 64: {ratio:.1f}x "
+              f"({_fmt_status(ratio >= TARGET_NATIVE_OVER_SYNC_64)})", file=out)
+    n_mem = 64 if quick else ENV_MEMORY_N
+    envs["memory"] = measure_env_memory(n_mem)
+    print(f"  peak memory, native env N = {n_mem}: {envs['memory']['delta_mb']:.1f} MB over an import-only "
+          f"process (peak RSS {envs['memory']['peak_mb']:.1f} MB)", file=out, flush=True)
+
     changed = _model_fingerprint() != sources
     if changed:
         print("\nWarning: model sources changed during the run; the start-up and memory figures "
@@ -312,7 +437,7 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
     return {"quick": quick, "model_sources_changed": changed, "environment": env, "dt_s": DEFAULT_DT,
             "n_substeps": N_SUBSTEPS, "step": rows, "target_serial_us_at_256": TARGET_SERIAL_US_AT_256,
             "interpreted": interp, "startup": {**startup, "target_cached_s": TARGET_CACHED_START_S},
-            "memory": memory}
+            "memory": memory, "envs": envs}
 
 
 def run_speed_cli(args: argparse.Namespace) -> int:
@@ -323,9 +448,10 @@ def run_speed_cli(args: argparse.Namespace) -> int:
         print(f"heliman speed: error: {exc}", file=sys.stderr)
         return 1
     if args.json:
+        from .sim.recorder import write_json
+
         path = Path(args.json)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(figures, indent=2) + "\n")
+        write_json(path, figures)
         print(f"\nwrote {path}")
     return 0
 

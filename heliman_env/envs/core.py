@@ -24,7 +24,6 @@ from . import kernels as K
 from .geometry import free_region, obstacle_segments, outline_box
 
 _FAILURE_NAMES = np.array(K.FAILURE_REASONS, dtype=object)
-PARALLEL_MIN_ENVS = 64  # from this many envs the plant step is shared among numba's threads by default
 ACTION_MODES = ("velocity", "joystick")
 CASTOR_POLICIES = ("agent", "free", "locked")
 DISTURBANCES = ("calm", "windy", "sea_state")
@@ -100,7 +99,7 @@ class TaskCore:
                  deck: str | Path | Deck = "frigate", disturbance: str = "calm",
                  randomisation: Randomisation | dict | None = None, castor_policy: str = "agent",
                  action_mode: str = "velocity", reward_weights: RewardWeights | dict | None = None,
-                 max_episode_steps: int | None = None, parallel: bool | None = None) -> None:
+                 max_episode_steps: int | None = None, parallel: bool = False) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"action_mode={action_mode!r}: allowed {list(ACTION_MODES)}")
         if castor_policy not in CASTOR_POLICIES:
@@ -140,8 +139,6 @@ class TaskCore:
         self.max_episode_steps = int(max_episode_steps) if max_episode_steps is not None else steps
         if self.max_episode_steps < 1:
             raise ValueError(f"max_episode_steps={max_episode_steps!r}: must be at least 1")
-        if parallel is None:
-            parallel = self.num_envs >= PARALLEL_MIN_ENVS
         self.plant = Plant(self.aircraft, self.deck, num_envs=self.num_envs, dt=physics_dt, parallel=bool(parallel))
         self.n_tires = self.plant.num_tires
         self.n_locks = len(self.aircraft.lock_angles)

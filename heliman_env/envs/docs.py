@@ -84,5 +84,5 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
 - `action_mode`: "velocity" or "joystick".
 - `reward_weights`: dict overriding `RewardWeights`.
 - `max_episode_steps`: truncation horizon (default: the task's episode time / control_period).
-- `parallel`: share the plant step among numba's threads (default: from 64 envs on; results are the same
-  bit for bit, each aircraft being computed independently)."""
+- `parallel` (False): share the plant step among numba's threads (worth it for large N on an idle
+  machine; results are the same bit for bit, each aircraft being computed independently)."""
