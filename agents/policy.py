@@ -1,0 +1,66 @@
+"""A trained PPO run as a batched controller for the benchmark harness and the simulator."""
+
+from __future__ import annotations
+
+import json
+import pickle
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+MODEL_FILE = "model.zip"
+NORMALIZE_FILE = "vecnormalize.pkl"
+CONFIG_FILE = "config.json"
+
+
+class PPOPolicy:
+    """`policy(obs, info) -> actions` for N envs at once: the saved observation normalisation, then the
+    policy's deterministic action (or sampled, with deterministic=False), clipped to [-1, 1]."""
+
+    action_mode = "velocity"
+
+    def __init__(self, run: str | Path, deterministic: bool = True, device: str = "cpu") -> None:
+        from stable_baselines3 import PPO
+
+        self.run = Path(run)
+        model_path = self.run / MODEL_FILE if self.run.is_dir() else self.run
+        if not model_path.is_file():
+            raise ValueError(f"ppo policy {str(run)!r}: no {MODEL_FILE} there (give a train.py run folder)")
+        folder = model_path.parent
+        self.model = PPO.load(model_path, device=device)
+        self.normalize = None
+        norm = folder / NORMALIZE_FILE
+        if norm.is_file():
+            with open(norm, "rb") as fh:
+                self.normalize = pickle.load(fh)
+        self.config: dict[str, Any] = {}
+        if (folder / CONFIG_FILE).is_file():
+            self.config = json.loads((folder / CONFIG_FILE).read_text())
+        self.castor_policy = self.config.get("env", {}).get("castor_policy", "agent")
+        self.deterministic = deterministic
+        self.name = f"ppo:{folder}"
+
+    def setup(self, env: Any) -> None:
+        expected = self.model.observation_space.shape
+        got = env.single_observation_space.shape
+        if expected != got:
+            raise ValueError(f"{self.name}: the policy takes observations of shape {expected}, the env gives {got}")
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        """Stateless policy: nothing to clear."""
+
+    def __call__(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
+        x = np.asarray(obs, dtype=np.float32)
+        if self.normalize is not None:
+            x = self.normalize.normalize_obs(x)
+        actions, _ = self.model.predict(x, deterministic=self.deterministic)
+        return np.clip(actions, -1.0, 1.0).astype(np.float32)
+
+    def describe(self) -> dict[str, Any]:
+        return {"run": str(self.run), "deterministic": self.deterministic}
+
+
+def load_policy(path: str | Path, deterministic: bool = True) -> PPOPolicy:
+    """The batched policy of a train.py run folder (or a model.zip path)."""
+    return PPOPolicy(path, deterministic=deterministic)

@@ -1,0 +1,282 @@
+"""Train a PPO agent (stable-baselines3) on a HeliMan task over the native batched env.
+
+    python train.py --task {straighten,traverse,stow} --total-timesteps N --n-envs 16 --seed 0 \
+        --out runs/NAME [--config agents/configs/TASK.toml] [--resume] [--force] [--tensorboard]
+
+The run folder receives: config.json (the resolved config and command), model.zip and vecnormalize.pkl
+(the policy and its observation/reward normalisation), checkpoints/ (CheckpointCallback, with the
+normalisation; --resume continues from the newest), eval/ (EvalCallback on the fixed evaluation suite),
+monitor*.csv (training episodes), learning_curve.csv and .png, timing.json (env and learner time), and
+evaluation/ (the same files as `heliman bench` on the task's calm suite). An existing run folder is never
+overwritten without --force.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+EVAL_SEED = 900_000  # fixed evaluation scenarios (EvalCallback): disjoint from training and the bench suites
+TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <= 1000)
+MAX_SEED = 100  # so training seeds stay below 100,000, under the bench suites' base seeds (110,000 and up)
+
+
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="train.py", description=__doc__.split("\n\n")[0])
+    p.add_argument("--task", required=True, choices=("straighten", "traverse", "stow"))
+    p.add_argument("--total-timesteps", type=int, required=True, help="env steps in total (over all envs)")
+    p.add_argument("--n-envs", type=int, default=16, help="envs in the native batched env (default 16)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the policy and the training envs")
+    p.add_argument("--out", required=True, help="run folder, e.g. runs/traverse-ppo")
+    p.add_argument("--config", default=None, help="TOML config (default agents/configs/TASK.toml)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its newest checkpoint")
+    p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
+    p.add_argument("--tensorboard", action="store_true", help="also log to OUT/tensorboard")
+    p.add_argument("--eval-suite", default="calm", help="bench suite for the final evaluation (default calm)")
+    p.add_argument("--eval-episodes", type=int, default=100, help="episodes of the final evaluation")
+    p.add_argument("--no-final-eval", action="store_true", help="skip the final bench evaluation")
+    args = p.parse_args(argv)
+    if args.total_timesteps <= 0:
+        p.error(f"--total-timesteps {args.total_timesteps}: must be positive")
+    if args.n_envs < 1:
+        p.error(f"--n-envs {args.n_envs}: must be at least 1")
+    if not 0 <= args.seed < MAX_SEED:
+        p.error(f"--seed {args.seed}: allowed 0 to {MAX_SEED - 1} (keeps training seeds disjoint from the "
+                "evaluation and benchmark suites)")
+    if args.n_envs > TRAIN_SEED_STRIDE:
+        p.error(f"--n-envs {args.n_envs}: at most {TRAIN_SEED_STRIDE}")
+    if args.resume and args.force:
+        p.error("--resume and --force exclude each other")
+    if args.eval_episodes < 1:
+        p.error(f"--eval-episodes {args.eval_episodes}: must be at least 1")
+    return args
+
+
+def latest_checkpoint(folder: Path) -> tuple[Path, Path | None, int] | None:
+    """The newest checkpoint (model, normalisation, timesteps) in folder/checkpoints."""
+    ckpts = []
+    for f in (folder / "checkpoints").glob("ppo_*_steps.zip"):
+        try:
+            ckpts.append((int(f.stem.split("_")[1]), f))
+        except (IndexError, ValueError):
+            continue
+    if not ckpts:
+        return None
+    steps, model = max(ckpts)
+    norm = folder / "checkpoints" / f"ppo_vecnormalize_{steps}_steps.pkl"
+    return model, (norm if norm.is_file() else None), steps
+
+
+class TimedVecEnv:
+    """Wraps a VecEnv's step_wait/reset to accumulate the wall time spent in the environment."""
+
+    def __init__(self) -> None:
+        self.env_seconds = 0.0
+
+    def wrap(self, venv: Any) -> Any:
+        step_wait, reset = venv.step_wait, venv.reset
+
+        def timed_step_wait() -> Any:
+            t = time.perf_counter()
+            out = step_wait()
+            self.env_seconds += time.perf_counter() - t
+            return out
+
+        def timed_reset() -> Any:
+            t = time.perf_counter()
+            out = reset()
+            self.env_seconds += time.perf_counter() - t
+            return out
+
+        venv.step_wait, venv.reset = timed_step_wait, timed_reset
+        return venv
+
+
+def write_learning_curve(out: Path) -> None:
+    """learning_curve.csv and .png from the evaluations and the training monitor files."""
+    import csv
+
+    import numpy as np
+
+    from heliman_env.sim.recorder import atomic_file
+
+    rows: list[tuple[float, float, float, float, float]] = []
+    train_t: list[float] = []
+    train_r: list[float] = []
+    offset = 0.0
+    for mon in sorted(out.glob("monitor*.csv")):
+        with open(mon) as fh:
+            lines = [line for line in fh if not line.startswith("#")]
+        reader = csv.DictReader(lines)
+        steps = offset
+        for r in reader:
+            steps += float(r["l"])
+            train_t.append(steps)
+            train_r.append(float(r["r"]))
+        offset = steps
+    evals = out / "eval" / "evaluations.npz"
+    if evals.is_file():
+        data = np.load(evals)
+        succ = data["successes"].mean(axis=1) if "successes" in data and data["successes"].size else None
+        for k, t in enumerate(data["timesteps"]):
+            mean_train = float(np.mean([r for s, r in zip(train_t, train_r) if s <= t][-100:] or [np.nan]))
+            rows.append((float(t), float(data["results"][k].mean()), float(data["results"][k].std()),
+                         float(succ[k]) if succ is not None else float("nan"), mean_train))
+    with atomic_file(out / "learning_curve.csv") as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["timesteps", "eval_mean_return", "eval_std_return", "eval_success_rate", "train_mean_return_100"])
+        w.writerows(rows)
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
+    if train_t:
+        ax[0].plot(train_t, train_r, ".", alpha=0.2, ms=2, label="training episodes")
+    if rows:
+        a = np.array(rows)
+        ax[0].errorbar(a[:, 0], a[:, 1], yerr=a[:, 2], fmt="o-", label="evaluation (fixed suite)")
+        ax[1].plot(a[:, 0], a[:, 3], "o-")
+    ax[0].set(xlabel="env steps", ylabel="episode return", title="Return")
+    ax[0].legend()
+    ax[1].set(xlabel="env steps", ylabel="success rate", title="Evaluation success rate", ylim=(-0.05, 1.05))
+    for a_ in ax:
+        a_.grid(True, alpha=0.3)
+    with atomic_file(out / "learning_curve.png") as tmp:
+        fig.savefig(tmp, format="png", dpi=90)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    from agents.config import ConfigError, load_config, ppo_kwargs
+
+    try:
+        cfg = load_config(args.config, args.task)
+    except ConfigError as exc:
+        print(f"train.py: error: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    resume_from = None
+    if args.resume:
+        resume_from = latest_checkpoint(out)
+        if resume_from is None:
+            print(f"train.py: error: --resume: no checkpoint in {out}/checkpoints to resume from", file=sys.stderr)
+            return 2
+    elif out.exists() and any(out.iterdir()):
+        if not args.force:
+            print(f"train.py: error: run folder {str(out)!r} exists and is not empty: use --force to overwrite "
+                  "it, --resume to continue it, or another --out", file=sys.stderr)
+            return 2
+        shutil.rmtree(out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    import torch
+
+    # The env step and the learner alternate in one process: two torch threads on this 2-core machine.
+    torch.set_num_threads(max(1, min(2, os.cpu_count() or 1)))
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+    from heliman_env.sb3 import make_sb3_vec_env
+    from heliman_env.sim.recorder import write_json
+
+    env_kwargs = dict(cfg["env"])
+    timer = TimedVecEnv()
+    segment = 0 if resume_from is None else len(list(out.glob("monitor*.csv")))
+    monitor = str(out / ("monitor.csv" if segment == 0 else f"monitor.resume{segment}.csv"))
+    venv = timer.wrap(make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, **env_kwargs))
+    venv = VecMonitor(venv, filename=monitor)
+    norm = cfg["normalize"]
+    n_eval = int(cfg["eval"]["episodes"])
+    eval_env = VecNormalize(VecMonitor(make_sb3_vec_env(args.task, n_eval, **env_kwargs)), training=False,
+                            norm_obs=norm["norm_obs"], norm_reward=False, clip_obs=norm["clip_obs"])
+
+    class FixedSuiteEval(EvalCallback):
+        """EvalCallback that replays the same evaluation scenarios each time (seeded before each)."""
+
+        def _on_step(self) -> bool:
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                self.eval_env.seed(EVAL_SEED)
+            return super()._on_step()
+
+    if resume_from is None:
+        env = VecNormalize(venv, norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
+                           clip_obs=norm["clip_obs"], gamma=norm["gamma"])
+        model = PPO("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0,
+                    tensorboard_log=str(out / "tensorboard") if args.tensorboard else None,
+                    **ppo_kwargs(cfg, args.n_envs))
+        done_steps = 0
+    else:
+        ckpt, ckpt_norm, done_steps = resume_from
+        env = VecNormalize.load(str(ckpt_norm), venv) if ckpt_norm else VecNormalize(venv)
+        env.training = True
+        model = PPO.load(str(ckpt), env=env, device="cpu",
+                         tensorboard_log=str(out / "tensorboard") if args.tensorboard else None)
+        print(f"resuming {out} from {ckpt.name} ({done_steps} steps)")
+    run_config = {**cfg, "task": args.task, "n_envs": args.n_envs, "seed": args.seed,
+                  "total_timesteps": args.total_timesteps, "eval_seed": EVAL_SEED,
+                  "train_env_seeds": [args.seed * TRAIN_SEED_STRIDE, args.seed * TRAIN_SEED_STRIDE + args.n_envs - 1],
+                  "command": [sys.argv[0], *(argv if argv is not None else sys.argv[1:])]}
+    write_json(out / "config.json", run_config)
+    callbacks = CallbackList([
+        FixedSuiteEval(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, cfg["eval"]["freq"] // args.n_envs),
+                       log_path=str(out / "eval"), best_model_save_path=str(out / "eval"), deterministic=True,
+                       verbose=0),
+        CheckpointCallback(save_freq=max(1, cfg["checkpoint"]["freq"] // args.n_envs),
+                           save_path=str(out / "checkpoints"), name_prefix="ppo", save_vecnormalize=True),
+    ])  # fmt: skip
+    remaining = args.total_timesteps - done_steps
+    t0 = time.perf_counter()
+    if remaining > 0:
+        model.learn(remaining, callback=callbacks, progress_bar=True, reset_num_timesteps=resume_from is None)
+    wall = time.perf_counter() - t0
+    # Final files, each written to a temporary name and renamed.
+    tmp_model = out / ".model.tmp.zip"
+    model.save(str(tmp_model))
+    os.replace(tmp_model, out / "model.zip")
+    tmp_norm = out / ".vecnormalize.tmp.pkl"
+    env.save(str(tmp_norm))
+    os.replace(tmp_norm, out / "vecnormalize.pkl")
+    steps = int(model.num_timesteps) - done_steps
+    timing = {"wall_s": wall, "env_s": timer.env_seconds, "learner_s": max(wall - timer.env_seconds, 0.0),
+              "env_steps": steps, "steps_per_s": steps / wall if wall > 0 else 0.0,
+              "env_steps_per_env_s": steps / timer.env_seconds if timer.env_seconds > 0 else 0.0,
+              "total_timesteps": int(model.num_timesteps), "resumed_from": done_steps}
+    previous = out / "timing.json"
+    if resume_from is not None and previous.is_file():
+        timing["previous_segments"] = json.loads(previous.read_text())
+    write_json(previous, timing)
+    write_learning_curve(out)
+    env.close()
+    eval_env.close()
+    print(f"trained {args.task}: {model.num_timesteps} env steps, {wall:.0f} s wall "
+          f"({timing['steps_per_s']:.0f} steps/s; env {timer.env_seconds:.0f} s, learner "
+          f"{timing['learner_s']:.0f} s) -> {out}")
+    if not args.no_final_eval:
+        from agents.policy import load_policy
+        from heliman_env.bench.report import write_outputs
+        from heliman_env.bench.runner import run_bench
+        from heliman_env.sim.recorder import RunFolder
+
+        with RunFolder(out / "evaluation", force=True) as staging:
+            result = run_bench(load_policy(out), args.task, args.eval_suite, episodes=args.eval_episodes,
+                               record_traces=True, progress=False)
+            write_outputs(staging, result, plots=True)
+        summary = result.summary
+        print(f"final evaluation ({args.eval_suite}, {args.eval_episodes} episodes): success rate "
+              f"{summary['success_rate']:.2f}, peak probe force {summary['peak_probe_force_kN']:.1f} kN")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    sys.exit(main())
