@@ -37,7 +37,7 @@ class HeliManSB3VecEnv(VecEnv):
         options = self._options[0] if self._options and self._options[0] else None
         obs, infos = self.venv.reset(seed=seeds if any(s is not None for s in seeds) else None, options=options)
         self.reset_infos = [{k: infos[k][i] for k in self.info_keys if k in infos} for i in range(self.num_envs)]
-        pass
+        self._reset_seeds()
         self._reset_options()
         return obs
 

@@ -64,7 +64,7 @@ def _assert_step_equal(a, b, where=""):
     ob, rb, tb, trb, ib = b
     assert oa.tobytes() == ob.tobytes(), f"obs differ {where}"
     assert ra == rb and ta == tb and tra == trb, f"reward/terminated/truncated differ {where}"
-    assert data_equivalence(ia, ib), f"info differs {where}"
+    assert data_equivalence(ia, ib, exact=True), f"info differs {where}"
 
 
 # ----------------------------------------------------------------------------- registration and checkers
@@ -142,7 +142,7 @@ def test_same_seed_same_trajectory_bit_for_bit(env_id):
     cls = CLASSES[env_id]
     a, b = cls(max_episode_steps=60, **RANDOM_KW), cls(max_episode_steps=60, **RANDOM_KW)
     ra, rb = a.reset(seed=123), b.reset(seed=123)
-    assert ra[0].tobytes() == rb[0].tobytes() and data_equivalence(ra[1], rb[1])
+    assert ra[0].tobytes() == rb[0].tobytes() and data_equivalence(ra[1], rb[1], exact=True)
     episodes = 0
     acts = np.concatenate([_actions(150, seed=5), 1.2 * _sticky_actions(150, seed=6)])  # jitter, then big moves
     for t, act in enumerate(acts):
@@ -151,7 +151,7 @@ def test_same_seed_same_trajectory_bit_for_bit(env_id):
         if sa[2] or sa[3]:
             episodes += 1
             ra, rb = a.reset(), b.reset()  # unseeded: both continue their own generator
-            assert ra[0].tobytes() == rb[0].tobytes() and data_equivalence(ra[1], rb[1])
+            assert ra[0].tobytes() == rb[0].tobytes() and data_equivalence(ra[1], rb[1], exact=True)
     assert episodes >= 4
     # and the seed matters: another seed gives another start
     assert not np.array_equal(cls(**RANDOM_KW).reset(seed=124)[0], cls(**RANDOM_KW).reset(seed=123)[0])
@@ -283,6 +283,23 @@ def test_observations_finite_and_in_the_box_info_complete(env_id):
         if term or trunc:
             obs, info = env.reset()
     assert n_cost_steps > 0, "random actions should cause some constraint violations (cost > 0)"
+
+
+def test_cost_counts_simultaneous_violations():
+    """Claw driven aft and to port against its travel limits: probe force and travel-limit costs together."""
+    env = TraverseEnv()
+    env.reset(seed=0, options={"x": -3.0, "y": 0.0, "heading_deg": 0.0, "castor_deg": 0.0})
+    seen = set()
+    for _ in range(60):
+        _, reward, _, _, info = env.step(np.array([-1.0, 1.0, 0.0, 0.0], dtype=np.float32))
+        terms = {n: info[f"cost_{n}"] for n in K.COST_NAMES}
+        assert info["cost"] == sum(terms.values())
+        seen |= {n for n, v in terms.items() if v}
+        if info["cost"] >= 2:
+            break
+    assert info["cost"] >= 2, f"no step with two violations (seen {seen})"
+    assert {"probe_force", "travel_limit"} <= seen
+    assert reward < -0.5  # the force and travel penalties are in the reward too
 
 
 def test_time_and_hold_observations_count_this_step():
@@ -423,6 +440,17 @@ def test_outline_over_the_aft_deck_edge_is_off_deck(env_cls):
     env.reset(seed=0, options=_pose_options(deck.deck_x[0] + tail + 0.3, 0.0))
     _, _, term, _, info = env.step(np.zeros(4, dtype=np.float32))
     assert not term and info["failure"] == "" and 0.0 < info["hangar_clearance"] < 0.35
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_outline_over_the_side_deck_edges_is_off_deck(side):
+    aircraft, deck = load_aircraft("sh60b"), load_deck("frigate")
+    edge = deck.deck_y[1] if side > 0 else deck.deck_y[0]
+    y = edge - side * (aircraft.outline_width / 2 - 0.2)  # 0.2 m of the outline beyond the port/starboard edge
+    env = StowEnv()
+    env.reset(seed=0, options=_pose_options(-2.0, y))
+    _, _, term, _, info = env.step(np.zeros(4, dtype=np.float32))
+    assert term and info["failure"] == "off_deck"
 
 
 def test_centred_through_the_door_is_clear():

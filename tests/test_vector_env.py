@@ -85,13 +85,13 @@ def test_vector_env_is_deterministic(task):
     _, vcls = PAIRS[task]
     a, b = vcls(num_envs=4, max_episode_steps=30, **RANDOM_KW), vcls(num_envs=4, max_episode_steps=30, **RANDOM_KW)
     ra, rb = a.reset(seed=42), b.reset(seed=42)
-    assert ra[0].tobytes() == rb[0].tobytes() and data_equivalence(ra[1], rb[1])
+    assert ra[0].tobytes() == rb[0].tobytes() and data_equivalence(ra[1], rb[1], exact=True)
     dones = 0
     for t, act in enumerate(_actions(300, 4, seed=1)):
         sa, sb = a.step(act), b.step(act.copy())
         for x, y in zip(sa[:4], sb[:4]):
             assert x.tobytes() == y.tobytes(), f"step {t}"
-        assert data_equivalence(sa[4], sb[4]), f"infos differ at step {t}"
+        assert data_equivalence(sa[4], sb[4], exact=True), f"infos differ at step {t}"
         dones += int((sa[2] | sa[3]).sum())
     assert dones >= 4 * 9
     c = vcls(num_envs=4, **RANDOM_KW)
@@ -122,7 +122,8 @@ def _run_against_singles(task: str, seed: int, steps: int, n: int = 4, horizon: 
         done = vterm | vtrunc
         assert vobs.dtype == np.float32 and np.isfinite(vobs).all() and venv.observation_space.contains(vobs)
         if done.any():
-            assert data_equivalence(vinfo["_final_obs"], done) and data_equivalence(vinfo["_final_info"], done)
+            assert np.array_equal(vinfo["_final_obs"], done) and np.array_equal(vinfo["_final_info"], done)
+            assert vinfo["_final_obs"].dtype == bool and vinfo["_final_info"].dtype == bool
             assert vinfo["final_obs"].dtype == object and vinfo["final_obs"].shape == (n,)
         else:
             assert not ({"final_obs", "_final_obs", "final_info", "_final_info"} & set(vinfo)), f"step {t}"
@@ -245,7 +246,7 @@ def test_native_matches_sync_vector_env_same_step_across_autoresets():
                          autoreset_mode=AutoresetMode.SAME_STEP)
     assert sync.metadata["autoreset_mode"] == native.metadata["autoreset_mode"]
     a, b = native.reset(seed=9), sync.reset(seed=9)
-    assert a[0].tobytes() == b[0].tobytes() and data_equivalence(a[1], b[1])
+    assert a[0].tobytes() == b[0].tobytes() and data_equivalence(a[1], b[1], exact=True)
     dones = 0
     for t, act in enumerate(_actions(90, n, seed=2)):
         if t == 4:
@@ -259,7 +260,7 @@ def test_native_matches_sync_vector_env_same_step_across_autoresets():
         assert set(ia) == set(ib)
         for k in ib:
             if k != "final_info":
-                assert data_equivalence(ia[k], ib[k]), f"infos[{k!r}] at step {t}"
+                assert data_equivalence(ia[k], ib[k], exact=True), f"infos[{k!r}] at step {t}"
         if "final_info" in ib:
             done = ib["_final_info"]
             dones += int(done.sum())
@@ -305,3 +306,17 @@ def test_short_horizon_sync_matches_native():
         a, b = native.step(act), sync.step(act)
         assert a[0].tobytes() == b[0].tobytes()
         assert np.array_equal(a[3], b[3])
+
+
+def test_parallel_plant_step_gives_the_same_results_bit_for_bit():
+    serial = StowVectorEnv(num_envs=64, max_episode_steps=30, parallel=False, **RANDOM_KW)
+    threaded = StowVectorEnv(num_envs=64, max_episode_steps=30, parallel=True, **RANDOM_KW)
+    a, b = serial.reset(seed=3), threaded.reset(seed=3)
+    assert a[0].tobytes() == b[0].tobytes()
+    for t, act in enumerate(_actions(60, 64, seed=8)):
+        a, b = serial.step(act), threaded.step(act)
+        for x, y in zip(a[:4], b[:4]):
+            assert x.tobytes() == y.tobytes(), f"step {t}"
+        if "final_obs" in a[4]:
+            assert all(u.tobytes() == v.tobytes() for u, v in zip(a[4]["final_obs"][a[4]["_final_obs"]],
+                                                                b[4]["final_obs"][b[4]["_final_obs"]]))
