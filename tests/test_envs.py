@@ -111,9 +111,6 @@ except ImportError:  # pragma: no cover
     _PygameError = RuntimeError
 
 
-@pytest.mark.xfail(strict=True, raises=_PygameError,
-                   reason="known bug in heliman_env/sim/render.py: TopDownRenderer.close() quits the pygame "
-                          "display that every human-mode env in the process shares")
 def test_human_render_survives_another_window_closing(monkeypatch):
     """Two human-mode envs in one process: closing one must not break the other's window (check_env does
     exactly this: it makes and closes a human-mode env from the spec while the checked one is open)."""
@@ -277,7 +274,9 @@ def test_observations_finite_and_in_the_box_info_complete(env_id):
         assert isinstance(info["is_success"], bool) and isinstance(info["failure"], str)
         # the scaled observation is the documented function of the raw SI values
         assert obs[23] == np.float32(info["hangar_clearance"] / 2.0)
-        assert obs[24] == np.float32(env.unwrapped.core.ep[0, K.E_STEPS] / 80)
+        # time: elapsed / the task's episode time, whatever the truncation horizon (here 80 steps)
+        nominal = round(env.unwrapped.core.spec.episode_time / 0.1)
+        assert obs[24] == np.float32(env.unwrapped.core.ep[0, K.E_STEPS] / nominal)
         np.testing.assert_allclose(np.abs(obs[28:]), info["tire_side_force_ratio"], rtol=1e-6, atol=1e-7)  # obs signed
         obs, _, term, trunc, info = env.step(act)
         if term or trunc:
@@ -303,23 +302,31 @@ def test_cost_counts_simultaneous_violations():
 
 
 def test_time_and_hold_observations_count_this_step():
-    """obs[24] = episode step / max steps and obs[27] = hold steps / required, after the step's update."""
+    """obs[24] = elapsed / the task's episode time (120 s = 1200 steps for Straighten, whatever the
+    truncation horizon) and obs[27] = hold steps / required, after the step's update."""
     env = StraightenEnv(max_episode_steps=50)
     obs, _ = env.reset(seed=0, options={"x": 0.0, "y": 0.0, "heading_deg": 0.0, "castor_deg": 0.0})
     assert obs[24] == 0.0 and obs[27] == 0.0
     for k in range(1, 6):
         obs, *_ = env.step(np.zeros(4, dtype=np.float32))
-        assert obs[24] == np.float32(k / 50)
+        assert obs[24] == np.float32(k / 1200)
         assert obs[27] == np.float32(k / 20)
 
 
 def test_truncation_at_the_horizon_shows_the_full_time():
-    env = TraverseEnv(max_episode_steps=7)
+    env = TraverseEnv()  # 150 s = 1500 steps
     env.reset(seed=0)
-    for k in range(1, 8):
-        obs, _, term, trunc, _ = env.step(np.zeros(4, dtype=np.float32))
-        assert not term and trunc == (k == 7)
+    zero = np.zeros(4, dtype=np.float32)
+    for k in range(1, 1501):
+        obs, _, term, trunc, _ = env.step(zero)
+        assert not term and trunc == (k == 1500)
     assert obs[24] == 1.0
+    short = TraverseEnv(max_episode_steps=7)
+    short.reset(seed=0)
+    for k in range(1, 8):
+        obs, _, term, trunc, _ = short.step(zero)
+        assert not term and trunc == (k == 7)
+    assert obs[24] == np.float32(7 / 1500)
 
 
 def test_gym_make_time_limit_truncates_at_the_registered_horizon():

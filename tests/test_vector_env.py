@@ -293,9 +293,6 @@ def test_make_vec_sync_and_async_match_native(mode):
         other.close()
 
 
-@pytest.mark.xfail(strict=True, reason="gym.make/make_vec(sync) pass max_episode_steps to the TimeLimit wrapper "
-                   "only: the single env keeps the task's horizon in obs[24] (step / horizon), the native vector "
-                   "env gets the short one")
 def test_short_horizon_sync_matches_native():
     native = gym.make_vec("HeliMan/Traverse-v0", num_envs=2, max_episode_steps=30)
     sync = gym.make_vec("HeliMan/Traverse-v0", num_envs=2, max_episode_steps=30, vectorization_mode="sync",

@@ -167,7 +167,7 @@ class TaskCore:
             "W_FORCE": w.force, "W_SLIDING": w.sliding, "W_TRAVEL": w.travel, "W_LOCK": w.lock,
             "W_CLEARANCE": w.clearance, "W_EFFORT": w.effort, "W_TIME": w.time, "W_SUCCESS": w.success,
             "W_FAILURE": w.failure, "FORCE_COST_FRACTION": 0.9, "CLEARANCE_COST": 0.1,
-            "EPISODE_TIME": s.episode_time,
+            "EPISODE_TIME": s.episode_time, "NOMINAL_STEPS": max(1, round(s.episode_time / self.control_period)),
         }  # fmt: skip
         for k, v in values.items():
             cfg[getattr(K, "C_" + k)] = v

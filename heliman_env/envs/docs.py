@@ -35,7 +35,7 @@ OBSERVATION_TABLE = [
     ("21", "wind_x", "apparent wind, helicopter x", "m/s", "/ 20"),
     ("22", "wind_y", "apparent wind, helicopter y", "m/s", "/ 20"),
     ("23", "clearance", "signed clearance of the folded outline to deck edges and hangar", "m", "/ 2"),
-    ("24", "time", "episode step / max episode steps", "-", "1"),
+    ("24", "time", "elapsed time / the task's episode time", "-", "1"),
     ("25", "deck_roll", "deck roll", "rad", "/ 0.1"),
     ("26", "deck_pitch", "deck pitch", "rad", "/ 0.1"),
     ("27", "hold", "steps the success condition has held / steps required", "-", "1"),

@@ -52,7 +52,8 @@ C_W_FAILURE = 19
 C_FORCE_COST_FRACTION = 20
 C_CLEARANCE_COST = 21
 C_EPISODE_TIME = 22
-NC = 23
+C_NOMINAL_STEPS = 23  # the task's episode time in control steps (scale of the time observation)
+NC = 24
 
 FAIL_NONE, FAIL_COLLISION, FAIL_OFF_DECK, FAIL_NUMERICAL = 0, 1, 2, 3
 FAILURE_REASONS = ("", "hangar_collision", "off_deck", "numerical")
@@ -147,7 +148,7 @@ def evaluate(state, params, outputs, inputs, n_tires, task, ep, cfg, box, segmen
         ob[21] = (c * wax + sn * way) / 20.0
         ob[22] = (-sn * wax + c * way) / 20.0
         ob[23] = clr / 2.0
-        ob[24] = ep[i, E_STEPS] / cfg[C_MAX_STEPS]
+        ob[24] = ep[i, E_STEPS] / cfg[C_NOMINAL_STEPS]  # elapsed / the task's episode time
         ob[25] = o[L.O_ROLL] / 0.1
         ob[26] = o[L.O_PITCH] / 0.1
         ob[27] = ep[i, E_HOLD] / max(cfg[C_HOLD_STEPS], 1.0)
@@ -199,7 +200,7 @@ def evaluate(state, params, outputs, inputs, n_tires, task, ep, cfg, box, segmen
         ep[i, E_HOLD] = ep[i, E_HOLD] + 1.0 if good else 0.0
         ep[i, E_STEPS] += 1.0
         # the step count and hold of this step (the observation above was filled before they advanced)
-        ob[24] = min(ep[i, E_STEPS] / cfg[C_MAX_STEPS], OBS_BOUND)
+        ob[24] = min(ep[i, E_STEPS] / cfg[C_NOMINAL_STEPS], OBS_BOUND)
         ob[27] = min(ep[i, E_HOLD] / max(cfg[C_HOLD_STEPS], 1.0), OBS_BOUND)
         done_ok = ep[i, E_HOLD] >= cfg[C_HOLD_STEPS]
         code = FAIL_NONE

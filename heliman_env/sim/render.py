@@ -591,7 +591,9 @@ class TopDownRenderer:
     def show(self, frame: np.ndarray) -> None:
         """Put a frame in the window (opened on first call); pacing is the caller's (render_fps)."""
         frame = np.asarray(frame, dtype=np.uint8)
-        if self._window is None:
+        # pygame has one display per process: (re)open it if it is not ours any more (another renderer
+        # closed it, or took it over).
+        if self._window is None or not pygame.display.get_init() or pygame.display.get_surface() is not self._window:
             pygame.display.init()
             self._window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
             pygame.display.set_caption("HeliMan")
@@ -600,9 +602,10 @@ class TopDownRenderer:
         pygame.display.flip()
 
     def close(self) -> None:
-        """Close the window, if open."""
+        """Close the window, if open and still ours (the display is shared by every renderer in a process)."""
         if self._window is not None:
-            pygame.display.quit()
+            if pygame.display.get_init() and pygame.display.get_surface() is self._window:
+                pygame.display.quit()
             self._window = None
 
 
