@@ -30,6 +30,12 @@ def _bench(args: argparse.Namespace) -> int:
     return run_bench_cli(args)
 
 
+def _validate(args: argparse.Namespace) -> int:
+    from .sim.validate import run_validate_cli
+
+    return run_validate_cli(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="heliman", description="HeliMan shipboard helicopter handling simulator")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -68,6 +74,15 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="score a controller on a benchmark scenario suite")
     add_bench_arguments(bench)
     bench.set_defaults(func=_bench)
+
+    val = sub.add_parser("validate", help="run the paper's six validation cases and the verification table")
+    val.add_argument("--out", default="runs/validate", help="output folder (default: %(default)s)")
+    val.add_argument("--short", action="store_true",
+                     help="run each case for 10 %% of its duration (CI smoke run): no checks, no docs")
+    val.add_argument("--force", action="store_true", help="overwrite an existing output folder")
+    val.add_argument("--docs", default=None,
+                     help="docs folder for validation.md and img/validation/ (default: the checkout's docs/)")
+    val.set_defaults(func=_validate)
     return parser
 
 

@@ -7,7 +7,9 @@ A control table is CSV with a time column `t` (s, strictly increasing) and one c
 - probe forces: `probe_fx, probe_fy` (N, deck frame, applied directly in place of the RSD).
 Continuous columns are interpolated linearly (held at the end values outside the table); buttons are held
 from one row to the next (zero-order hold). A `steer`/`steer_button` rising edge steps the castor mode
-(free -> lock 1 -> ... -> free), as the real steer button does. Optional `tail_probe` (0/1, held).
+(free -> lock 1 -> ... -> free), as the real steer button does. Optional `tail_probe` (0/1, held; without
+that column the scenario's initial.tail_probe holds throughout). Lines starting with '#' are comments; the
+row numbers in error messages are the file's line numbers.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 JOYSTICK_DEADBAND = 0.1
+TIME_TOLERANCE = 1e-9  # s: sampling times this close before a table row count as at the row
 FORMS = {
     "rsd": (("rsd_vx", "rsd_vy"), ("float", "steer")),
     "joystick": (("jx", "jy"), ("float_button", "steer_button")),
@@ -65,8 +68,15 @@ class ControlTable:
         self.path = Path(path)
         if not self.path.is_file():
             raise ControlTableError(f"control table {str(self.path)!r} does not exist")
+        # Rows keep their line number in the file (comment lines start with '#'; blank lines are skipped),
+        # so every error names the line a text editor shows.
         with open(self.path, newline="") as fh:
-            rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
+            reader = csv.reader(fh)
+            rows, lines = [], []
+            for r in reader:
+                if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
+                    rows.append(r)
+                    lines.append(reader.line_num)
         if len(rows) < 2:
             raise ControlTableError(f"{self.path}: needs a header row and at least one data row")
         header = [h.strip() for h in rows[0]]
@@ -86,7 +96,8 @@ class ControlTable:
                 raise ControlTableError(f"{self.path}: unknown column {name!r} for the {form} form; "
                                         f"allowed: {', '.join(sorted(allowed))}")
         data = np.zeros((len(rows) - 1, len(header)))
-        for r, row in enumerate(rows[1:], start=2):
+        for k, row in enumerate(rows[1:]):
+            r = lines[k + 1]
             if len(row) != len(header):
                 raise ControlTableError(f"{self.path}: row {r} has {len(row)} values, the header {len(header)}")
             for c, text in enumerate(row):
@@ -98,13 +109,13 @@ class ControlTable:
                 if not math.isfinite(v):
                     raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text!r}: values must "
                                             "be finite")
-                data[r - 2, c] = v
+                data[k, c] = v
         t = data[:, 0]
         bad = np.flatnonzero(np.diff(t) <= 0)
         if bad.size:
-            r = bad[0] + 3
-            raise ControlTableError(f"{self.path}: time must increase strictly: row {r} has t = {t[bad[0] + 1]!r} "
-                                    f"after {t[bad[0]]!r}")
+            r = lines[bad[0] + 2]
+            raise ControlTableError(f"{self.path}: row {r}, column 't': time must increase strictly: "
+                                    f"t = {float(t[bad[0] + 1])!r} after {float(t[bad[0]])!r}")
         self.form = form
         self.columns = {name: data[:, k] for k, name in enumerate(header)}
         self.t = t
@@ -116,14 +127,19 @@ class ControlTable:
         return float(self.t[-1])
 
     def _held(self, name: str, t: float) -> float:
-        k = int(np.searchsorted(self.t, t, side="right")) - 1
+        # A row applies from its own time on; sample times within 1 ns before it (k * control_period in
+        # floating point) count as at it, so a button never switches one control period late.
+        k = int(np.searchsorted(self.t, t + TIME_TOLERANCE, side="right")) - 1
         return float(self.columns[name][max(k, 0)])
 
     def _interp(self, name: str, t: float) -> float:
         return float(np.interp(t, self.t, self.columns[name]))
 
-    def command(self, t: float, max_speed: tuple[float, float] = (0.25, 0.10)) -> ControlCommand:
-        tail = self._held("tail_probe", t) > 0.5 if "tail_probe" in self.columns else False
+    def command(self, t: float, max_speed: tuple[float, float] = (0.25, 0.10),
+                tail_probe: bool = False) -> ControlCommand:
+        """The command at time t, s; `max_speed` scales the joystick form (Fig 14); `tail_probe` is the
+        engagement used when the table has no tail_probe column (the scenario's initial.tail_probe)."""
+        tail = self._held("tail_probe", t) > 0.5 if "tail_probe" in self.columns else tail_probe
         if self.form == "probe_force":
             return ControlCommand("probe_force", fx=self._interp("probe_fx", t), fy=self._interp("probe_fy", t),
                                   tail_probe=tail)

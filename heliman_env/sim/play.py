@@ -127,8 +127,12 @@ def run_play(scenario_name: str, out: str, force: bool = False, duration: float 
                              log["steer_button"])
         h = write_outputs(folder, scenario, plant, rec, wall, plot=True, source_name="play (joystick)")
     print_summary(scenario, h, wall, out)
+    # The replay runs the scenario's duration unless told otherwise: give it the session's own length when
+    # the session ended early (ESC) or ran for --duration.
+    length = len(log["t"]) * scenario.control_period
+    until = "" if abs(length - scenario.duration) < 1e-9 else f" --duration {length:g}"
     print(f"  inputs recorded to {out}/inputs.csv: replay with heliman simulate {scenario_name} "
-          f"--controls {out}/inputs.csv")
+          f"--controls {out}/inputs.csv{until}")
     return 0
 
 

@@ -57,3 +57,63 @@ def plot_history(history: dict[str, np.ndarray], tire_names: tuple[str, ...], pa
     with atomic_file(path) as tmp:
         fig.savefig(tmp, format="png", dpi=90)
     plt.close(fig)
+
+
+def plot_paper_figures(history: dict[str, np.ndarray], tire_names: tuple[str, ...], path: Path, title: str = "",
+                       overlay: dict[str, np.ndarray] | None = None, overlay_label: str = "",
+                       extra: tuple[str, str, float] | None = None) -> None:
+    """The quantities the paper plots for its full-scale cases (Figs 19-25), one panel each: RSD claw
+    position (Fig 19), probe force in the helicopter frame, y (Fig 20) and x (Figs 21, 25), main tire
+    lateral deflections (Figs 22, 23; tail tires dotted), heading and castor angle.
+
+    overlay: a second history (e.g. the same case with the axle friction of Eq 42) drawn dashed on the probe
+    force panels; extra: (column, axis label, scale) of a further panel (e.g. the tail probe force)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = history["t"]
+    rows = 4 if extra else 3
+    fig, axes = plt.subplots(rows, 2, figsize=(12, 2.9 * rows + 0.6), constrained_layout=True)
+    ax = axes[0, 0]
+    ax.plot(t, history["rsd_y"], label="claw y")
+    ax.plot(t, history["rsd_x"], label="claw x", alpha=0.6)
+    ax.set(xlabel="time (s)", ylabel="claw position, deck (m)", title="RSD claw position (Fig 19)")
+    for col, ax, fig_no in (("probe_fy_h", axes[0, 1], "Fig 20"), ("probe_fx_h", axes[1, 0], "Figs 21, 25")):
+        ax.plot(t, history[col] / 1e3, label="model")
+        if overlay is not None:
+            ax.plot(overlay["t"], overlay[col] / 1e3, "--", label=overlay_label)
+        axis = col[-3]
+        ax.set(xlabel="time (s)", ylabel=f"probe force {axis}, helicopter (kN)",
+               title=f"Probe force, helicopter {axis} ({fig_no})")
+    ax = axes[1, 1]
+    for name in tire_names:
+        style = ":" if name.startswith("tail") else "-"
+        ax.plot(t, history[f"{name}_dy"] * 1e3, style, label=name)
+    ax.set(xlabel="time (s)", ylabel="lateral deflection (mm)", title="Tire lateral deflections (Figs 22, 23)")
+    ax = axes[2, 0]
+    ax.plot(t, np.degrees(history["psi"]), label="heading")
+    ax.set(xlabel="time (s)", ylabel="heading (deg)", title="Heading (+ to port)")
+    ax = axes[2, 1]
+    ax.plot(t, np.degrees(history["castor"]), label="castor angle")
+    ax.set(xlabel="time (s)", ylabel="castor angle (deg)", title="Castor angle relative to the helicopter")
+    if extra:
+        column, label, scale = extra
+        ax = axes[3, 0]
+        ax.plot(t, history[column] * scale, label=column)
+        ax.set(xlabel="time (s)", ylabel=label, title=label)
+        ax = axes[3, 1]
+        ax.plot(history["x"], history["y"], label="c.m.")
+        ax.plot(history["rsd_x"], history["rsd_y"], "--", label="claw")
+        ax.set(xlabel="deck x (m)", ylabel="deck y (m)", title="Ground track")
+        ax.axis("equal")
+    for a in axes.flat:
+        a.grid(True, alpha=0.3)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=80)
+    plt.close(fig)

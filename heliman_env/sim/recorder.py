@@ -75,6 +75,18 @@ class HistoryRecorder:
                 w.writerow([repr(float(v)) for v in row])
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def _default_mode(path: Path, directory: bool) -> None:
+    """Give a file or folder made by tempfile (0600 / 0700) the permissions a plain open() / mkdir() would
+    have under the process umask, so a published run is as readable as any other file."""
+    os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
+
+
 class atomic_file:
     """Context manager: yields a temporary path next to `path`, renamed onto it on success."""
 
@@ -86,6 +98,7 @@ class atomic_file:
         fd, name = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
         os.close(fd)
         self.tmp = Path(name)
+        _default_mode(self.tmp, directory=False)
         return self.tmp
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
@@ -106,6 +119,8 @@ class RunFolder:
 
     def __init__(self, path: str | Path, force: bool = False) -> None:
         self.path = Path(path)
+        if self.path.exists() and not self.path.is_dir():
+            raise FileExistsError(f"output folder {str(self.path)!r} is an existing file: choose another --out")
         if self.path.exists() and any(self.path.iterdir()) and not force:
             raise FileExistsError(f"output folder {str(self.path)!r} exists and is not empty: use --force to "
                                   "overwrite it or choose another --out")
@@ -114,6 +129,7 @@ class RunFolder:
     def __enter__(self) -> Path:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.staging = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", dir=self.path.parent))
+        _default_mode(self.staging, directory=True)
         return self.staging
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:

@@ -63,9 +63,13 @@ class Scenario:
     def resolve(self, name: str) -> str:
         """A parameter name or a path relative to the scenario file."""
         if name.endswith(".toml"):
-            p = Path(name)
-            return str(p if p.is_absolute() else self.base_dir / p)
+            return self.resolve_path(name)
         return name
+
+    def resolve_path(self, name: str) -> str:
+        """A file path (a control table, a .toml) relative to the scenario file's folder unless absolute."""
+        p = Path(name)
+        return str(p if p.is_absolute() else self.base_dir / p)
 
 
 _TOP = {
@@ -167,7 +171,9 @@ def load_scenario(name_or_path: str | Path = "default") -> Scenario:
         if not packaged.is_file():
             names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
             raise ParameterError(f"scenario {str(name_or_path)!r} not found: give a .toml path or one of {names}")
-        return parse_scenario(tomllib.loads(packaged.read_text()), f"scenarios/{name_or_path}.toml")
+        # Paths inside a packaged scenario (control tables) are relative to the packaged folder.
+        return parse_scenario(tomllib.loads(packaged.read_text()), f"scenarios/{name_or_path}.toml",
+                              Path(str(folder)))
     if not path.is_file():
         raise ParameterError(f"scenario file {str(path)!r} does not exist")
     try:

@@ -9,6 +9,7 @@ controller (a baseline by name, wired in by the CLI), or the interactive joystic
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 from .. import __version__
 from ..model import Plant, load_aircraft, load_deck
 from ..model import layout as L
+from ..model.params import Aircraft, Deck
 from .controls import ControlCommand, ControlTable
 from .plots import plot_history
 from .recorder import HistoryRecorder, RunFolder, write_json
@@ -44,13 +46,15 @@ class ConstantSource:
 
 
 class TableSource:
-    """A control table file (RSD velocities, joystick through Fig 14, or probe forces)."""
+    """A control table file (RSD velocities, joystick through Fig 14, or probe forces). `tail_probe`: the
+    engagement when the table has no tail_probe column (the scenario's initial.tail_probe)."""
 
-    def __init__(self, table: ControlTable) -> None:
+    def __init__(self, table: ControlTable, tail_probe: bool = False) -> None:
         self.table = table
+        self.tail_probe = bool(tail_probe)
 
     def command(self, t: float, plant: Plant) -> ControlCommand:
-        return self.table.command(t, (plant.deck.rsd_max_speed[0], plant.deck.rsd_max_speed[1]))
+        return self.table.command(t, (plant.deck.rsd_max_speed[0], plant.deck.rsd_max_speed[1]), self.tail_probe)
 
 
 class Driver:
@@ -76,12 +80,20 @@ class Driver:
         p.set_tail_probe(cmd.tail_probe)
 
 
-def build_plant(scenario: Scenario) -> Plant:
-    """A one-env plant set to the scenario's initial state and wind."""
-    aircraft = load_aircraft(scenario.resolve(scenario.aircraft))
-    deck = load_deck(scenario.resolve(scenario.deck))
+def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck | None = None) -> Plant:
+    """A one-env plant set to the scenario's initial state and wind (aircraft, deck: override the
+    scenario's files, e.g. a deck with the axle friction of Eq 42 switched on)."""
+    aircraft = aircraft or load_aircraft(scenario.resolve(scenario.aircraft))
+    deck = deck or load_deck(scenario.resolve(scenario.deck))
     plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)
     s = scenario.initial
+    n_locks = len(aircraft.lock_angles)
+    if s.castor_mode > n_locks:
+        raise ValueError(f"{scenario.source}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft "
+                         f"{aircraft.name!r} has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
+    if s.tire_deflections and len(s.tire_deflections) != plant.num_tires:
+        raise ValueError(f"{scenario.source}: initial.tire_deflections has {len(s.tire_deflections)} values, the "
+                         f"aircraft has {plant.num_tires} tires {list(plant.tire_names)} (one value each, m)")
     plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode,
                 claw=None if s.claw_offset is None else plant.probe_position[0] + np.array(s.claw_offset),
                 tire_deflections=np.array(s.tire_deflections) if s.tire_deflections else 0.0)
@@ -92,11 +104,12 @@ def build_plant(scenario: Scenario) -> Plant:
 
 def source_for(scenario: Scenario, controls: str | Path | None = None) -> ControlSource:
     """The scenario's own control source, or a table file given on the command line."""
+    tail = scenario.initial.tail_probe
     if controls is not None:
-        return TableSource(ControlTable(controls))
+        return TableSource(ControlTable(controls), tail)
     c = scenario.control
     if c.type == "table":
-        return TableSource(ControlTable(scenario.resolve(c.table)))
+        return TableSource(ControlTable(scenario.resolve_path(c.table)), tail)
     if c.type == "constant":
         return ConstantSource(scenario)
     raise ValueError(f"{scenario.source}: control.type = {c.type!r} needs a controller: run it with "
@@ -108,6 +121,11 @@ class VideoWriter:
     when imageio's ffmpeg plugin is installed)."""
 
     def __init__(self, plant: Plant, interval: float = 0.5, size: tuple[int, int] = (640, 480)) -> None:
+        # Checked before the run, so a missing package costs no simulation time.
+        missing = [m for m in ("pygame", "imageio") if importlib.util.find_spec(m) is None]
+        if missing:
+            raise ValueError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
+                             "project's [render] extra)")
         from .render import TopDownRenderer
 
         self.renderer = TopDownRenderer(plant.aircraft, plant.deck, width=size[0], height=size[1])
@@ -154,10 +172,11 @@ def run_scenario(scenario: Scenario, source: ControlSource | None = None, durati
     if video is not None:
         video.maybe_capture(plant, scenario.name)
     bar = None
-    if progress and n_steps * substeps > 20_000:
+    if progress:
         from tqdm import tqdm
 
-        bar = tqdm(total=n_steps, unit="step", desc=scenario.name, leave=False)
+        # Shown only once the run has taken 2 s of wall time (short runs print nothing).
+        bar = tqdm(total=n_steps, unit="step", desc=scenario.name, leave=False, delay=2.0)
     for k in range(n_steps):
         if k > 0:
             driver.apply(source.command(k * scenario.control_period, plant))

@@ -1,0 +1,139 @@
+"""The paper's six validation cases and the verification table (`heliman validate`, DESIGN.md section 8).
+
+Each shipped case must do what the paper says it does (checks evaluated on its full run), the hand
+calculations must agree with the model, the committed tables must be what their generator writes, and
+`heliman validate --short` must run end to end (the CI smoke run).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heliman_env.cli import main
+from heliman_env.model import load_aircraft, load_deck
+from heliman_env.sim import validate as V
+
+ROOT = Path(__file__).resolve().parents[1]
+GENERATOR = ROOT / "benchmarks" / "make_validation_cases.py"
+
+
+@pytest.fixture(scope="module")
+def results() -> dict[int, V.CaseResult]:
+    return {n: V.run_case(n) for n in V.CASES}
+
+
+@pytest.mark.parametrize("n", V.CASES)
+def test_case_does_what_the_paper_describes(results: dict[int, V.CaseResult], n: int) -> None:
+    r = results[n]
+    assert r.checks, "every case has checks"
+    failed = [f"{c.text}: {c.value}" for c in r.checks if not c.passed]
+    assert not failed, failed
+
+
+def test_headline_numbers(results: dict[int, V.CaseResult]) -> None:
+    """The figures quoted in docs/validation.md, with margins wide enough for the numerics, tight enough to
+    catch a case that stops doing its manoeuvre."""
+    s = {n: r.summary for n, r in results.items()}
+    assert 10.0 < s[1]["peak_probe_force_kN"] < 25.0 and abs(s[1]["final_heading_deg"] + 13.0) < 0.1
+    assert abs(s[2]["final_heading_deg"] + 13.0) < 0.1
+    assert 87.0 < s[3]["final_heading_deg"] < 93.0 and abs(abs(s[3]["final_castor_deg"]) - 90.0) < 5.0
+    assert s[4]["initial_heading_deg"] == pytest.approx(90.0) and abs(s[4]["final_heading_deg"]) < 5.0
+    assert abs(abs(s[5]["final_castor_deg"]) - 180.0) < 1.0
+    assert s[6]["final_x_m"] - results[6].history["x"][0] == pytest.approx(7.5, abs=0.1)
+    for n in V.CASES:
+        assert s[n]["force_limited_rows"] == 0 and s[n]["peak_probe_force_kN"] < 25.0
+
+
+def test_case1_float_dissipates_and_tires_balance(results: dict[int, V.CaseResult]) -> None:
+    h = results[1].history
+    k = lambda t: int(np.argmin(np.abs(h["t"] - t)))  # noqa: E731
+    assert abs(h["probe_fy_h"][k(59.9)]) > 5e3 and abs(h["probe_fy_h"][k(63.0)]) < 50.0
+    # After the float, the main deflections are equal and opposite (the balance of Fig 23).
+    assert h["main_left_dy"][-1] == pytest.approx(-h["main_right_dy"][-1], abs=5e-5)
+    # Eq 42 leaves the y force alone (paper: "no effect on the y component") and raises the x force.
+    ax = results[1].extras["axle_friction"]
+    assert np.max(np.abs(ax["probe_fy_h"] - h["probe_fy_h"])) < 0.01 * np.max(np.abs(h["probe_fy_h"]))
+    assert np.sum(np.abs(ax["probe_fx_h"])) > np.sum(np.abs(h["probe_fx_h"]))
+
+
+def test_verification_table_agrees() -> None:
+    rows = V.verification_rows()
+    assert len(rows) >= 15
+    bad = [(v.quantity, v.hand, v.model, v.error) for v in rows if not v.passed]
+    assert not bad, bad
+
+
+def test_hand_calculations_are_the_documented_numbers() -> None:
+    """The hand formulas reproduce docs/model.md's figures for the default aircraft (so a wrong hand
+    formula cannot agree with a wrong model by accident)."""
+    a, d = load_aircraft(), load_deck()
+    loads = V.hand_static_loads(a, d.gravity)
+    assert sum(loads.values()) == pytest.approx(9000.0 * 9.81)
+    assert loads["main_left"] == pytest.approx(30_780.0, abs=1.0) and loads["tail_left"] == pytest.approx(
+        13_365.0, abs=1.0)
+    main = V.hand_tire(loads["main_left"], 0.254, 0.33, 0.93e6, 0.93e6, "VII")
+    assert main["dz"] == pytest.approx(0.0384, abs=1e-4) and main["ky"] == pytest.approx(530e3, rel=1e-3)
+    assert main["lu"] == pytest.approx(0.373, abs=1e-3) and main["ly"] == pytest.approx(0.316, abs=1e-3)
+    assert main["n"] == pytest.approx(250e3, rel=2e-3)
+    assert V.hand_tow_force(a, d, 0.25) == pytest.approx(0.025 * 88290 * (1 - math.exp(-5.0)) + 0.5 * 1.225
+                                                          * 0.0625 * 6.0)
+    assert V.hand_probe_force(0.015, 5e4, 0.01, 2e6) == pytest.approx(500 + 0.005 * 2e6)
+    assert V.hand_ellipse(2.0, 1.0, 0.0) == pytest.approx(2.0) and V.hand_ellipse(2.0, 1.0, math.pi / 2) == 1.0
+
+
+def test_shipped_cases_are_table_driven_and_match_their_generator(tmp_path: Path) -> None:
+    folder = V.validation_folder()
+    for n in V.CASES:
+        sc = V.load_case(n)
+        assert sc.control.type == "table" and sc.control.table == f"case{n}.csv"
+        assert (folder / f"case{n}.csv").is_file()
+    spec = importlib.util.spec_from_file_location("make_validation_cases", GENERATOR)
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    gen.main(tmp_path)
+    for n in V.CASES:
+        assert (tmp_path / f"case{n}.csv").read_text() == (folder / f"case{n}.csv").read_text(), n
+
+
+def test_case_setups_follow_the_paper() -> None:
+    c1 = V.load_case(1)
+    assert math.degrees(c1.initial.heading) == pytest.approx(-13.0) and c1.initial.castor_mode == 1
+    probe_y = c1.initial.y + 0.10 * math.sin(c1.initial.heading)
+    assert probe_y == pytest.approx(-0.102, abs=1e-5)  # the claw, holding the probe, 10.2 cm to starboard
+    assert V.load_case(2).initial.castor_mode == 1 and V.load_case(3).initial.castor_mode == 0
+    assert math.degrees(V.load_case(4).initial.heading) == pytest.approx(90.0)
+    assert V.load_case(5).initial.castor_mode == 0
+    c6 = V.load_case(6)
+    assert c6.initial.tail_probe and any(abs(d) > 0 for d in c6.initial.tire_deflections)
+
+
+def test_validate_short_runs_all_six_cases(tmp_path: Path) -> None:
+    out, docs = tmp_path / "val", tmp_path / "docs"
+    docs.mkdir()
+    assert main(["validate", "--short", "--out", str(out), "--docs", str(docs)]) == 0
+    for n in V.CASES:
+        sub = out / f"case{n}"
+        h = np.genfromtxt(sub / "history.csv", delimiter=",", names=True)
+        full = V.load_case(n).duration
+        assert h["t"][-1] == pytest.approx(V.SHORT_FRACTION * full, abs=0.06)
+        assert (sub / f"case{n}.png").read_bytes()[:4] == b"\x89PNG"
+        assert json.loads((sub / "meta.json").read_text())["case"] == n
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["short"] is True and all(v["passed"] for v in summary["verification"])
+    assert list(docs.iterdir()) == [], "--short does not write the docs"
+    assert main(["validate", "--short", "--out", str(out)]) == 2, "an existing output folder needs --force"
+
+
+def test_committed_validation_doc_exists() -> None:
+    doc = ROOT / "docs" / "validation.md"
+    text = doc.read_text()
+    for n in V.CASES:
+        assert f"## {V.TITLES[n]}" in text
+        assert (ROOT / "docs" / "img" / "validation" / f"case{n}.png").is_file()
+    assert "## Verification" in text and "**FAIL**" not in text
