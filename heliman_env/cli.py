@@ -7,6 +7,12 @@ import sys
 
 
 def _simulate(args: argparse.Namespace) -> int:
+    from .sim.scenario import load_scenario
+
+    if args.controller is not None or load_scenario(args.scenario).control.type == "controller":
+        from .bench.closed_loop import run_closed_loop_cli
+
+        return run_closed_loop_cli(args)
     from .sim.simulate import run_simulate_cli
 
     return run_simulate_cli(args)

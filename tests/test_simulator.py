@@ -258,7 +258,7 @@ ISSUE_COLUMNS = ("t", "x", "y", "psi", "castor", "rsd_x", "rsd_y", "probe_fx", "
 
 def test_simulate_writes_history_meta_and_plot(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    assert main(["simulate", "default", "--out", str(out), "--duration", "2"]) == 0
+    assert main(["simulate", "steady-tow", "--out", str(out), "--duration", "2"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["history.csv", "history.png", "meta.json"]
     h = read_history(out / "history.csv")
     for col in ISSUE_COLUMNS:
@@ -286,10 +286,10 @@ def test_simulate_refuses_to_overwrite_without_force(tmp_path: Path, capsys: pyt
     out = tmp_path / "run"
     out.mkdir()
     (out / "keep.txt").write_text("old run")
-    assert main(["simulate", "default", "--out", str(out), "--duration", "1", "--no-plot"]) == 2
+    assert main(["simulate", "steady-tow", "--out", str(out), "--duration", "1", "--no-plot"]) == 2
     assert "--force" in capsys.readouterr().err
     assert (out / "keep.txt").read_text() == "old run"
-    assert main(["simulate", "default", "--out", str(out), "--duration", "1", "--no-plot", "--force"]) == 0
+    assert main(["simulate", "steady-tow", "--out", str(out), "--duration", "1", "--no-plot", "--force"]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["history.csv", "meta.json"]
 
 
@@ -302,12 +302,12 @@ def test_outputs_are_atomic_no_partial_folder_after_a_failure(tmp_path: Path, mo
     monkeypatch.setattr(sim, "plot_history", broken_plot)
     out = tmp_path / "run"
     with pytest.raises(RuntimeError, match="disk full"):
-        main(["simulate", "default", "--out", str(out), "--duration", "1"])
+        main(["simulate", "steady-tow", "--out", str(out), "--duration", "1"])
     assert list(tmp_path.iterdir()) == [], "neither the run folder nor a staging folder is left behind"
     out.mkdir()
     (out / "keep.txt").write_text("old run")
     with pytest.raises(RuntimeError, match="disk full"):
-        main(["simulate", "default", "--out", str(out), "--duration", "1", "--force"])
+        main(["simulate", "steady-tow", "--out", str(out), "--duration", "1", "--force"])
     assert [p.name for p in out.iterdir()] == ["keep.txt"], "a failed --force run leaves the old run intact"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
@@ -316,7 +316,7 @@ def test_video_writes_an_animation(tmp_path: Path) -> None:
     pytest.importorskip("pygame")
     imageio = pytest.importorskip("imageio.v2")
     out = tmp_path / "run"
-    assert main(["simulate", "default", "--out", str(out), "--duration", "2", "--no-plot", "--video"]) == 0
+    assert main(["simulate", "steady-tow", "--out", str(out), "--duration", "2", "--no-plot", "--video"]) == 0
     videos = [p for p in out.iterdir() if p.stem == "animation"]
     assert len(videos) == 1 and videos[0].suffix in (".gif", ".mp4")
     frames = imageio.mimread(videos[0])

@@ -13,7 +13,8 @@ info the vector env's info dict (raw SI quantities, see `TaskCore.info_arrays`) 
 Optional attributes read before the env is built: `action_mode` ("velocity" or "joystick") and
 `castor_policy` ("agent", "free", "locked"); both default to the env defaults.
 
-Controllers are named (`CONTROLLERS`) or given by import path "package.module:Class"; options are
+Controllers are named (`CONTROLLERS`), "ppo:RUN" (a train.py run folder), or given by import path
+"package.module:Class"; options are
 keyword arguments of the class (strings from the command line are parsed as TOML values).
 """
 
@@ -144,9 +145,19 @@ def resolve_controller_class(spec: str) -> type:
 
 def make_controller(spec: str | Any, options: dict[str, Any] | None = None) -> Any:
     """Build a controller from a name, an import path, a class or an instance, with keyword options.
+    "ppo:RUN" loads the PPO policy of a train.py run folder (agents.load_policy).
 
     Unknown options raise ValueError naming the allowed ones."""
     options = dict(options or {})
+    if isinstance(spec, str) and spec.startswith("ppo:"):
+        run = spec[4:]
+        if not run:
+            raise ValueError("controller 'ppo:' needs a run folder: ppo:runs/NAME")
+        try:
+            from agents import load_policy
+        except ModuleNotFoundError as exc:
+            raise ValueError(f"controller {spec!r}: cannot import agents ({exc}); install the [rl] extra") from None
+        return load_policy(run, **options)
     if not isinstance(spec, (str, type)):
         if options:
             raise ValueError("options cannot be applied to a controller instance")
@@ -174,4 +185,4 @@ def make_controller(spec: str | Any, options: dict[str, Any] | None = None) -> A
 def controller_name(controller: Any, spec: Any = None) -> str:
     if isinstance(spec, str):
         return spec
-    return str(getattr(controller, "name", type(controller).__name__))
+    return str(getattr(controller, "name", None) or getattr(controller, "__name__", None) or type(controller).__name__)

@@ -40,9 +40,9 @@ class RewardWeights:
     lock: float = 1.0  # tail-wheel lock side load above its limit
     clearance: float = 0.5  # hangar/deck clearance under the cost threshold
     effort: float = 0.01  # 0.5 |a_rsd|^2
-    time: float = 0.01  # per step
+    time: float = 0.0  # per step (0: a time cost makes ending the episode early by failing attractive)
     success: float = 10.0
-    failure: float = 10.0
+    failure: float = 50.0  # larger than any run of per-step penalties, so failing never pays
 
 
 @dataclass(frozen=True)

@@ -67,8 +67,8 @@ REWARD_DOC = """Per step: `progress * (Phi' - Phi)` (potential-based shaping tow
 `force * max(0, |F_P|/F_max - 0.7)/0.3`, `sliding * (fraction of tires sliding)`, `travel * (claw at a travel
 limit)`, `lock * (lock side load above its limit)`, `clearance * (outline clearance < 0.1 m)`,
 `effort * 0.5 |a_rsd|^2` and `time`; plus `success` on success and minus `failure` on failure. Weights:
-`RewardWeights` (progress 10, force 1, sliding 0.5, travel 0.5, lock 1, clearance 0.5, effort 0.01, time 0.01,
-success 10, failure 10), overridable with `reward_weights={...}`. `info["cost"]` counts the constraint
+`RewardWeights` (progress 10, force 1, sliding 0.5, travel 0.5, lock 1, clearance 0.5, effort 0.01, time 0,
+success 10, failure 50), overridable with `reward_weights={...}`. `info["cost"]` counts the constraint
 violations of the step (probe force above 90 % of the RSD limit, a tire sliding, a travel-limit hit, lock
 side load exceeded, clearance under 0.1 m), each also as `info["cost_<name>"]`, for safe RL."""
 

@@ -1,7 +1,7 @@
 """Scenario files: aircraft, deck, initial state, wind, duration, step sizes and the control source.
 
-A scenario is TOML (see heliman_env/data/scenarios/default.toml for every key). Errors name the file,
-the field, the value and what is allowed.
+A scenario is TOML (see heliman_env/data/scenarios/steady-tow.toml and default.toml, and docs/simulator.md,
+for every key). Errors name the file, the field, the value and what is allowed.
 """
 
 from __future__ import annotations

@@ -220,7 +220,8 @@ def print_summary(scenario: Scenario, h: dict[str, np.ndarray], wall: float, out
     peak = np.max(np.hypot(h["probe_fx"], h["probe_fy"])) / 1e3
     print(f"scenario {scenario.name!r}: {h['t'][-1]:.1f} s simulated in {wall:.2f} s wall -> {out}")
     print(f"  final pose x = {h['x'][-1]:.3f} m, y = {h['y'][-1]:.3f} m, "
-          f"heading = {np.degrees(h['psi'][-1]):.2f} deg, castor = {np.degrees(h['castor'][-1]):.2f} deg")
+          f"heading = {np.degrees(h['psi'][-1]):.2f} deg, "
+          f"castor = {np.degrees((h['castor'][-1] + np.pi) % (2 * np.pi) - np.pi):.2f} deg")
     print(f"  probe force (helicopter frame) at the end: x = {h['probe_fx_h'][-1] / 1e3:.3f} kN, "
           f"y = {h['probe_fy_h'][-1] / 1e3:.3f} kN; peak |F| = {peak:.2f} kN")
 

@@ -1,0 +1,138 @@
+"""train.py: a smoke run writes its folder, resumes from its checkpoint, loads into the harness, and a
+fixed seed gives the same evaluation numbers twice; bad options give clear errors."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import train  # noqa: E402
+
+SMOKE_CONFIG = """
+[ppo]
+n_steps = 256
+batch_size = 256
+n_epochs = 2
+net_arch = [32, 32]
+[eval]
+freq = 1024
+episodes = 2
+[checkpoint]
+freq = 1024
+"""
+
+
+@pytest.fixture(scope="module")
+def config(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("cfg") / "smoke.toml"
+    path.write_text(SMOKE_CONFIG)
+    return path
+
+
+def smoke(out: Path, config: Path, *extra: str, steps: int = 2048) -> int:
+    return train.main(["--task", "traverse", "--total-timesteps", str(steps), "--n-envs", "4", "--seed", "3",
+                       "--out", str(out), "--config", str(config), "--eval-episodes", "2", *extra])
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory, config) -> Path:
+    out = tmp_path_factory.mktemp("runs") / "smoke"
+    assert smoke(out, config) == 0
+    return out
+
+
+def test_smoke_run_writes_the_run_folder(run: Path) -> None:
+    for name in ("config.json", "model.zip", "vecnormalize.pkl", "learning_curve.csv", "learning_curve.png",
+                 "timing.json", "monitor.csv", "eval/evaluations.npz", "evaluation/summary.json",
+                 "evaluation/episodes.csv"):
+        assert (run / name).is_file(), name
+    cfg = json.loads((run / "config.json").read_text())
+    assert cfg["task"] == "traverse" and cfg["n_envs"] == 4 and cfg["ppo"]["n_steps"] == 256
+    timing = json.loads((run / "timing.json").read_text())
+    assert timing["total_timesteps"] == 2048
+    assert 0 < timing["env_s"] < timing["wall_s"]
+    summary = json.loads((run / "evaluation" / "summary.json").read_text())
+    assert summary["episodes"] == 2 and summary["task"] == "traverse"
+    # Checkpoints every 1024 steps, each with its normalisation statistics.
+    assert {p.name for p in (run / "checkpoints").iterdir()} >= {
+        "ppo_1024_steps.zip", "ppo_2048_steps.zip", "ppo_vecnormalize_2048_steps.pkl"}
+
+
+def test_resume_continues_from_the_last_checkpoint(run: Path, config: Path) -> None:
+    assert smoke(run, config, "--resume", "--no-final-eval", steps=3072) == 0
+    timing = json.loads((run / "timing.json").read_text())
+    assert timing["resumed_from"] == 2048 and timing["total_timesteps"] == 3072
+    assert timing["previous_segments"]["total_timesteps"] == 2048
+    assert (run / "checkpoints" / "ppo_3072_steps.zip").is_file()
+    assert (run / "monitor.resume1.csv").is_file()
+
+
+def test_policy_loads_into_the_harness(run: Path) -> None:
+    from agents import load_policy
+    from heliman_env.bench.runner import run_bench
+
+    policy = load_policy(run)
+    result = run_bench(policy, "traverse", "calm", episodes=2, record_traces=False)
+    assert result.summary["episodes"] == 2
+    obs = np.zeros((3, 32), dtype=np.float32)
+    actions = policy(obs, {})
+    assert actions.shape == (3, 4) and np.all(np.abs(actions) <= 1.0)
+    # By name through the harness, as `heliman bench --controller ppo:RUN` does.
+    named = run_bench(f"ppo:{run}", "traverse", "calm", episodes=2, record_traces=False)
+    assert named.summary["success_rate"] == result.summary["success_rate"]
+
+
+def test_fixed_seed_gives_the_same_evaluation_twice(tmp_path: Path, config: Path) -> None:
+    summaries = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        assert smoke(out, config, steps=1024) == 0
+        summaries.append(json.loads((out / "evaluation" / "summary.json").read_text()))
+    keys = ("success_rate", "mean_time_s", "peak_probe_force_kN", "peak_side_force_ratio", "cost")
+    for k in keys:
+        assert summaries[0][k] == summaries[1][k], k
+    a = np.load(tmp_path / "a" / "eval" / "evaluations.npz")["results"]
+    b = np.load(tmp_path / "b" / "eval" / "evaluations.npz")["results"]
+    assert np.array_equal(a, b)
+
+
+def test_existing_run_is_not_overwritten_without_force(run: Path, config: Path, capsys) -> None:
+    before = (run / "model.zip").stat().st_mtime_ns
+    assert smoke(run, config, steps=256) == 2
+    assert "exists and is not empty" in capsys.readouterr().err
+    assert (run / "model.zip").stat().st_mtime_ns == before
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--task", "fly"], "invalid choice"),
+    (["--task", "traverse", "--total-timesteps", "0", "--out", "x"], "--total-timesteps"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--seed", "500"], "--seed"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--n-envs", "0"], "--n-envs"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--resume", "--force"], "exclude"),
+])  # fmt: skip
+def test_bad_options_give_clear_errors(args: list[str], message: str, capsys) -> None:
+    with pytest.raises(SystemExit):
+        train.parse_args(args)
+    assert message in capsys.readouterr().err
+
+
+def test_bad_config_and_resume_without_checkpoint(tmp_path: Path, capsys) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[ppo]\nlearning_rate = -1\n")
+    assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "r"),
+                       "--config", str(bad)]) == 2
+    assert "ppo.learning_rate = -1" in capsys.readouterr().err
+    bad.write_text("[ppo]\nlearning_rat = 0.1\n")
+    assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "r"),
+                       "--config", str(bad)]) == 2
+    assert "unknown key ppo.learning_rat" in capsys.readouterr().err
+    assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "empty"),
+                       "--resume"]) == 2
+    assert "no checkpoint" in capsys.readouterr().err
