@@ -6,7 +6,7 @@
 The run folder receives: config.json (the resolved config and command), model.zip and vecnormalize.pkl
 (the policy and its observation/reward normalisation), checkpoints/ (CheckpointCallback, with the
 normalisation; --resume continues from the newest), eval/ (EvalCallback on the fixed evaluation suite),
-monitor*.csv (training episodes), learning_curve.csv and .png, timing.json (env and learner time), and
+monitor.csv and resumeN.monitor.csv (training episodes), learning_curve.csv and .png, timing.json (env and learner time), and
 evaluation/ (the same files as `heliman bench` on the task's calm suite). An existing run folder is never
 overwritten without --force.
 """
@@ -110,7 +110,7 @@ def write_learning_curve(out: Path) -> None:
     train_t: list[float] = []
     train_r: list[float] = []
     offset = 0.0
-    for mon in sorted(out.glob("monitor*.csv")):
+    for mon in sorted(out.glob("*monitor.csv"), key=lambda p: (p.name != "monitor.csv", p.name)):
         with open(mon) as fh:
             lines = [line for line in fh if not line.startswith("#")]
         reader = csv.DictReader(lines)
@@ -191,8 +191,9 @@ def main(argv: list[str] | None = None) -> int:
 
     env_kwargs = dict(cfg["env"])
     timer = TimedVecEnv()
-    segment = 0 if resume_from is None else len(list(out.glob("monitor*.csv")))
-    monitor = str(out / ("monitor.csv" if segment == 0 else f"monitor.resume{segment}.csv"))
+    # SB3 names monitor files *monitor.csv; one per training segment (the first, then each resume).
+    segment = 0 if resume_from is None else len(list(out.glob("*monitor.csv")))
+    monitor = str(out / ("monitor.csv" if segment == 0 else f"resume{segment}.monitor.csv"))
     venv = timer.wrap(make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, **env_kwargs))
     venv = VecMonitor(venv, filename=monitor)
     norm = cfg["normalize"]

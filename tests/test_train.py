@@ -71,7 +71,7 @@ def test_resume_continues_from_the_last_checkpoint(run: Path, config: Path) -> N
     assert timing["resumed_from"] == 2048 and timing["total_timesteps"] == 3072
     assert timing["previous_segments"]["total_timesteps"] == 2048
     assert (run / "checkpoints" / "ppo_3072_steps.zip").is_file()
-    assert (run / "monitor.resume1.csv").is_file()
+    assert (run / "resume1.monitor.csv").is_file()
 
 
 def test_policy_loads_into_the_harness(run: Path) -> None:

@@ -118,7 +118,8 @@ class EpisodeAccumulator:
         self._lock_prev = np.where(live, lock, self._lock_prev)
         self.peak_lock = np.where(live, np.maximum(self.peak_lock, np.asarray(info["lock_side_load"], dtype=float)),
                                   self.peak_lock)
-        self.min_clearance = np.where(live, np.minimum(self.min_clearance, info["hangar_clearance"]), self.min_clearance)
+        self.min_clearance = np.where(live, np.minimum(self.min_clearance, info["hangar_clearance"]),
+                                      self.min_clearance)
         self.effort += self.dt * live * (a[:, 0] ** 2 + a[:, 1] ** 2)
         self.cost += live * np.asarray(info["cost"], dtype=float)
         self.ret += live * np.asarray(rewards, dtype=float)

@@ -22,7 +22,7 @@ SUMMARY_ROWS = (
     ("mean_peak_probe_force_kN", "peak probe force, mean over episodes (kN)", "{:.1f}"),
     ("force_limit_episodes", "episodes reaching the RSD force limit", "{}"),
     ("peak_side_force_ratio", "peak tire side-force ratio", "{:.2f}"),
-    ("mean_sliding_time_s", "tire sliding time, mean (s)", "{:.1f}"),
+    ("mean_sliding_time_s", "tire sliding time, mean (s)", "{:.2f}"),
     ("travel_limit_hits", "travel-limit hits (total)", "{}"),
     ("lock_side_load_exceedances", "lock side-load exceedances (total)", "{}"),
     ("min_clearance_m", "minimum outline clearance (m)", "{:.2f}"),
@@ -169,7 +169,8 @@ def plot_episode(trace: dict[str, np.ndarray], episode: dict[str, Any], summary:
     ax.plot(trace["x"], trace["y"], label="c.m.")
     ax.plot(trace["claw_x"], trace["claw_y"], "--", label="RSD claw")
     if aircraft is not None and len(t):
-        nose, tail, hw = aircraft.outline_nose, aircraft.outline_length - aircraft.outline_nose, aircraft.outline_width / 2
+        nose, hw = aircraft.outline_nose, aircraft.outline_width / 2
+        tail = aircraft.outline_length - aircraft.outline_nose
         for k in np.unique(np.linspace(0, len(t) - 1, 6).astype(int)):
             c, s = math.cos(trace["heading"][k]), math.sin(trace["heading"][k])
             px = np.array([nose, -tail, -tail, nose, nose])

@@ -9,7 +9,7 @@ ignored. Padded envs of a short last batch are ignored from the start.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import gymnasium as gym
@@ -60,11 +60,16 @@ def _merge_final_info(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
 
 def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int | None = None,
               version: str = DEFAULT_VERSION, batch_size: int = DEFAULT_BATCH, options: dict | None = None,
-              record_traces: bool = True, progress: bool = False, env_kwargs: dict | None = None) -> BenchResult:
+              record_traces: bool = True, progress: bool = False, env_kwargs: dict | None = None,
+              seed_offset: int = 0) -> BenchResult:
     """Score a controller (name, import path, class or instance) on the suite `task`/`suite`.
 
-    Returns a BenchResult with one dict per episode (metrics.EPISODE_COLUMNS) and the summary."""
+    Returns a BenchResult with one dict per episode (metrics.EPISODE_COLUMNS) and the summary.
+    `seed_offset` shifts the suite's base seed: scenarios outside the benchmark, for tuning (recorded in
+    the summary; benchmark numbers use 0)."""
     spec = load_suite(task, suite, version)
+    if seed_offset:
+        spec = replace(spec, base_seed=spec.base_seed + int(seed_offset))
     seeds = spec.seeds(episodes)
     n_total = len(seeds)
     if not isinstance(batch_size, int) or batch_size < 1:
@@ -91,7 +96,8 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
         from tqdm import tqdm
 
         n_batches = -(-n_total // n_envs)
-        bar = tqdm(total=n_batches * core.max_episode_steps, unit="step", desc=f"{name} {spec.name}", leave=False)
+        bar = tqdm(total=n_batches * core.max_episode_steps, unit="step", desc=f"{name} {spec.name}",
+                   leave=False)
         done_count = 0
     try:
         for first in range(0, n_total, n_envs):
@@ -144,7 +150,8 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
     wall = time.perf_counter() - t0
     summary = summarise(all_episodes, task=task, suite=suite, controller=name, force_max=force_max)
     summary.update({
-        "suite_version": spec.version, "suite_base_seed": spec.base_seed, "env_id": spec.env_id,
+        "suite_version": spec.version, "suite_base_seed": spec.base_seed, "seed_offset": int(seed_offset),
+        "env_id": spec.env_id,
         "env_kwargs": {k: v for k, v in kw.items()}, "heliman_version": __version__,
         "rsd_force_limit_kN": force_max / 1e3, "wall_time_s": wall,
         "controller_settings": ctrl.describe() if hasattr(ctrl, "describe") else {},

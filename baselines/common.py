@@ -1,0 +1,205 @@
+"""Shared pieces of the classical baselines: the measurements every controller reads from the vector
+env's observation batch and info dict, the aircraft geometry read from the plant's parameter objects,
+the castor-mode (steer toggle) and float logic, and the speed profile with force limiting.
+
+Nothing here models a force: geometry comes from the `Aircraft` and `Deck` objects the plant was built
+from, and every measured quantity from the observation (documented in heliman_env/envs/docs.py) or the
+info dict (SI)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from heliman_env.bench.controller import Controller
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python 3.10
+    import tomli as tomllib  # type: ignore[no-redef]
+
+CONFIG_DIR = Path(__file__).resolve().parent / "configs"
+
+# Observation indices (heliman_env/envs/docs.py OBSERVATION_TABLE) and their scales.
+OBS_X_TO_GOAL, OBS_PROBE_Y, OBS_SIN_PSI, OBS_COS_PSI = 0, 1, 2, 3
+OBS_U, OBS_V, OBS_YAW_RATE, OBS_SIN_GAMMA, OBS_COS_GAMMA, OBS_GAMMA_RATE = 4, 5, 6, 7, 8, 9
+OBS_FX_H, OBS_FY_H, OBS_CLAW_VX, OBS_CLAW_VY, OBS_CLAW_X, OBS_CLAW_Y = 12, 13, 14, 15, 16, 17
+OBS_LOCKED, OBS_ARMED, OBS_FLOAT, OBS_HOLD = 18, 19, 20, 27
+OBS_SIDE0 = 28
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What the controllers need to know about the aircraft and the deck (SI)."""
+
+    lever: float  # main-axle centre ahead of the probe, m (the kinematic steering arm a)
+    probe_x: float  # probe ahead of the c.m., m
+    vmax_x: float
+    vmax_y: float
+    amax_x: float
+    amax_y: float
+    force_max: float
+    travel_x: tuple[float, float]
+    travel_y: tuple[float, float]
+    control_period: float
+    task: str
+    castor_policy: str
+    n_locks: int
+
+    @classmethod
+    def from_env(cls, env: Any) -> Geometry:
+        core = env.unwrapped.core
+        a, d = core.aircraft, core.deck
+        mains = [t.position[0] for t in a.tires if not t.on_castor]
+        return cls(
+            lever=float(np.mean(mains)) - a.probe_position[0], probe_x=a.probe_position[0],
+            vmax_x=d.rsd_max_speed[0], vmax_y=d.rsd_max_speed[1], amax_x=d.rsd_max_acceleration[0],
+            amax_y=d.rsd_max_acceleration[1], force_max=d.rsd_max_force, travel_x=tuple(d.rsd_travel_x),
+            travel_y=tuple(d.rsd_travel_y), control_period=core.control_period, task=core.spec.name,
+            castor_policy=core.castor_policy, n_locks=len(a.lock_angles),
+        )  # fmt: skip
+
+
+class Measurements:
+    """Per-step measurements of all envs (arrays (N,)), SI, from obs and info."""
+
+    def __init__(self, obs: np.ndarray, info: dict[str, Any], geo: Geometry) -> None:
+        o = np.asarray(obs, dtype=np.float64)
+        self.x_to_goal = o[:, OBS_X_TO_GOAL] * 20.0  # goal x minus c.m. x
+        self.y_probe = o[:, OBS_PROBE_Y] * 1.5  # probe minus goal y
+        self.psi = np.arctan2(o[:, OBS_SIN_PSI], o[:, OBS_COS_PSI])  # heading error
+        self.u = o[:, OBS_U] * 0.25
+        self.v = o[:, OBS_V] * 0.1
+        self.yaw_rate = o[:, OBS_YAW_RATE] * 0.05
+        self.gamma = np.arctan2(o[:, OBS_SIN_GAMMA], o[:, OBS_COS_GAMMA])
+        self.claw_vx = o[:, OBS_CLAW_VX] * geo.vmax_x
+        self.claw_vy = o[:, OBS_CLAW_VY] * geo.vmax_y
+        self.locked = o[:, OBS_LOCKED] > 0.5
+        self.armed = o[:, OBS_ARMED] > 0.5
+        self.side = o[:, OBS_SIDE0:]
+        self.max_side = np.max(np.abs(self.side), axis=1) if self.side.shape[1] else np.zeros(len(o))
+        self.force_y_h = o[:, OBS_FY_H] * geo.force_max
+        if "probe_force_magnitude" in info:
+            self.force = np.asarray(info["probe_force_magnitude"], dtype=np.float64)
+        else:
+            self.force = np.hypot(o[:, OBS_FX_H], o[:, OBS_FY_H]) * geo.force_max
+        if "rsd_position" in info:
+            self.claw = np.asarray(info["rsd_position"], dtype=np.float64)
+        else:
+            lo_x, hi_x = geo.travel_x
+            lo_y, hi_y = geo.travel_y
+            self.claw = np.stack([lo_x + (o[:, OBS_CLAW_X] + 1) / 2 * (hi_x - lo_x),
+                                  lo_y + (o[:, OBS_CLAW_Y] + 1) / 2 * (hi_y - lo_y)], axis=1)
+        self.mode = (np.asarray(info["castor_mode"]).astype(int) if "castor_mode" in info
+                     else (self.locked | self.armed).astype(int))
+        self.speed = np.hypot(self.u, self.v)
+
+
+class CastorLogic:
+    """Drives the steer toggle (action 3) toward a desired castor mode: a rising edge through 0 steps the
+    mode free -> lock 1 -> ... -> free, so the logic pulses +1 for one step when the mode differs and
+    holds -1 otherwise."""
+
+    def __init__(self, n: int) -> None:
+        self.prev = np.full(n, -1.0)
+
+    def reset(self, mask: np.ndarray) -> None:
+        self.prev[mask] = -1.0
+
+    def __call__(self, current_mode: np.ndarray, desired_mode: np.ndarray, enabled: bool) -> np.ndarray:
+        if not enabled:
+            self.prev[:] = -1.0
+            return self.prev.copy()
+        toggle = (current_mode != desired_mode) & (self.prev <= 0.0)
+        out = np.where(toggle, 1.0, -1.0)
+        self.prev = out
+        return out.copy()
+
+
+class FloatLogic:
+    """Float with hysteresis: engaged when |lateral probe force| exceeds `on` (N), released below `off`."""
+
+    def __init__(self, n: int) -> None:
+        self.state = np.zeros(n, dtype=bool)
+
+    def reset(self, mask: np.ndarray) -> None:
+        self.state[mask] = False
+
+    def __call__(self, lateral_force: np.ndarray, on: float, off: float,
+                 allowed: np.ndarray | bool = True) -> np.ndarray:
+        f = np.abs(lateral_force)
+        self.state = np.where(self.state, f > off, f > on) & allowed
+        return self.state.copy()
+
+
+def force_limit_scale(force: np.ndarray, start: float, stop: float) -> np.ndarray:
+    """Speed scale 1 below `start` N of probe force, falling linearly to 0 at `stop` N."""
+    return np.clip((stop - force) / max(stop - start, 1e-9), 0.0, 1.0)
+
+
+def stopping_speed(distance: np.ndarray, vmax: float, decel: float, gain: float) -> np.ndarray:
+    """Signed speed toward a target `distance` away: the smallest of vmax, the braking curve
+    sqrt(2 decel |d|) and gain |d| (the final linear approach)."""
+    d = np.abs(distance)
+    return np.sign(distance) * np.minimum(np.minimum(vmax, np.sqrt(2.0 * decel * d)), gain * d)
+
+
+def load_config(path: str | Path | None, default_name: str, section: str | None = None) -> dict[str, Any]:
+    """Read a controller config (TOML); a name without a suffix is a file in baselines/configs."""
+    if path is None:
+        path = CONFIG_DIR / f"{default_name}.toml"
+    p = Path(path)
+    if p.suffix == "" and not p.exists():
+        p = CONFIG_DIR / f"{p.name}.toml"
+    if not p.exists():
+        raise FileNotFoundError(f"controller config {str(path)!r} not found")
+    with open(p, "rb") as fh:
+        data = tomllib.load(fh)
+    if section is not None:
+        data = data.get(section, {})
+    return data
+
+
+def build_dataclass(cls: type, values: dict[str, Any], where: str) -> Any:
+    names = {f.name for f in fields(cls)}
+    unknown = sorted(set(values) - names)
+    if unknown:
+        raise ValueError(f"{where}: unknown key {unknown[0]!r}; allowed: {sorted(names)}")
+    out = cls(**values)
+    for f in fields(cls):
+        v = getattr(out, f.name)
+        if isinstance(v, float) and not math.isfinite(v):
+            raise ValueError(f"{where}: {f.name}={v!r} must be finite")
+    return out
+
+
+class BaselineController(Controller):
+    """Common set-up of the baselines: geometry, castor and float logic, per-env phase bookkeeping."""
+
+    def setup(self, env: Any) -> None:
+        super().setup(env)
+        self.geo = Geometry.from_env(env)
+        if self.geo.task not in ("straighten", "traverse", "stow"):
+            raise ValueError(f"{type(self).__name__}: unsupported task {self.geo.task!r}")
+        n = self.num_envs
+        self.castor = CastorLogic(n)
+        self.float_logic = FloatLogic(n)
+        self._setup_state(n)
+
+    def _setup_state(self, n: int) -> None:
+        raise NotImplementedError
+
+    def reset(self, mask: np.ndarray | None = None) -> None:
+        if not hasattr(self, "geo"):
+            return
+        m = np.ones(self.num_envs, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+        self.castor.reset(m)
+        self.float_logic.reset(m)
+        self._reset_state(m)
+
+    def _reset_state(self, mask: np.ndarray) -> None:
+        raise NotImplementedError

@@ -1,0 +1,173 @@
+"""The benchmark leaderboard: every controller on every task and suite condition, written to
+docs/benchmarks.md with plots in docs/img/.
+
+    python benchmarks/leaderboard.py                       # run everything (about 15 minutes on 2 cores)
+    python benchmarks/leaderboard.py --from-json           # regenerate the page from the stored results
+    python benchmarks/leaderboard.py --controllers pid --tasks traverse --suites calm --episodes 20
+
+Each (controller, task, condition) is one `heliman bench` run of the suite's scenarios (v1: 100 each) on
+the native vector env; its full outputs (episodes.csv, summary.json, summary.md, plots) go to
+runs/leaderboard/<controller>-<task>-<condition>/, the summaries to benchmarks/results/leaderboard_<version>.json
+(so the page can be regenerated without re-running), and the page to docs/benchmarks.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from heliman_env.bench import run_bench  # noqa: E402
+from heliman_env.bench.report import fmt, write_outputs  # noqa: E402
+from heliman_env.bench.suite import DEFAULT_VERSION  # noqa: E402
+from heliman_env.sim.recorder import atomic_file  # noqa: E402
+
+CONTROLLERS = ("pid", "lqr", "operator", "zero", "random")
+TASKS = ("straighten", "traverse", "stow")
+SUITES = ("calm", "windy", "sea_state")
+from benchmarks.leaderboard_text import DOC_PLOTS  # noqa: E402
+
+
+def run_all(controllers, tasks, suites, episodes, version, runs_dir: Path, img_dir: Path) -> list[dict[str, Any]]:
+    summaries = []
+    for task in tasks:
+        for ctrl in controllers:
+            for suite in suites:
+                t0 = time.perf_counter()
+                r = run_bench(ctrl, task, suite, episodes=episodes, version=version, record_traces=True)
+                out = runs_dir / f"{ctrl}-{task}-{suite}"
+                out.mkdir(parents=True, exist_ok=True)
+                write_outputs(out, r, plots=True)
+                if (ctrl, task, suite) in DOC_PLOTS:
+                    img_dir.mkdir(parents=True, exist_ok=True)
+                    for name in ("distributions", "worst_episode"):
+                        shutil.copyfile(out / f"{name}.png", img_dir / f"bench_{ctrl}_{task}_{suite}_{name}.png")
+                s = r.summary
+                print(f"{ctrl:9s} {task:10s} {suite:9s} success {s['success_rate']:5.0%}  "
+                      f"peak F {s['peak_probe_force_kN']:5.1f} kN  ({time.perf_counter() - t0:5.1f} s)", flush=True)
+                summaries.append(s)
+    return summaries
+
+
+def plot_leaderboard(summaries: list[dict[str, Any]], img_dir: Path) -> list[str]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    names = []
+    tasks = [t for t in TASKS if any(s["task"] == t for s in summaries)]
+    for task in tasks:
+        rows = [s for s in summaries if s["task"] == task]
+        ctrls = [c for c in CONTROLLERS if any(s["controller"] == c for s in rows)]
+        ctrls += sorted({s["controller"] for s in rows} - set(ctrls))
+        suites = [c for c in SUITES if any(s["suite"] == c for s in rows)]
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4), constrained_layout=True)
+        width = 0.8 / max(len(suites), 1)
+        x = np.arange(len(ctrls))
+        for k, suite in enumerate(suites):
+            get = {s["controller"]: s for s in rows if s["suite"] == suite}
+            sr = [100 * get[c]["success_rate"] if c in get else np.nan for c in ctrls]
+            tm = [get[c]["mean_time_s"] if c in get and get[c]["mean_time_s"] is not None else np.nan for c in ctrls]
+            pf = [get[c]["peak_probe_force_kN"] if c in get else np.nan for c in ctrls]
+            for ax, vals in zip(axes, (sr, tm, pf)):
+                ax.bar(x + (k - (len(suites) - 1) / 2) * width, vals, width, label=suite)
+        axes[0].set(ylabel="success rate (%)", ylim=(0, 105))
+        axes[1].set(ylabel="mean time to complete (s)")
+        axes[2].set(ylabel="peak probe force (kN)")
+        axes[2].axhline(rows[0].get("rsd_force_limit_kN", 25.0), color="C3", ls="--", lw=1)
+        for ax in axes:
+            ax.set_xticks(x, ctrls)
+            ax.grid(True, axis="y", alpha=0.3)
+        axes[0].legend()
+        fig.suptitle(f"{task}: controllers x suite conditions ({rows[0]['episodes']} scenarios each)")
+        name = f"leaderboard_{task}.png"
+        img_dir.mkdir(parents=True, exist_ok=True)
+        with atomic_file(img_dir / name) as tmp:
+            fig.savefig(tmp, format="png", dpi=80)
+        plt.close(fig)
+        names.append(name)
+    return names
+
+
+def table(summaries: list[dict[str, Any]], task: str) -> str:
+    rows = [s for s in summaries if s["task"] == task]
+    order = {c: k for k, c in enumerate(CONTROLLERS)}
+    rows.sort(key=lambda s: (order.get(s["controller"], 99), SUITES.index(s["suite"]) if s["suite"] in SUITES else 9))
+    head = ("| controller | suite | success | mean time (s) | p95 time (s) | peak probe force kN (% limit) | "
+            "episodes at force limit | peak side-force ratio | sliding (s) | travel hits | lock exceed. | "
+            "min clearance (m) | effort (s) | cost | failures |")
+    lines = [head, "|" + "---|" * 15]
+    for s in rows:
+        fails = ", ".join(f"{k} {v}" for k, v in sorted((s.get("failures") or {}).items())) or "-"
+        lines.append(
+            f"| {s['controller']} | {s['suite']} | {fmt(s['success_rate'], '{:.0%}')} | "
+            f"{fmt(s['mean_time_s'], '{:.1f}')} | "
+            f"{fmt(s['p95_time_s'], '{:.1f}')} | {s['peak_probe_force_kN']:.1f} ({s['peak_probe_force_pct']:.0f} %) | "
+            f"{s['force_limit_episodes']} | {s['peak_side_force_ratio']:.2f} | {s['mean_sliding_time_s']:.2f} | "
+            f"{s['travel_limit_hits']} | {s['lock_side_load_exceedances']} | {s['min_clearance_m']:.2f} | "
+            f"{s['mean_control_effort']:.1f} | {s['cost']:.1f} | {fails} |")
+    return "\n".join(lines)
+
+
+def lqr_report() -> str:
+    try:
+        from baselines.lqr import load_lqr_settings, report
+    except ImportError as exc:  # python-control missing
+        return f"(python-control not available: {exc})"
+    return report(load_lqr_settings(None))
+
+
+def write_page(summaries: list[dict[str, Any]], path: Path, plots: list[str], lqr: str, version: str) -> None:
+    from benchmarks.leaderboard_text import render
+
+    tables = {t: table(summaries, t) for t in TASKS if any(s["task"] == t for s in summaries)}
+    text = render(tables=tables, plots=plots, lqr=lqr, version=version, summaries=summaries)
+    with atomic_file(path) as tmp:
+        tmp.write_text(text)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="run the benchmark leaderboard and write docs/benchmarks.md")
+    ap.add_argument("--controllers", default=",".join(CONTROLLERS))
+    ap.add_argument("--tasks", default=",".join(TASKS))
+    ap.add_argument("--suites", default=",".join(SUITES))
+    ap.add_argument("--episodes", type=int, default=None, help="scenarios per suite (default: all)")
+    ap.add_argument("--version", default=DEFAULT_VERSION, help="suite version")
+    ap.add_argument("--runs", default=str(ROOT / "runs" / "leaderboard"), help="folder for the full run outputs")
+    ap.add_argument("--results", default=None, help="summaries JSON (default benchmarks/results/leaderboard_<v>.json)")
+    ap.add_argument("--docs", default=str(ROOT / "docs" / "benchmarks.md"))
+    ap.add_argument("--img", default=str(ROOT / "docs" / "img"))
+    ap.add_argument("--from-json", action="store_true", help="do not run: regenerate the page from the results JSON")
+    args = ap.parse_args(argv)
+    results = Path(args.results or ROOT / "benchmarks" / "results" / f"leaderboard_{args.version}.json")
+    img = Path(args.img)
+    if args.from_json:
+        summaries = json.loads(results.read_text())["summaries"]
+    else:
+        split = lambda s: [v.strip() for v in s.split(",") if v.strip()]  # noqa: E731
+        new = run_all(split(args.controllers), split(args.tasks), split(args.suites), args.episodes, args.version,
+                      Path(args.runs), img)
+        old = json.loads(results.read_text())["summaries"] if results.exists() else []
+        keyed = {(s["controller"], s["task"], s["suite"]): s for s in old}
+        keyed.update({(s["controller"], s["task"], s["suite"]): s for s in new})
+        summaries = list(keyed.values())
+        results.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_file(results) as tmp:
+            tmp.write_text(json.dumps({"version": args.version, "summaries": summaries}, indent=1, default=str) + "\n")
+    plots = plot_leaderboard(summaries, img)
+    write_page(summaries, Path(args.docs), plots, lqr_report(), args.version)
+    print(f"wrote {args.docs} ({len(summaries)} runs) and plots in {img}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,165 @@
+"""Classical baselines: PID, LQR (linearisation, design, schedule) and operator controllers on seeded
+scenarios, their configuration errors, the castor toggle logic and the PID tuning script's pieces."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+import heliman_env  # noqa: F401
+from baselines.common import CastorLogic, FloatLogic, force_limit_scale, stopping_speed
+from baselines.lqr import LQRSettings, design, linearise, state_indices
+from baselines.pid import PIDController, load_pid_gains
+from baselines.tune_pid import objective, write_config
+from heliman_env.bench import run_bench
+from heliman_env.model import Plant, load_aircraft, load_deck
+from heliman_env.model import layout as L
+
+
+# ---------------------------------------------------------------------------------------------- PID
+@pytest.mark.parametrize("task", ["traverse", "straighten"])
+def test_pid_succeeds_on_seeded_calm_scenarios_within_the_force_limit(task):
+    r = run_bench("pid", task, "calm", episodes=4, record_traces=False)
+    assert [e["success"] for e in r.episodes] == [True] * 4, r.episodes
+    assert r.summary["peak_probe_force_kN"] < 25.0
+    assert r.summary["force_limit_episodes"] == 0
+    assert r.summary["travel_limit_hits"] == 0
+
+
+def test_pid_traverse_stows_within_tolerance_and_stops():
+    r = run_bench("pid", "traverse", "calm", episodes=2, record_traces=True)
+    for e in r.episodes:
+        assert abs(e["final_x_m"] - 18.0) < 0.15 and abs(e["final_y_m"]) < 0.15 and abs(e["final_heading_deg"]) < 1
+        assert e["time_to_complete_s"] < 100.0
+    trace = r.traces[0]
+    assert np.max(trace["cmd_vx"]) == pytest.approx(1.0)  # tows at the RSD's full fore-aft speed
+    assert trace["locked"][0] == 1.0 and trace["locked"][-1] == 0.0  # the tail wheel was freed for steering
+
+
+def test_pid_config_errors_are_clear(tmp_path):
+    with pytest.raises(ValueError, match="unknown key 'kp_z'"):
+        PIDController(gains={"kp_z": 1.0})
+    with pytest.raises(FileNotFoundError, match="not found"):
+        PIDController(config=tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[traverse]\nkp_yy = 0.3\n")
+    with pytest.raises(ValueError, match=r"PID config \[traverse\]: unknown key 'kp_yy'"):
+        load_pid_gains(bad, "traverse")
+    with pytest.raises(ValueError, match="unknown option 'gain'"):
+        run_bench("pid", "traverse", "calm", episodes=1, options={"gain": 1})
+
+
+def test_castor_toggle_pulses_once_per_mode_change_and_float_has_hysteresis():
+    c = CastorLogic(2)
+    mode = np.array([1, 0])
+    desired = np.array([0, 0])
+    assert list(c(mode, desired, True)) == [1.0, -1.0]  # env 0 toggles
+    assert list(c(mode, desired, True)) == [-1.0, -1.0]  # must fall back through 0 first
+    assert list(c(mode, desired, True)) == [1.0, -1.0]  # still not switched: toggle again
+    assert list(c(np.array([0, 0]), desired, True)) == [-1.0, -1.0]
+    assert list(c(mode, desired, False)) == [-1.0, -1.0]  # castor policy not the agent's
+    f = FloatLogic(1)
+    assert [bool(f(np.array([v]), 10.0, 2.0)[0]) for v in (5, 11, 5, 3, 1, 5)] == [False, True, True, True, False,
+                                                                                  False]
+    assert list(force_limit_scale(np.array([0.0, 15e3, 18.5e3, 22e3, 30e3]), 15e3, 22e3)) == [1, 1, 0.5, 0, 0]
+    v = stopping_speed(np.array([10.0, 0.1, -0.1, 0.0]), 0.25, 0.05, 0.5)
+    assert v == pytest.approx([0.25, 0.05, -0.05, 0.0])
+
+
+# ---------------------------------------------------------------------------------------------- LQR
+@pytest.fixture(scope="module")
+def linear_model():
+    return linearise(0.2)
+
+
+def test_lqr_linearisation_matches_finite_differences_of_the_batched_plant(linear_model):
+    """expm(A dt) and the input response must agree with central differences of one RK4 step of the
+    batched plant (dt = 1 ms) about the same operating point."""
+    lin, op = linear_model
+    A, B = np.asarray(lin.A), np.asarray(lin.B)
+    idx = state_indices(op.n_tires)
+    n = len(idx)
+    dt, eps = 1e-3, 1e-6
+    plant = Plant(load_aircraft(), load_deck(), num_envs=2 * (n + 1), dt=dt)
+    plant.state[:] = op.s
+    plant.params[:] = op.p
+    plant.tire_props[:] = op.tp
+    plant.inputs[:] = op.u
+    for j in range(n):
+        plant.state[2 * j, idx[j]] += eps
+        plant.state[2 * j + 1, idx[j]] -= eps
+    for k, sign in ((2 * n, 1.0), (2 * n + 1, -1.0)):  # input: claw lateral velocity, held
+        plant.state[k, L.S_CLAW_VY] += sign * eps
+        plant.inputs[k, L.U_RSD_VY] = sign * eps
+    plant.step(1)
+    Y = plant.state[:, idx]
+    phi = np.column_stack([(Y[2 * j] - Y[2 * j + 1]) / (2 * eps) for j in range(n)])
+    expected = sla.expm(A * dt)
+    scale = np.abs(expected).max(axis=0)
+    assert np.all(np.abs(phi - expected).max(axis=0) / scale < 1e-3)
+    gamma = (Y[2 * n] - Y[2 * n + 1]) / (2 * eps)
+    series = sum(np.linalg.matrix_power(A * dt, k) / math.factorial(k + 1) for k in range(10)) @ B * dt
+    np.testing.assert_allclose(gamma, series.ravel(), rtol=1e-4, atol=1e-9 * np.abs(series).max())
+    # the longitudinal states do not respond to lateral perturbations at psi = 0 (decoupling)
+    lon = [L.Y_XD, L.Y_CLAW_X]
+    dlon = np.column_stack([(plant.state[2 * j, lon] - plant.state[2 * j + 1, lon]) / (2 * eps) for j in range(n)])
+    assert np.abs(dlon).max() < 1e-6
+
+
+def test_lqr_open_loop_instability_and_closed_loop_stability(linear_model):
+    lin, _op = linear_model
+    poles = np.linalg.eigvals(np.asarray(lin.A))
+    unstable = poles[poles.real > 1e-6]
+    a = 1.5 - 0.1  # main axle ahead of the probe, m
+    assert len(unstable) == 1 and unstable[0].real == pytest.approx(0.2 / a, rel=0.15)  # V / a, forward tow
+    aft = np.linalg.eigvals(np.asarray(linearise(-0.2)[0].A))
+    assert np.all(aft.real < 1e-6)  # towing aft is stable
+    for v in (0.05, 0.25, -0.1):
+        d = design(v, LQRSettings())
+        n = d.A.shape[0]
+        Aa = np.block([[d.Ad, d.Bd], [np.zeros((1, n)), np.ones((1, 1))]])
+        Ba = np.vstack([d.Bd, np.ones((1, 1))])
+        assert np.abs(np.linalg.eigvals(Aa - Ba @ d.K)).max() < 1.0
+
+
+def test_lqr_controller_traverses_seeded_scenarios():
+    r = run_bench("lqr", "traverse", "calm", episodes=2, record_traces=False)
+    assert all(e["success"] for e in r.episodes)
+    assert r.summary["peak_probe_force_kN"] < 25.0
+    with pytest.raises(ValueError, match="LQR weights: unknown key 'q_zz'"):
+        run_bench("lqr", "traverse", "calm", episodes=1, options={"weights": {"q_zz": 1.0}})
+
+
+# ---------------------------------------------------------------------------------------------- operator
+def test_operator_flies_the_joystick_bang_bang():
+    r = run_bench("operator", "traverse", "calm", episodes=2)
+    assert r.summary["env_kwargs"]["action_mode"] == "joystick"
+    assert all(e["success"] for e in r.episodes)
+    lateral = np.concatenate([r.traces[i]["cmd_vy"] for i in (0, 1)])
+    assert set(np.unique(lateral)) <= {-1.0, 0.0, 1.0} and np.any(lateral != 0)
+
+
+# ---------------------------------------------------------------------------------------------- tuning
+def test_tuning_objective_and_config_writer(tmp_path):
+    class R:
+        def __init__(self, eps):
+            self.episodes = eps
+            self.summary = {"rsd_force_limit_kN": 25.0}
+
+    e = {"success": True, "time_to_complete_s": 60.0, "peak_probe_force_kN": 20.0, "force_limit_steps": 0,
+         "peak_side_force_ratio": 0.5, "cost": 10.0}
+    fail = {**e, "success": False, "force_limit_steps": 3}
+    j, info = objective([R([e, fail])], episode_time=120.0)
+    expected = 100 * 0.5 + 10 * 90 / 120 + 20 * 0.2 + 5 * 0.5 + 2 * 0.5 + 1.0
+    assert j == pytest.approx(expected) and info["success_rate"] == 0.5
+    path = tmp_path / "pid.toml"
+    path.write_text("[default]\nfloat_on = 11000.0\n\n[straighten]\nkp_y = 0.2\n")
+    gains = {**vars(load_pid_gains(path, "traverse")), "kp_psi": 0.9}
+    write_config(path, "traverse", gains, "a note")
+    assert load_pid_gains(path, "traverse").kp_psi == 0.9
+    assert load_pid_gains(path, "traverse").float_on == 11000.0
+    assert load_pid_gains(path, "straighten").kp_y == 0.2  # other tables kept
+    assert "# a note" in path.read_text()

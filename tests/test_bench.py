@@ -1,0 +1,235 @@
+"""Benchmark harness: metrics on constructed episodes with known answers, suites and their seeds, the
+runner on the native vector env, controller resolution and the `heliman bench` command."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import heliman_env  # noqa: F401  (registers the envs)
+from heliman_env.bench import EpisodeAccumulator, load_suite, make_controller, run_bench, summarise, worst_episode
+from heliman_env.bench.controller import RandomController, ZeroController, parse_options, resolve_controller_class
+from heliman_env.bench.report import read_episodes_csv, summary_markdown
+from heliman_env.cli import main
+
+F_MAX = 25e3
+DT = 0.1
+
+
+def step_info(n: int, **values) -> dict:
+    """An info dict like the vector env's for n envs, quiet unless values are given (arrays over envs)."""
+    info = {
+        "time": np.zeros(n), "x": np.zeros(n), "y": np.zeros(n), "heading": np.zeros(n),
+        "castor_angle": np.zeros(n), "castor_locked": np.zeros(n, dtype=bool), "float": np.zeros(n, dtype=bool),
+        "rsd_position": np.zeros((n, 2)), "probe_force_magnitude": np.zeros(n),
+        "probe_force_helicopter": np.zeros((n, 2)), "tire_side_force_ratio": np.zeros((n, 4)),
+        "tire_sliding": np.zeros((n, 4), dtype=bool), "lock_side_load": np.zeros(n), "hangar_clearance": np.ones(n),
+        "is_success": np.zeros(n, dtype=bool), "failure": np.array([""] * n, dtype=object), "cost": np.zeros(n),
+        "cost_travel_limit": np.zeros(n), "cost_lock_side_load": np.zeros(n),
+    }  # fmt: skip
+    for k, v in values.items():
+        info[k] = np.asarray(v)
+    return info
+
+
+def constructed_episode():
+    """Two envs, five steps, every metric with a hand-computed answer. Env 0 succeeds at step 5; env 1 is
+    truncated at step 4 (its step-5 data must be ignored)."""
+    acc = EpisodeAccumulator(2, DT, F_MAX, record_traces=True, max_steps=10)
+    acc.start(step_info(2, hangar_clearance=[2.0, 3.0], x=[0.5, -0.5], heading=[0.1, -0.2]))
+    force = [[1e3, 2e3], [5e3, 30e3], [25e3, 1e3], [2e3, 4e3], [3e3, 99e3]]
+    side = [[0.1, 0.2], [0.5, 0.3], [0.2, 0.9], [1.0, 0.1], [0.3, 5.0]]
+    sliding = [[0, 0], [1, 0], [1, 1], [0, 1], [1, 1]]
+    travel = [[0, 1], [1, 1], [1, 0], [0, 1], [1, 1]]
+    lock = [[1, 0], [0, 0], [1, 0], [1, 0], [0, 1]]
+    clearance = [[1.5, 2.5], [0.8, 2.0], [1.2, 0.4], [0.9, 0.6], [1.0, -5.0]]
+    cost = [[1, 2], [0, 3], [2, 0], [1, 1], [0, 9]]
+    lock_load = [[3e3, 0], [16e3, 0], [1e3, 0], [2e3, 0], [0, 99e3]]
+    actions = np.array([[0.5, 0.5, 0, 0], [1.0, 0.0, 0, 0]])
+    for k in range(5):
+        ratios = np.zeros((2, 4))
+        ratios[:, 2] = side[k]
+        slide = np.zeros((2, 4), dtype=bool)
+        slide[:, 3] = np.array(sliding[k], dtype=bool)
+        info = step_info(2, time=[(k + 1) * DT] * 2, probe_force_magnitude=force[k], tire_side_force_ratio=ratios,
+                         tire_sliding=slide, cost_travel_limit=travel[k], cost_lock_side_load=lock[k],
+                         hangar_clearance=clearance[k], cost=cost[k], lock_side_load=lock_load[k],
+                         is_success=[k == 4, False], heading=[0.01 * k, 0.0], y=[0.02, -0.1], x=[18.0, 3.0])
+        live = np.array([True, k < 4])
+        acc.update(info, actions, np.array([1.0, -1.0]), live)
+        if k == 3:
+            acc.finish(np.array([False, True]), truncated=np.array([False, True]))
+    acc.finish(np.array([True, False]))
+    return acc
+
+
+def test_metrics_on_a_constructed_episode_have_the_known_values():
+    acc = constructed_episode()
+    e0, e1 = acc.episodes(seeds=[7, 8])
+    assert e0["success"] and e0["failure"] == "" and e0["steps"] == 5
+    assert e0["time_to_complete_s"] == pytest.approx(0.5)
+    assert e0["peak_probe_force_kN"] == pytest.approx(25.0)
+    assert e0["peak_probe_force_pct"] == pytest.approx(100.0)
+    assert e0["force_limit_steps"] == 1
+    assert e0["peak_side_force_ratio"] == pytest.approx(1.0)
+    assert e0["sliding_time_s"] == pytest.approx(0.3)
+    assert e0["travel_limit_hits"] == 2  # 0 1 1 0 1: two contacts
+    assert e0["lock_side_load_exceedances"] == 2  # 1 0 1 1 0
+    assert e0["peak_lock_side_load_kN"] == pytest.approx(16.0)
+    assert e0["min_clearance_m"] == pytest.approx(0.8)
+    assert e0["control_effort"] == pytest.approx(5 * DT * 0.5)
+    assert e0["cost"] == pytest.approx(4.0)
+    assert e0["return"] == pytest.approx(5.0)
+    assert e0["final_heading_deg"] == pytest.approx(math.degrees(0.04))
+    assert e0["start_x_m"] == pytest.approx(0.5) and e0["start_heading_deg"] == pytest.approx(math.degrees(0.1))
+    assert e0["seed"] == 7
+    # env 1: truncated after 4 steps; the fifth step (huge values) is not counted
+    assert not e1["success"] and e1["failure"] == "timeout" and e1["steps"] == 4
+    assert math.isnan(e1["time_to_complete_s"])
+    assert e1["peak_probe_force_kN"] == pytest.approx(30.0)
+    assert e1["force_limit_steps"] == 1
+    assert e1["peak_side_force_ratio"] == pytest.approx(0.9)
+    assert e1["sliding_time_s"] == pytest.approx(0.2)
+    assert e1["travel_limit_hits"] == 2  # 1 1 0 1
+    assert e1["lock_side_load_exceedances"] == 0
+    assert e1["min_clearance_m"] == pytest.approx(0.4)
+    assert e1["control_effort"] == pytest.approx(4 * DT * 1.0)
+    assert e1["cost"] == pytest.approx(6.0)
+    # traces: the start row and one row per counted step
+    assert np.isfinite(acc.traces[:, 1, 0]).sum() == 5
+    assert np.isfinite(acc.traces[:, 0, 0]).sum() == 6
+
+
+def test_summary_statistics_and_worst_episode():
+    base = {"failure": "", "force_limit_steps": 0, "peak_side_force_ratio": 0.1, "sliding_time_s": 0.0,
+            "travel_limit_hits": 0, "lock_side_load_exceedances": 0, "min_clearance_m": 1.0, "control_effort": 1.0,
+            "cost": 0.0, "return": 0.0, "peak_probe_force_kN": 5.0, "time_s": 10.0}
+    eps = [{**base, "episode": k, "success": True, "time_to_complete_s": float(10 * (k + 1))} for k in range(4)]
+    eps.append({**base, "episode": 4, "success": False, "failure": "timeout", "time_to_complete_s": math.nan,
+                "cost": 3.0, "peak_probe_force_kN": 20.0, "time_s": 150.0})
+    eps.append({**base, "episode": 5, "success": False, "failure": "hangar_collision", "time_to_complete_s": math.nan,
+                "cost": 1.0, "min_clearance_m": -0.2})
+    s = summarise(eps, task="traverse", suite="calm", controller="x", force_max=F_MAX)
+    assert s["success_rate"] == pytest.approx(4 / 6)
+    assert s["mean_time_s"] == pytest.approx(25.0)
+    assert s["p95_time_s"] == pytest.approx(np.percentile([10, 20, 30, 40], 95))
+    assert s["peak_probe_force_kN"] == pytest.approx(20.0)
+    assert s["peak_probe_force_pct"] == pytest.approx(80.0)
+    assert s["failures"] == {"timeout": 1, "hangar_collision": 1}
+    assert s["min_clearance_m"] == pytest.approx(-0.2)
+    assert s["cost"] == pytest.approx(4.0 / 6)
+    assert worst_episode(eps)["episode"] == 5  # a failure outranks a timeout with more cost
+    md = summary_markdown({**s, "suite_version": "v1"})
+    assert "| success rate | 67% |" in md
+
+
+def test_suite_file_and_seed_scheme():
+    s = load_suite("traverse", "calm")
+    assert s.version == "v1" and s.episodes == 100 and s.env_id == "HeliMan/Traverse-v0"
+    assert s.seeds(3) == [s.base_seed, s.base_seed + 1, s.base_seed + 2]
+    sea = load_suite("straighten", "sea_state")
+    assert sea.env_kwargs()["disturbance"] == "sea_state" and "friction" in sea.env_kwargs()["randomisation"]
+    bases = {load_suite(t, c).base_seed for t in ("straighten", "traverse", "stow")
+             for c in ("calm", "windy", "sea_state")}
+    assert len(bases) == 9
+    with pytest.raises(ValueError, match="allowed"):
+        load_suite("traverse", "hurricane")
+    with pytest.raises(ValueError, match="only 100"):
+        s.seeds(101)
+    with pytest.raises(ValueError, match="not found"):
+        load_suite("traverse", "calm", version="v99")
+
+
+def test_bench_scenario_k_is_the_single_env_seeded_base_plus_k():
+    r = run_bench("zero", "straighten", "windy", episodes=3, record_traces=False, env_kwargs={"max_episode_steps": 2})
+    spec = load_suite("straighten", "windy")
+    env = gym.make("HeliMan/Straighten-v0", disturbance="windy")
+    for k, e in enumerate(r.episodes):
+        _, info = env.reset(seed=spec.base_seed + k)
+        assert e["seed"] == spec.base_seed + k
+        assert e["start_x_m"] == pytest.approx(info["x"])
+        assert e["start_heading_deg"] == pytest.approx(math.degrees(info["heading"]))
+    env.close()
+
+
+def test_zero_controller_runs_every_episode_to_its_end_in_batches():
+    r = run_bench("zero", "traverse", "calm", episodes=5, batch_size=2, env_kwargs={"max_episode_steps": 30})
+    assert [e["episode"] for e in r.episodes] == [0, 1, 2, 3, 4]
+    assert all(e["failure"] == "timeout" and e["steps"] == 30 for e in r.episodes)
+    assert r.summary["success_rate"] == 0.0 and r.summary["episodes"] == 5
+    assert r.summary["mean_time_s"] is None
+    assert set(r.traces) == {0, 1, 2, 3, 4} and len(r.traces[4]["t"]) == 31
+    # deterministic: the same run gives the same episodes
+    again = run_bench("zero", "traverse", "calm", episodes=5, batch_size=5, env_kwargs={"max_episode_steps": 30})
+    assert [e["start_y_m"] for e in again.episodes] == [e["start_y_m"] for e in r.episodes]
+
+
+def test_controller_names_paths_and_options():
+    assert isinstance(make_controller("zero"), ZeroController)
+    assert isinstance(make_controller("heliman_env.bench.controller:RandomController", {"seed": 3}), RandomController)
+    assert resolve_controller_class("random") is RandomController
+    with pytest.raises(ValueError, match=r"unknown controller 'pidd'.*pid"):
+        make_controller("pidd")
+    with pytest.raises(ValueError, match="cannot import module"):
+        make_controller("no_such_module_xyz:Thing")
+    with pytest.raises(ValueError, match="has no attribute"):
+        make_controller("heliman_env.bench.controller:Nope")
+    with pytest.raises(ValueError, match=r"unknown option 'gain'.*seed"):
+        make_controller("random", {"gain": 2})
+    with pytest.raises(ValueError, match="hold"):
+        make_controller("random", {"hold": 0})
+    assert parse_options(["seed=3", "name=abc", "w=[1, 2]", "flag=true"]) == {"seed": 3, "name": "abc", "w": [1, 2],
+                                                                                "flag": True}
+    with pytest.raises(ValueError, match="key=value"):
+        parse_options(["seed"])
+
+
+def test_a_plain_function_is_a_controller():
+    calls = []
+
+    def policy(obs, info):
+        calls.append(obs.shape)
+        return np.zeros((obs.shape[0], 4))
+
+    r = run_bench(policy, "traverse", "calm", episodes=2, env_kwargs={"max_episode_steps": 3}, record_traces=False)
+    assert r.controller == "policy" and calls == [(2, 32)] * 3
+
+
+def test_cli_bench_writes_every_output(tmp_path, capsys):
+    out = tmp_path / "run"
+    rc = main(["bench", "--task", "traverse", "--controller", "random", "--option", "seed=5", "--episodes", "2",
+               "--out", str(out), "--no-progress"])
+    assert rc == 0
+    for name in ("episodes.csv", "summary.json", "summary.md", "distributions.png", "worst_episode.png"):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    for key in ("task", "suite", "controller", "episodes", "success_rate", "mean_time_s", "p95_time_s",
+                "peak_probe_force_kN", "peak_side_force_ratio", "cost"):
+        assert key in summary
+    assert summary["controller"] == "random" and summary["episodes"] == 2 and summary["task"] == "traverse"
+    assert summary["controller_settings"] == {"seed": 5, "hold": 10}
+    eps = read_episodes_csv(out / "episodes.csv")
+    assert len(eps) == 2 and eps[0]["seed"] == load_suite("traverse", "calm").base_seed
+    assert "success rate" in capsys.readouterr().out
+    # an existing folder is kept without --force
+    assert main(["bench", "--task", "traverse", "--controller", "zero", "--episodes", "1", "--out", str(out),
+                 "--no-progress", "--no-plot"]) == 2
+    assert "--force" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--controller", "nosuch"], "unknown controller 'nosuch'"),
+    (["--controller", "random", "--option", "bogus=1"], "unknown option 'bogus'"),
+    (["--controller", "zero", "--suite", "stormy"], "suite 'stormy'"),
+    (["--controller", "zero", "--episodes", "0"], "--episodes 0"),
+    (["--controller", "zero", "--config", "/no/such/file.toml"], "no such file"),
+])  # fmt: skip
+def test_cli_bench_bad_arguments_give_clear_errors(tmp_path, capsys, argv, message):
+    rc = main(["bench", "--task", "traverse", "--out", str(tmp_path / "x"), "--no-progress", *argv])
+    assert rc == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
