@@ -6,9 +6,9 @@
 The run folder receives: config.json (the resolved config and command), model.zip and vecnormalize.pkl
 (the policy and its observation/reward normalisation), checkpoints/ (CheckpointCallback, with the
 normalisation; --resume continues from the newest), eval/ (EvalCallback on the fixed evaluation suite),
-monitor.csv and resumeN.monitor.csv (training episodes), learning_curve.csv and .png, timing.json (env and learner time), and
-evaluation/ (the same files as `heliman bench` on the task's calm suite). An existing run folder is never
-overwritten without --force.
+monitor.csv and resumeN.monitor.csv (training episodes), learning_curve.csv and .png, timing.json (env and
+learner time), and evaluation/ (the same files as `heliman bench` on the task's calm suite). An existing
+run folder is never overwritten without --force.
 """
 
 from __future__ import annotations

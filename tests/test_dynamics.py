@@ -777,7 +777,7 @@ def test_rolling_tire_transient_returns_no_net_work_over_a_cycle():
     from heliman_env.model.tire import lateral_deflection_rate, lateral_force
 
     plant = make_plant(1, tires=True)
-    load, _, k, lu, ly, corner = plant.tire_props[0, 0]
+    load, _, k, lu, _ly, corner = plant.tire_props[0, 0]
     mu = plant.params[0, L.P_MU]
 
     def run(u, v, duration, d, dt=1e-4):
