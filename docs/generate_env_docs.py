@@ -8,11 +8,11 @@ from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
+import gymnasium as gym
+import numpy as np
 
-import heliman_env  # noqa: E402, F401
-from heliman_env.envs import StowEnv, StraightenEnv, TraverseEnv  # noqa: E402
+import heliman_env  # noqa: F401
+from heliman_env.envs import StowEnv, StraightenEnv, TraverseEnv
 
 DOCS = Path(__file__).resolve().parent
 TASKS = [
