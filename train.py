@@ -228,10 +228,23 @@ def main(argv: list[str] | None = None) -> int:
                   "train_env_seeds": [args.seed * TRAIN_SEED_STRIDE, args.seed * TRAIN_SEED_STRIDE + args.n_envs - 1],
                   "command": [sys.argv[0], *(argv if argv is not None else sys.argv[1:])]}
     write_json(out / "config.json", run_config)
+    evaluator = FixedSuiteEval(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, cfg["eval"]["freq"] // args.n_envs),
+                               log_path=str(out / "eval"), best_model_save_path=str(out / "eval"), deterministic=True,
+                               verbose=0)
+    previous_evals = out / "eval" / "evaluations.npz"
+    if resume_from is not None and previous_evals.is_file():
+        # Keep the earlier segments' evaluations (EvalCallback rewrites the file from its own lists).
+        import numpy as np
+
+        with np.load(previous_evals) as old:
+            keep = old["timesteps"] <= done_steps
+            evaluator.evaluations_timesteps = [int(t) for t in old["timesteps"][keep]]
+            evaluator.evaluations_results = [list(r) for r in old["results"][keep]]
+            evaluator.evaluations_length = [list(r) for r in old["ep_lengths"][keep]]
+            if "successes" in old:
+                evaluator.evaluations_successes = [list(r) for r in old["successes"][keep]]
     callbacks = CallbackList([
-        FixedSuiteEval(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, cfg["eval"]["freq"] // args.n_envs),
-                       log_path=str(out / "eval"), best_model_save_path=str(out / "eval"), deterministic=True,
-                       verbose=0),
+        evaluator,
         CheckpointCallback(save_freq=max(1, cfg["checkpoint"]["freq"] // args.n_envs),
                            save_path=str(out / "checkpoints"), name_prefix="ppo", save_vecnormalize=True),
     ])  # fmt: skip

@@ -72,6 +72,9 @@ def test_resume_continues_from_the_last_checkpoint(run: Path, config: Path) -> N
     assert timing["previous_segments"]["total_timesteps"] == 2048
     assert (run / "checkpoints" / "ppo_3072_steps.zip").is_file()
     assert (run / "resume1.monitor.csv").is_file()
+    # The evaluations of the first segment are kept in front of the resumed ones.
+    steps = np.load(run / "eval" / "evaluations.npz")["timesteps"]
+    assert list(steps) == [1024, 2048, 3072]
 
 
 def test_policy_loads_into_the_harness(run: Path) -> None:
