@@ -198,13 +198,12 @@ def lateral_deflection_rate(
     psi_sat = sliding_slip_angle(cornering_power_value, load, mu)
     psi_c = min(max(psi, -psi_sat), psi_sat)
     d_ss = -steady_state_lateral_force(cornering_power_value, load, mu, psi) / stiffness
-    building = d_ss * (d_ss - deflection) > 0.0
-    if building:
-        tan_c = math.tan(psi_c)
+    tan_c = math.tan(psi_c)
+    if d_ss * (d_ss - deflection) > 0.0:  # building toward d_ss: the secant length
         length = -d_ss / tan_c if tan_c != 0.0 else cornering_power_value / stiffness
     else:
         length = unyawed_length
-    rate = -(u / length) * (deflection - d_ss) - (v - u * math.tan(psi_c))
+    rate = -(u / length) * (deflection - d_ss) - (v - u * tan_c)
     if abs(stiffness * deflection) >= mu * load and rate * deflection > 0.0:
         rate = 0.0
     return rate
