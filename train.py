@@ -41,6 +41,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--eval-suite", default="calm", help="bench suite for the final evaluation (default calm)")
     p.add_argument("--eval-episodes", type=int, default=100, help="episodes of the final evaluation")
     p.add_argument("--no-final-eval", action="store_true", help="skip the final bench evaluation")
+    p.add_argument("--torch-threads", type=int, default=None,
+                   help="torch threads (default 2 on 2 or more cores; 1 when two runs share 2 cores)")
     args = p.parse_args(argv)
     if args.total_timesteps <= 0:
         p.error(f"--total-timesteps {args.total_timesteps}: must be positive")
@@ -154,6 +156,28 @@ def write_learning_curve(out: Path) -> None:
     plt.close(fig)
 
 
+def critic_warmup_callback(steps: int) -> Any:
+    """A callback that holds the actor (policy layers, action head, log std) fixed for the first `steps` env
+    steps while the value function learns: a residual policy starts as its base controller, and policy
+    gradients from an untrained critic would only push it away from it."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class CriticWarmup(BaseCallback):
+        def _actor_parameters(self) -> list[Any]:
+            pol = self.model.policy
+            return [*pol.mlp_extractor.policy_net.parameters(), *pol.action_net.parameters(), pol.log_std]
+
+        def _on_rollout_end(self) -> None:
+            frozen = self.model.num_timesteps < steps
+            for param in self._actor_parameters():
+                param.requires_grad_(not frozen)
+
+        def _on_step(self) -> bool:
+            return True
+
+    return CriticWarmup()
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     from agents.config import ConfigError, load_config, ppo_kwargs
@@ -181,24 +205,32 @@ def main(argv: list[str] | None = None) -> int:
     import torch
 
     # The env step and the learner alternate in one process: two torch threads on this 2-core machine.
-    torch.set_num_threads(max(1, min(2, os.cpu_count() or 1)))
+    torch.set_num_threads(args.torch_threads or max(1, min(2, os.cpu_count() or 1)))
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
+    from agents.residual import AgentStructure, make_residual_vec_env
     from heliman_env.sb3 import make_sb3_vec_env
     from heliman_env.sim.recorder import write_json
 
     env_kwargs = dict(cfg["env"])
+    structure = AgentStructure.from_config(cfg)
+
+    def agent_env(v: Any) -> Any:
+        # a fresh structure per env (its memory is per env); identity for a plain PPO agent
+        return make_residual_vec_env(v, AgentStructure.from_config(cfg)) if structure.active else v
+
     timer = TimedVecEnv()
     # SB3 names monitor files *monitor.csv; one per training segment (the first, then each resume).
     segment = 0 if resume_from is None else len(list(out.glob("*monitor.csv")))
     monitor = str(out / ("monitor.csv" if segment == 0 else f"resume{segment}.monitor.csv"))
-    venv = timer.wrap(make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, **env_kwargs))
-    venv = VecMonitor(venv, filename=monitor)
+    # env time includes the agent structure's base controller (it runs with the env, not the learner)
+    venv = agent_env(make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, **env_kwargs))
+    venv = VecMonitor(timer.wrap(venv), filename=monitor)
     norm = cfg["normalize"]
     n_eval = int(cfg["eval"]["episodes"])
-    eval_env = VecNormalize(VecMonitor(make_sb3_vec_env(args.task, n_eval, **env_kwargs)), training=False,
+    eval_env = VecNormalize(VecMonitor(agent_env(make_sb3_vec_env(args.task, n_eval, **env_kwargs))), training=False,
                             norm_obs=norm["norm_obs"], norm_reward=False, clip_obs=norm["clip_obs"])
 
     class FixedSuiteEval(EvalCallback):
@@ -244,6 +276,7 @@ def main(argv: list[str] | None = None) -> int:
             if "successes" in old:
                 evaluator.evaluations_successes = [list(r) for r in old["successes"][keep]]
     callbacks = CallbackList([
+        critic_warmup_callback(int(cfg["agent"]["critic_warmup_steps"])),
         evaluator,
         CheckpointCallback(save_freq=max(1, cfg["checkpoint"]["freq"] // args.n_envs),
                            save_path=str(out / "checkpoints"), name_prefix="ppo", save_vecnormalize=True),

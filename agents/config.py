@@ -26,6 +26,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "normalize": {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, "gamma": 0.995},
     "eval": {"freq": 51200, "episodes": 20},
     "checkpoint": {"freq": 102400},
+    "agent": {"base": "none", "residual_scale": 0.5, "peak_force_weight": 0.0, "critic_warmup_steps": 0},
 }  # fmt: skip
 
 _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
@@ -37,6 +38,8 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
     "normalize": {"norm_obs": (bool,), "norm_reward": (bool,), "clip_obs": (float, int), "gamma": (float,)},
     "eval": {"freq": (int,), "episodes": (int,)},
     "checkpoint": {"freq": (int,)},
+    "agent": {"base": (str,), "residual_scale": (float, int), "peak_force_weight": (float, int),
+              "critic_warmup_steps": (int,)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
 
@@ -91,6 +94,17 @@ def _validate(cfg: dict[str, Any], src: str) -> None:
     for key in ("gamma", "gae_lambda"):
         if not 0.0 < p[key] <= 1.0:
             raise ConfigError(f"{src}: ppo.{key} = {p[key]!r}: must be in (0, 1]")
+    a = cfg["agent"]
+    from .residual import BASES
+
+    if a["base"] not in BASES:
+        raise ConfigError(f"{src}: agent.base = {a['base']!r}: allowed {list(BASES)}")
+    if not (math.isfinite(a["residual_scale"]) and a["residual_scale"] > 0):
+        raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: must be positive")
+    if not (math.isfinite(a["peak_force_weight"]) and a["peak_force_weight"] >= 0):
+        raise ConfigError(f"{src}: agent.peak_force_weight = {a['peak_force_weight']!r}: must be >= 0")
+    if a["critic_warmup_steps"] < 0:
+        raise ConfigError(f"{src}: agent.critic_warmup_steps = {a['critic_warmup_steps']!r}: must be >= 0")
     if p["activation"] not in ACTIVATIONS:
         raise ConfigError(f"{src}: ppo.activation = {p['activation']!r}: allowed {list(ACTIVATIONS)}")
     if not p["net_arch"] or not all(isinstance(n, int) and n > 0 for n in p["net_arch"]):

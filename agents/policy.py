@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from .residual import AgentStructure
+
 MODEL_FILE = "model.zip"
 NORMALIZE_FILE = "vecnormalize.pkl"
 CONFIG_FILE = "config.json"
@@ -16,7 +18,9 @@ CONFIG_FILE = "config.json"
 
 class PPOPolicy:
     """`policy(obs, info) -> actions` for N envs at once: the saved observation normalisation, then the
-    policy's deterministic action (or sampled, with deterministic=False), clipped to [-1, 1]."""
+    policy's deterministic action (or sampled, with deterministic=False), clipped to [-1, 1]. A run trained
+    with an agent structure (`[agent]` in its config: a base controller that the policy corrects, the
+    running peak force in the observation) is evaluated with the same structure (agents.residual)."""
 
     action_mode = "velocity"
 
@@ -38,27 +42,38 @@ class PPOPolicy:
         if (folder / CONFIG_FILE).is_file():
             self.config = json.loads((folder / CONFIG_FILE).read_text())
         self.castor_policy = self.config.get("env", {}).get("castor_policy", "agent")
+        self.structure = AgentStructure.from_config(self.config)
         self.deterministic = deterministic
         self.name = f"ppo:{folder}"
 
     def setup(self, env: Any) -> None:
         expected = self.model.observation_space.shape
         got = env.single_observation_space.shape
+        if self.structure.active:
+            got = (got[0] + self.structure.extra_obs,)
+            self.structure.setup(env)
         if expected != got:
             raise ValueError(f"{self.name}: the policy takes observations of shape {expected}, the env gives {got}")
 
     def reset(self, mask: np.ndarray | None = None) -> None:
-        """Stateless policy: nothing to clear."""
+        """Clear the agent structure's memory (base controller, running peak) of the envs in mask."""
+        if self.structure.active and hasattr(self.structure, "peak"):
+            self.structure.reset(mask)
 
     def __call__(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
         x = np.asarray(obs, dtype=np.float32)
+        if self.structure.active:
+            if info is None or "probe_force_magnitude" not in info:
+                raise ValueError(f"{self.name}: this policy needs the env's info arrays (probe_force_magnitude)")
+            x = self.structure.observe(x, info)
         if self.normalize is not None:
             x = self.normalize.normalize_obs(x)
         actions, _ = self.model.predict(x, deterministic=self.deterministic)
-        return np.clip(actions, -1.0, 1.0).astype(np.float32)
+        actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
+        return self.structure.combine(actions) if self.structure.active else actions
 
     def describe(self) -> dict[str, Any]:
-        return {"run": str(self.run), "deterministic": self.deterministic}
+        return {"run": str(self.run), "deterministic": self.deterministic, **self.structure.describe()}
 
 
 def load_policy(path: str | Path, deterministic: bool = True) -> PPOPolicy:

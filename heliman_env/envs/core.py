@@ -26,7 +26,7 @@ from .geometry import free_region, obstacle_segments, outline_box
 _FAILURE_NAMES = np.array(K.FAILURE_REASONS, dtype=object)
 ACTION_MODES = ("velocity", "joystick")
 CASTOR_POLICIES = ("agent", "free", "locked")
-DISTURBANCES = ("calm", "windy", "sea_state")
+DISTURBANCES = ("calm", "windy", "sea_state", "mixed")
 
 
 @dataclass(frozen=True)
@@ -223,6 +223,10 @@ class TaskCore:
         t = self.task
         t[i, K.K_WIND_X : K.NK] = 0.0
         if self.disturbance == "calm":
+            return
+        # "mixed": calm or windy with equal probability (one draw, then the windy draws only if windy),
+        # for training one policy for both conditions
+        if self.disturbance == "mixed" and rng.random() < 0.5:
             return
         speed = rng.uniform(5.0, 15.0)  # m/s mean wind over the deck (10-30 kt)
         direction = rng.uniform(-math.pi, math.pi)

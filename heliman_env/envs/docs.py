@@ -77,7 +77,8 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
   be a whole multiple).
 - `aircraft` ("sh60b"), `deck` ("frigate"): packaged names, .toml paths or `Aircraft`/`Deck` objects.
 - `disturbance`: "calm", "windy" (mean wind 5-15 m/s from a random direction with three-sinusoid gusts of
-  about 15 %), "sea_state" (windy plus deck roll 1-4 deg and pitch 0.3-1.5 deg, random periods and phases).
+  about 15 %), "sea_state" (windy plus deck roll 1-4 deg and pitch 0.3-1.5 deg, random periods and phases),
+  "mixed" (each episode calm or windy with equal probability: for training one policy for both).
 - `randomisation`: dict of (low, high) ranges: mass_scale, cg_offset_x, cg_offset_y, friction,
   rolling_resistance.
 - `castor_policy`: "agent" (the steer action toggles the castor mode), "free" or "locked" (steer ignored).
