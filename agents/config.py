@@ -26,7 +26,8 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "normalize": {"norm_obs": True, "norm_reward": True, "clip_obs": 10.0, "gamma": 0.995},
     "eval": {"freq": 51200, "episodes": 20},
     "checkpoint": {"freq": 102400},
-    "agent": {"base": "none", "residual_scale": 0.5, "peak_force_weight": 0.0, "critic_warmup_steps": 0},
+    "agent": {"base": "none", "correction": "additive", "residual_scale": 0.5, "peak_force_weight": 0.0,
+              "critic_warmup_steps": 0},
 }  # fmt: skip
 
 _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
@@ -38,7 +39,7 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
     "normalize": {"norm_obs": (bool,), "norm_reward": (bool,), "clip_obs": (float, int), "gamma": (float,)},
     "eval": {"freq": (int,), "episodes": (int,)},
     "checkpoint": {"freq": (int,)},
-    "agent": {"base": (str,), "residual_scale": (float, int), "peak_force_weight": (float, int),
+    "agent": {"base": (str,), "correction": (str,), "residual_scale": (float, int), "peak_force_weight": (float, int),
               "critic_warmup_steps": (int,)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
@@ -95,10 +96,14 @@ def _validate(cfg: dict[str, Any], src: str) -> None:
         if not 0.0 < p[key] <= 1.0:
             raise ConfigError(f"{src}: ppo.{key} = {p[key]!r}: must be in (0, 1]")
     a = cfg["agent"]
-    from .residual import BASES
+    from .residual import BASES, CORRECTIONS
 
     if a["base"] not in BASES:
         raise ConfigError(f"{src}: agent.base = {a['base']!r}: allowed {list(BASES)}")
+    if a["correction"] not in CORRECTIONS:
+        raise ConfigError(f"{src}: agent.correction = {a['correction']!r}: allowed {list(CORRECTIONS)}")
+    if a["correction"] == "scaled" and not a["residual_scale"] < 1:
+        raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: a scaled correction needs < 1")
     if not (math.isfinite(a["residual_scale"]) and a["residual_scale"] > 0):
         raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: must be positive")
     if not (math.isfinite(a["peak_force_weight"]) and a["peak_force_weight"] >= 0):

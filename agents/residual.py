@@ -9,9 +9,11 @@ probe force) and is used in both places with the same arithmetic:
 
 Observation of the policy: the env's observation, then (with a base controller) the base controller's
 two RSD velocity actions, then the episode's running peak probe force / RSD force limit. Action of the
-policy: with a base controller, a correction of the two RSD velocity actions (scaled by
-`residual_scale`, added to the base's, clipped to [-1, 1]; float and steer are the base's); without one,
-the env's own four actions.
+policy: with a base controller, a correction r in [-1, 1] of each of the two RSD velocity actions b (float
+and steer are the base's), either "additive", b + residual_scale r, or "scaled", b (1 + residual_scale r)
+(the policy scales the base's commands by 1 -/+ residual_scale: it cannot command motion where the base
+commands rest, nor stop a motion the base commands, so the base's stop and hold are kept); the result is
+clipped to [-1, 1]. Without a base controller, the env's own four actions.
 
 Reward: the env's reward minus `peak_force_weight` x (increase of the running peak probe force) / force
 limit, so an episode pays `peak_force_weight` x peak / limit in total: the benchmark's peak-force metric,
@@ -25,15 +27,26 @@ from typing import Any
 import numpy as np
 
 BASES = ("none", "pid", "lqr")
+CORRECTIONS = ("additive", "scaled")
 RSD_ACTIONS = 2  # rsd_vx, rsd_vy: the components a residual corrects
 
 
 class AgentStructure:
     """Base controller, residual combination and running peak force for N envs (see module docstring)."""
 
-    def __init__(self, base: str = "none", residual_scale: float = 0.5, peak_force_weight: float = 0.0) -> None:
+    def __init__(
+        self,
+        base: str = "none",
+        residual_scale: float = 0.5,
+        peak_force_weight: float = 0.0,
+        correction: str = "additive",
+    ) -> None:
         if base not in BASES:
             raise ValueError(f"agent.base = {base!r}: allowed {list(BASES)}")
+        if correction not in CORRECTIONS:
+            raise ValueError(f"agent.correction = {correction!r}: allowed {list(CORRECTIONS)}")
+        if correction == "scaled" and not residual_scale < 1.0:
+            raise ValueError(f"agent.residual_scale = {residual_scale!r}: a scaled correction needs < 1")
         if not (np.isfinite(residual_scale) and residual_scale > 0):
             raise ValueError(f"agent.residual_scale = {residual_scale!r}: must be positive")
         if not (np.isfinite(peak_force_weight) and peak_force_weight >= 0):
@@ -41,6 +54,7 @@ class AgentStructure:
         self.base_name = base
         self.residual_scale = float(residual_scale)
         self.peak_force_weight = float(peak_force_weight)
+        self.correction = correction
         self.base = None
         if base != "none":
             from heliman_env.bench.controller import make_controller
@@ -51,7 +65,12 @@ class AgentStructure:
     @classmethod
     def from_config(cls, cfg: dict[str, Any]) -> AgentStructure:
         a = cfg.get("agent", {})
-        return cls(a.get("base", "none"), a.get("residual_scale", 0.5), a.get("peak_force_weight", 0.0))
+        return cls(
+            a.get("base", "none"),
+            a.get("residual_scale", 0.5),
+            a.get("peak_force_weight", 0.0),
+            a.get("correction", "additive"),
+        )
 
     @property
     def active(self) -> bool:
@@ -109,12 +128,15 @@ class AgentStructure:
         if self.base is None:
             return a
         out = self.base_action.copy()
-        out[:, :RSD_ACTIONS] = np.clip(out[:, :RSD_ACTIONS] + self.residual_scale * a[:, :RSD_ACTIONS], -1.0, 1.0)
+        b = out[:, :RSD_ACTIONS]
+        r = self.residual_scale * a[:, :RSD_ACTIONS]
+        out[:, :RSD_ACTIONS] = np.clip(b * (1.0 + r) if self.correction == "scaled" else b + r, -1.0, 1.0)
         return out
 
     def describe(self) -> dict[str, Any]:
         return {
             "base": self.base_name,
+            "correction": self.correction,
             "residual_scale": self.residual_scale,
             "peak_force_weight": self.peak_force_weight,
         }

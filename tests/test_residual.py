@@ -76,6 +76,11 @@ def test_combine_adds_the_scaled_correction_to_the_base_rsd_actions() -> None:
     out = s.combine(np.array([[-1.0, -1.0], [1.5, 0.3]], dtype=np.float32))
     # 0.2 - 0.5 = -0.3; -0.9 - 0.5 -> clipped -1; 0.9 + 0.5 (correction clipped to 1) -> 1; 0 + 0.15
     np.testing.assert_allclose(out, [[-0.3, -1.0, 1.0, -1.0], [1.0, 0.15, -1.0, 1.0]], rtol=1e-6)
+    scaled = AgentStructure("pid", residual_scale=0.5, correction="scaled")
+    scaled.base_action = s.base_action.copy()
+    out = scaled.combine(np.array([[-1.0, 1.0], [1.0, -0.4]], dtype=np.float32))
+    # 0.2 x 0.5 = 0.1; -0.9 x 1.5 -> clipped -1; 0.9 x 1.5 -> clipped 1; 0 x 0.8 = 0 (rest stays rest)
+    np.testing.assert_allclose(out, [[0.1, -1.0, 1.0, -1.0], [1.0, 0.0, -1.0, 1.0]], rtol=1e-6)
     plain = AgentStructure("none")
     assert not plain.active and plain.policy_action_dim(4) == 4
     np.testing.assert_allclose(plain.combine(np.array([[2.0, 0.1, -3.0, 0.0]])), [[1.0, 0.1, -1.0, 0.0]], rtol=1e-6)
@@ -104,6 +109,8 @@ def test_critic_warmup_holds_the_actor_and_trains_the_critic() -> None:
     ("peak_force_weight = -1.0", "agent.peak_force_weight = -1.0"),
     ("critic_warmup_steps = -5", "agent.critic_warmup_steps = -5"),
     ("critic_warmup_steps = 1.5", "agent.critic_warmup_steps = 1.5: expected int"),
+    ('correction = "gain"', "agent.correction = 'gain'"),
+    ('correction = "scaled"\nresidual_scale = 1.0', "agent.residual_scale = 1.0: a scaled correction needs < 1"),
 ])  # fmt: skip
 def test_agent_config_errors_name_the_key_and_value(tmp_path: Path, line: str, message: str) -> None:
     path = tmp_path / "bad.toml"
@@ -125,7 +132,8 @@ def test_residual_run_trains_and_runs_in_the_harness(tmp_path: Path) -> None:
     assert train.main(["--task", "traverse", "--total-timesteps", "1024", "--n-envs", "4", "--out", str(out),
                        "--config", str(cfg), "--no-final-eval"]) == 0
     policy = load_policy(out)
-    assert policy.structure.describe() == {"base": "pid", "residual_scale": 0.5, "peak_force_weight": 20.0}
+    assert policy.structure.describe() == {"base": "pid", "correction": "additive", "residual_scale": 0.5,
+                                           "peak_force_weight": 20.0}
     result = run_bench(policy, "traverse", "calm", episodes=2, record_traces=False)
     assert len(result.episodes) == 2
     assert result.summary["controller_settings"]["base"] == "pid"
