@@ -102,7 +102,7 @@ def _validate(cfg: dict[str, Any], src: str) -> None:
         raise ConfigError(f"{src}: agent.base = {a['base']!r}: allowed {list(BASES)}")
     if a["correction"] not in CORRECTIONS:
         raise ConfigError(f"{src}: agent.correction = {a['correction']!r}: allowed {list(CORRECTIONS)}")
-    if a["correction"] == "scaled" and not a["residual_scale"] < 1:
+    if a["correction"].startswith("scaled") and not a["residual_scale"] < 1:
         raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: a scaled correction needs < 1")
     if not (math.isfinite(a["residual_scale"]) and a["residual_scale"] > 0):
         raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: must be positive")

@@ -13,7 +13,9 @@ policy: with a base controller, a correction r in [-1, 1] of each of the two RSD
 and steer are the base's), either "additive", b + residual_scale r, or "scaled", b (1 + residual_scale r)
 (the policy scales the base's commands by 1 -/+ residual_scale: it cannot command motion where the base
 commands rest, nor stop a motion the base commands, so the base's stop and hold are kept); the result is
-clipped to [-1, 1]. Without a base controller, the env's own four actions.
+clipped to [-1, 1], or "scaled_fore_aft": scaled fore-aft, additive lateral (the base's stop along the
+track is kept, and the policy can still move the claw sideways where the base holds it, e.g. to yield to
+a crosswind load). Without a base controller, the env's own four actions.
 
 Reward: the env's reward minus `peak_force_weight` x (increase of the running peak probe force) / force
 limit, so an episode pays `peak_force_weight` x peak / limit in total: the benchmark's peak-force metric,
@@ -27,7 +29,7 @@ from typing import Any
 import numpy as np
 
 BASES = ("none", "pid", "lqr")
-CORRECTIONS = ("additive", "scaled")
+CORRECTIONS = ("additive", "scaled", "scaled_fore_aft")
 RSD_ACTIONS = 2  # rsd_vx, rsd_vy: the components a residual corrects
 
 
@@ -45,7 +47,7 @@ class AgentStructure:
             raise ValueError(f"agent.base = {base!r}: allowed {list(BASES)}")
         if correction not in CORRECTIONS:
             raise ValueError(f"agent.correction = {correction!r}: allowed {list(CORRECTIONS)}")
-        if correction == "scaled" and not residual_scale < 1.0:
+        if correction.startswith("scaled") and not residual_scale < 1.0:
             raise ValueError(f"agent.residual_scale = {residual_scale!r}: a scaled correction needs < 1")
         if not (np.isfinite(residual_scale) and residual_scale > 0):
             raise ValueError(f"agent.residual_scale = {residual_scale!r}: must be positive")
@@ -130,7 +132,14 @@ class AgentStructure:
         out = self.base_action.copy()
         b = out[:, :RSD_ACTIONS]
         r = self.residual_scale * a[:, :RSD_ACTIONS]
-        out[:, :RSD_ACTIONS] = np.clip(b * (1.0 + r) if self.correction == "scaled" else b + r, -1.0, 1.0)
+        if self.correction == "scaled":
+            out[:, :RSD_ACTIONS] = b * (1.0 + r)
+        elif self.correction == "scaled_fore_aft":
+            out[:, 0] = b[:, 0] * (1.0 + r[:, 0])
+            out[:, 1] = b[:, 1] + r[:, 1]
+        else:
+            out[:, :RSD_ACTIONS] = b + r
+        out[:, :RSD_ACTIONS] = np.clip(out[:, :RSD_ACTIONS], -1.0, 1.0)
         return out
 
     def describe(self) -> dict[str, Any]:

@@ -81,6 +81,11 @@ def test_combine_adds_the_scaled_correction_to_the_base_rsd_actions() -> None:
     out = scaled.combine(np.array([[-1.0, 1.0], [1.0, -0.4]], dtype=np.float32))
     # 0.2 x 0.5 = 0.1; -0.9 x 1.5 -> clipped -1; 0.9 x 1.5 -> clipped 1; 0 x 0.8 = 0 (rest stays rest)
     np.testing.assert_allclose(out, [[0.1, -1.0, 1.0, -1.0], [1.0, 0.0, -1.0, 1.0]], rtol=1e-6)
+    fore_aft = AgentStructure("pid", residual_scale=0.5, correction="scaled_fore_aft")
+    fore_aft.base_action = s.base_action.copy()
+    out = fore_aft.combine(np.array([[-1.0, 1.0], [0.4, -0.4]], dtype=np.float32))
+    # fore-aft scaled: 0.2 x 0.5 = 0.1, 0.9 x 1.2 -> 1; lateral added: -0.9 + 0.5 = -0.4, 0 - 0.2 = -0.2
+    np.testing.assert_allclose(out, [[0.1, -0.4, 1.0, -1.0], [1.0, -0.2, -1.0, 1.0]], rtol=1e-6)
     plain = AgentStructure("none")
     assert not plain.active and plain.policy_action_dim(4) == 4
     np.testing.assert_allclose(plain.combine(np.array([[2.0, 0.1, -3.0, 0.0]])), [[1.0, 0.1, -1.0, 0.0]], rtol=1e-6)
