@@ -142,3 +142,13 @@ def test_residual_run_trains_and_runs_in_the_harness(tmp_path: Path) -> None:
     result = run_bench(policy, "traverse", "calm", episodes=2, record_traces=False)
     assert len(result.episodes) == 2
     assert result.summary["controller_settings"]["base"] == "pid"
+
+
+def test_shipped_residual_traverse_policy_finishes_windy_episodes() -> None:
+    from agents.policy import load_policy
+    from heliman_env.bench.runner import run_bench
+
+    policy = load_policy(ROOT / "agents" / "pretrained" / "traverse-residual")
+    assert policy.structure.correction == "scaled_fore_aft"
+    result = run_bench(policy, "traverse", "windy", episodes=4, record_traces=False)
+    assert result.summary["success_rate"] == 1.0
