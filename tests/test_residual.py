@@ -61,6 +61,7 @@ def test_zero_residual_is_the_pid_controller_and_the_reward_pays_the_peak_force(
         paid += shaping
         np.testing.assert_allclose(shaping, WEIGHT * (new_peak - peak) / limit, rtol=1e-5, atol=1e-6)
         for i in np.flatnonzero(done):
+            np.testing.assert_array_equal(infos_w[i]["terminal_observation"][:n_obs], info_p["final_obs"][i])
             np.testing.assert_allclose(paid[i], WEIGHT * (new_peak[i] - start[i]) / limit, rtol=1e-4)
             episodes_checked += 1
         peak = np.where(done, np.asarray(info_p["probe_force_magnitude"], dtype=float), new_peak)
