@@ -44,6 +44,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--torch-threads", type=int, default=None,
                    help="torch threads (default 2 on 2 or more cores; 1 when two runs share 2 cores)")
     args = p.parse_args(argv)
+    if args.torch_threads is not None and args.torch_threads < 1:
+        p.error(f"--torch-threads {args.torch_threads}: must be at least 1")
     if args.total_timesteps <= 0:
         p.error(f"--total-timesteps {args.total_timesteps}: must be positive")
     if args.n_envs < 1:
@@ -180,10 +182,14 @@ def critic_warmup_callback(steps: int) -> Any:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    from agents.config import ConfigError, load_config, ppo_kwargs
+    from agents.config import ConfigError, load_config, load_run_config, ppo_kwargs
 
     try:
-        cfg = load_config(args.config, args.task)
+        # a resumed run keeps the config it was made with unless --config is given
+        if args.resume and args.config is None and (Path(args.out) / "config.json").is_file():
+            cfg = load_run_config(args.out, args.task)
+        else:
+            cfg = load_config(args.config, args.task)
     except ConfigError as exc:
         print(f"train.py: error: {exc}", file=sys.stderr)
         return 2

@@ -64,6 +64,28 @@ def load_config(path: str | Path | None, task: str) -> dict[str, Any]:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    return resolve_config(data, str(path))
+
+
+def load_run_config(run: str | Path, task: str) -> dict[str, Any]:
+    """The resolved config a train.py run folder was made with (its config.json), for --resume."""
+    import json
+
+    path = Path(run) / "config.json"
+    if not path.is_file():
+        raise ConfigError(f"--resume: {str(path)!r} does not exist: give --config")
+    data = json.loads(path.read_text())
+    if data.get("task", task) != task:
+        raise ConfigError(f"--task {task!r}: the run in {str(run)!r} was trained for task {data['task']!r}")
+    cfg = resolve_config({k: v for k, v in data.items() if k in _KINDS}, str(path))
+    cfg["source"] = data.get("source", str(path))
+    return cfg
+
+
+def resolve_config(data: dict[str, Any], src: str) -> dict[str, Any]:
+    """Defaults overlaid with `data` (sections of keys), each key and value checked; `src` names the origin
+    in the error messages."""
+    path = src
     cfg = deepcopy(DEFAULTS)
     for section, values in data.items():
         if section not in _KINDS:

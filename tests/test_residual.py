@@ -4,6 +4,7 @@ errors; a residual run through train.py into the harness."""
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
@@ -137,6 +138,13 @@ def test_residual_run_trains_and_runs_in_the_harness(tmp_path: Path) -> None:
     out = tmp_path / "run"
     assert train.main(["--task", "traverse", "--total-timesteps", "1024", "--n-envs", "4", "--out", str(out),
                        "--config", str(cfg), "--no-final-eval"]) == 0
+    # --resume without --config keeps the run's own config (the residual structure), not TASK.toml's
+    assert train.main(["--task", "traverse", "--total-timesteps", "1536", "--n-envs", "4", "--out", str(out),
+                       "--resume", "--no-final-eval"]) == 0
+    assert json.loads((out / "config.json").read_text())["agent"]["base"] == "pid"
+    assert json.loads((out / "timing.json").read_text())["total_timesteps"] == 1536
+    assert train.main(["--task", "straighten", "--total-timesteps", "2048", "--n-envs", "4", "--out", str(out),
+                       "--resume", "--no-final-eval"]) == 2
     policy = load_policy(out)
     assert policy.structure.describe() == {"base": "pid", "correction": "additive", "residual_scale": 0.5,
                                            "peak_force_weight": 20.0}

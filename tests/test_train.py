@@ -119,6 +119,7 @@ def test_existing_run_is_not_overwritten_without_force(run: Path, config: Path, 
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--seed", "500"], "--seed"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--n-envs", "0"], "--n-envs"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--resume", "--force"], "exclude"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--torch-threads", "0"], "--torch-threads"),
 ])  # fmt: skip
 def test_bad_options_give_clear_errors(args: list[str], message: str, capsys) -> None:
     with pytest.raises(SystemExit):
