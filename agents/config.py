@@ -118,18 +118,12 @@ def _validate(cfg: dict[str, Any], src: str) -> None:
         if not 0.0 < p[key] <= 1.0:
             raise ConfigError(f"{src}: ppo.{key} = {p[key]!r}: must be in (0, 1]")
     a = cfg["agent"]
-    from .residual import BASES, CORRECTIONS
+    from .residual import check_settings
 
-    if a["base"] not in BASES:
-        raise ConfigError(f"{src}: agent.base = {a['base']!r}: allowed {list(BASES)}")
-    if a["correction"] not in CORRECTIONS:
-        raise ConfigError(f"{src}: agent.correction = {a['correction']!r}: allowed {list(CORRECTIONS)}")
-    if a["correction"].startswith("scaled") and not a["residual_scale"] < 1:
-        raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: a scaled correction needs < 1")
-    if not (math.isfinite(a["residual_scale"]) and a["residual_scale"] > 0):
-        raise ConfigError(f"{src}: agent.residual_scale = {a['residual_scale']!r}: must be positive")
-    if not (math.isfinite(a["peak_force_weight"]) and a["peak_force_weight"] >= 0):
-        raise ConfigError(f"{src}: agent.peak_force_weight = {a['peak_force_weight']!r}: must be >= 0")
+    try:
+        check_settings(a["base"], a["correction"], a["residual_scale"], a["peak_force_weight"])
+    except ValueError as exc:
+        raise ConfigError(f"{src}: {exc}") from None
     if a["critic_warmup_steps"] < 0:
         raise ConfigError(f"{src}: agent.critic_warmup_steps = {a['critic_warmup_steps']!r}: must be >= 0")
     if p["activation"] not in ACTIVATIONS:

@@ -33,6 +33,20 @@ CORRECTIONS = ("additive", "scaled", "scaled_fore_aft")
 RSD_ACTIONS = 2  # rsd_vx, rsd_vy: the components a residual corrects
 
 
+def check_settings(base: str, correction: str, residual_scale: float, peak_force_weight: float) -> None:
+    """ValueError naming the `[agent]` key, its value and what is allowed, for a bad setting."""
+    if base not in BASES:
+        raise ValueError(f"agent.base = {base!r}: allowed {list(BASES)}")
+    if correction not in CORRECTIONS:
+        raise ValueError(f"agent.correction = {correction!r}: allowed {list(CORRECTIONS)}")
+    if not (np.isfinite(residual_scale) and residual_scale > 0):
+        raise ValueError(f"agent.residual_scale = {residual_scale!r}: must be positive")
+    if correction.startswith("scaled") and not residual_scale < 1.0:
+        raise ValueError(f"agent.residual_scale = {residual_scale!r}: a scaled correction needs < 1")
+    if not (np.isfinite(peak_force_weight) and peak_force_weight >= 0):
+        raise ValueError(f"agent.peak_force_weight = {peak_force_weight!r}: must be >= 0")
+
+
 class AgentStructure:
     """Base controller, residual combination and running peak force for N envs (see module docstring)."""
 
@@ -43,16 +57,7 @@ class AgentStructure:
         peak_force_weight: float = 0.0,
         correction: str = "additive",
     ) -> None:
-        if base not in BASES:
-            raise ValueError(f"agent.base = {base!r}: allowed {list(BASES)}")
-        if correction not in CORRECTIONS:
-            raise ValueError(f"agent.correction = {correction!r}: allowed {list(CORRECTIONS)}")
-        if correction.startswith("scaled") and not residual_scale < 1.0:
-            raise ValueError(f"agent.residual_scale = {residual_scale!r}: a scaled correction needs < 1")
-        if not (np.isfinite(residual_scale) and residual_scale > 0):
-            raise ValueError(f"agent.residual_scale = {residual_scale!r}: must be positive")
-        if not (np.isfinite(peak_force_weight) and peak_force_weight >= 0):
-            raise ValueError(f"agent.peak_force_weight = {peak_force_weight!r}: must be >= 0")
+        check_settings(base, correction, residual_scale, peak_force_weight)
         self.base_name = base
         self.residual_scale = float(residual_scale)
         self.peak_force_weight = float(peak_force_weight)
@@ -62,7 +67,6 @@ class AgentStructure:
             from heliman_env.bench.controller import make_controller
 
             self.base = make_controller(base)
-        self.castor_policy = getattr(self.base, "castor_policy", None)
 
     @classmethod
     def from_config(cls, cfg: dict[str, Any]) -> AgentStructure:
@@ -160,8 +164,7 @@ def make_residual_vec_env(venv: Any, structure: AgentStructure) -> Any:
         """SB3 VecEnv of the policy's observations, actions and rewards (see the module docstring)."""
 
         def __init__(self, inner: Any) -> None:
-            native = inner.unwrapped.venv if hasattr(inner.unwrapped, "venv") else inner.venv
-            self.native = native
+            native = inner.unwrapped.venv  # the HeliMan gymnasium vector env under the SB3 adapter
             self.core = native.unwrapped.core
             self.structure = structure
             structure.setup(native)

@@ -184,6 +184,17 @@ def test_packaged_table_scenarios_resolve_their_tables() -> None:
 
 
 # ------------------------------------------------------------------------------------------------ errors
+def assert_error_names(path: Path, text: str, load, error: type[Exception], expected: list[str]) -> None:
+    """Loading `text` from `path` raises `error` whose message names the file and each expected part."""
+    path.write_text(text)
+    with pytest.raises(error) as err:
+        load(path)
+    message = str(err.value)
+    assert str(path) in message
+    for part in expected:
+        assert part in message, (part, message)
+
+
 @pytest.mark.parametrize(
     ("text", "expected"),
     [
@@ -198,14 +209,7 @@ def test_packaged_table_scenarios_resolve_their_tables() -> None:
     ],
 )
 def test_bad_tables_give_clear_errors(tmp_path: Path, text: str, expected: list[str]) -> None:
-    path = tmp_path / "bad.csv"
-    path.write_text(text)
-    with pytest.raises(ControlTableError) as err:
-        ControlTable(path)
-    message = str(err.value)
-    assert str(path) in message
-    for part in expected:
-        assert part in message, (part, message)
+    assert_error_names(tmp_path / "bad.csv", text, ControlTable, ControlTableError, expected)
 
 
 def test_missing_table_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -234,14 +238,7 @@ def test_missing_table_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[st
     ],
 )
 def test_bad_scenarios_give_clear_errors(tmp_path: Path, body: str, expected: list[str]) -> None:
-    path = tmp_path / "bad.toml"
-    path.write_text(body)
-    with pytest.raises(ParameterError) as err:
-        load_scenario(path)
-    message = str(err.value)
-    assert str(path) in message
-    for part in expected:
-        assert part in message, (part, message)
+    assert_error_names(tmp_path / "bad.toml", body, load_scenario, ParameterError, expected)
 
 
 def test_scenario_errors_found_when_the_plant_is_built(tmp_path: Path) -> None:
