@@ -288,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
     from agents.config import policy_kwargs_data
     from agents.residual import AgentStructure, ResidualVectorEnv
     from heliman_env.envs.registry import get_task
-    from heliman_env.io import write_json
+    from heliman_env.io import write_csv, write_json
     from heliman_env.sb3 import make_sb3_vec_env
 
     env_kwargs = dict(cfg["env"])
@@ -327,6 +327,11 @@ def main(argv: list[str] | None = None) -> int:
 
         seconds = 0.0
         saved_best = -float("inf")
+        clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
+
+        def _on_training_start(self) -> None:
+            super()._on_training_start()
+            self.segment_start = time.perf_counter()
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
@@ -341,6 +346,9 @@ def main(argv: list[str] | None = None) -> int:
                 return go_on
             finally:
                 self.seconds += time.perf_counter() - t
+                # wall clock at each evaluation, for the time to a success rate (docs/training.md)
+                self.clock.append((int(self.num_timesteps), time.perf_counter() - self.segment_start, self.seconds))
+                write_csv(out / "eval" / "clock.csv", ["timesteps", "wall_s", "eval_s"], self.clock)
 
     class SafeCheckpoint(BaseCallback):
         """Every `freq` calls: the model, its optimizer and normalization as data in checkpoints/step_N/,

@@ -41,6 +41,9 @@ ACTION_SETS = {"full": ("rsd_vx", "rsd_vy", "float", "steer"), "rsd": ("rsd_vx",
 RESET_OPTIONS = ("x", "y", "heading_deg", "castor_deg", "castor_mode", "wind")
 SWITCH_ON, SWITCH_OFF = 0.5, -0.5  # switch positions that ask for on / off; between them the state holds
 MIN_SWITCH_STEPS = 4
+# s: chosen by measurement (docs/training.md): PID and LQR succeed at 0.1-0.5 s, and PPO learns in fewer steps
+# and less wall time at 0.5 s than at 0.25 s (each decision moves the aircraft far enough to be credited).
+DEFAULT_CONTROL_PERIOD = 0.5
 
 
 @dataclass(frozen=True)
@@ -69,7 +72,7 @@ CLEARANCE_COST = 0.1
 class TaskCore:
     """N envs of one task on one batched plant (see module docstring)."""
 
-    def __init__(self, task: Task, num_envs: int = 1, *, control_period: float = 0.1,
+    def __init__(self, task: Task, num_envs: int = 1, *, control_period: float = DEFAULT_CONTROL_PERIOD,
                  physics_dt: float = DEFAULT_DT, aircraft: str | Path | Aircraft = "sh60b",
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,

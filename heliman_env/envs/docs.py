@@ -6,6 +6,7 @@ from __future__ import annotations
 from functools import cache
 from typing import TYPE_CHECKING
 
+from .core import DEFAULT_CONTROL_PERIOD
 from .observation import OBS_BOUND, ObservationSpec
 
 if TYPE_CHECKING:
@@ -95,7 +96,7 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
 def env_docstring(task: Task) -> str:
     """The sections of Gymnasium's env docstring (Description ... Version History) for a task."""
     d = task.docs
-    period = task.defaults.get("control_period", 0.1)
+    period = task.defaults.get("control_period", DEFAULT_CONTROL_PERIOD)
     steps = round(task.episode_time / period)
     return f"""
 

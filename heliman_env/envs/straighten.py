@@ -61,7 +61,7 @@ VERSION_HISTORY = """- v1 (HeliMan-Gym 0.2): the episode lasts the task's time a
   straightening (main-axle and probe offsets); distances are scaled by the deck (x to goal by the RSD
   travel, progress by the start distance); the observation gains `axle_lateral`; the joystick is the
   `JoystickActions` wrapper; gusts act continuously over the control period; Traverse starts with the
-  tail wheel free (v0: locked); suites v2.
+  tail wheel free (v0: locked); the default control period is 0.5 s (v0: 0.1 s); suites v2.
 - v0 (HeliMan-Gym 0.1): first release: rising-edge steer toggle, `castor_policy`, per-step penalties and
   no time cost, a TimeLimit of a fixed number of steps (episodes longer than the task's time at control
   periods above 0.1 s). Removed in 0.2."""
