@@ -327,11 +327,14 @@ def main(argv: list[str] | None = None) -> int:
 
         seconds = 0.0
         saved_best = -float("inf")
-        clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
-
         def _on_training_start(self) -> None:
             super()._on_training_start()
             self.segment_start = time.perf_counter()
+            # (env steps, wall s of this segment, eval s so far); a resumed run keeps its earlier rows
+            self.clock: list[tuple[float, ...]] = []
+            if (out / "eval" / "clock.csv").is_file():
+                with open(out / "eval" / "clock.csv") as fh:
+                    self.clock = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):

@@ -79,6 +79,10 @@ def test_resume_continues_from_the_last_checkpoint(run: Path, config: Path) -> N
     # The evaluations of the first segment are kept in front of the resumed ones.
     steps = np.load(run / "eval" / "evaluations.npz")["timesteps"]
     assert list(steps) == [1024, 2048, 3072]
+    # So are their wall-clock rows (clock.csv: timesteps, wall s of the segment, eval s so far).
+    clock = np.loadtxt(run / "eval" / "clock.csv", delimiter=",", skiprows=1)
+    assert list(clock[:, 0]) == [1024, 2048, 3072]
+    assert clock[1, 1] > clock[0, 1] > 0 and clock[2, 1] > 0 and (clock[:, 2] > 0).all()
 
 
 def test_policy_loads_into_the_harness(run: Path) -> None:
