@@ -4,10 +4,16 @@ docs/benchmarks.md with plots in docs/img/.
     python benchmarks/leaderboard.py                       # run everything (about 15 minutes on 2 cores)
     python benchmarks/leaderboard.py --from-json           # regenerate the page from the stored results
     python benchmarks/leaderboard.py --controllers pid --tasks traverse --suites calm --episodes 20
+    python benchmarks/leaderboard.py --ray                 # the same campaign on a local Ray instance
+    python benchmarks/leaderboard.py --ray auto            # ... on the Ray cluster this node belongs to
+    python benchmarks/leaderboard.py --from-campaign DIR   # the page from a finished campaign folder
 
-Each (controller, task, condition) is one `heliman bench` run of the suite's scenarios (v1: 100 each) on
-the native vector env; its full outputs (episodes.csv, summary.json, summary.md, plots) go to
-runs/leaderboard/<controller>-<task>-<condition>/, the summaries to benchmarks/results/leaderboard_<version>.json
+The leaderboard is a benchmark campaign (heliman_env/bench/campaign.py; benchmarks/campaigns/leaderboard.toml
+is the same campaign as a file, for `heliman bench --campaign`): each (controller, task, condition) is one
+`heliman bench` run of the suite's scenarios (100 each) on the native vector env, run serially or as Ray
+tasks; its full outputs (episodes.csv, summary.json, summary.md, plots) go to
+runs/leaderboard/<controller>-<task>-<condition>/ (with the campaign's campaign.json), the summaries to
+benchmarks/results/leaderboard_<version>.json
 (so the page can be regenerated without re-running), and the page to docs/benchmarks.md. The page's prose
 is the template docs/templates/benchmarks.md; its $placeholders are the generated tables and reports and
 every number the prose quotes from the results (`page_values`).
@@ -19,7 +25,6 @@ import argparse
 import json
 import shutil
 import sys
-import time
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from string import Template
@@ -28,8 +33,8 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from heliman_env.bench import run_bench  # noqa: E402
-from heliman_env.bench.report import fmt, write_outputs  # noqa: E402
+from heliman_env.bench.campaign import campaign_summaries, jobs_from_product, run_campaign  # noqa: E402
+from heliman_env.bench.report import fmt  # noqa: E402
 from heliman_env.bench.runner import DEFAULT_BATCH  # noqa: E402
 from heliman_env.bench.suite import (  # noqa: E402
     DEFAULT_VERSION,
@@ -58,27 +63,34 @@ NUMBER_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "
                 "twelve")
 
 
+def leaderboard_jobs(controllers: list[str], tasks: list[str], suites: list[str], episodes: int | None,
+                     version: str) -> list[Any]:
+    """The campaign's runs: every (task, controller, suite), in the page's order."""
+    return [job for task in tasks for job in jobs_from_product(controllers, [task], suites, episodes=episodes,
+                                                               version=version)]
+
+
 def run_all(controllers: list[str], tasks: list[str], suites: list[str], episodes: int | None, version: str,
-            runs_dir: Path, img_dir: Path) -> list[dict[str, Any]]:
-    """Bench every (task, controller, suite); full outputs to runs_dir, the DOC_PLOTS' plots to img_dir."""
-    summaries = []
-    for task in tasks:
-        for ctrl in controllers:
-            for suite in suites:
-                t0 = time.perf_counter()
-                r = run_bench(ctrl, task, suite, episodes=episodes, version=version, record_traces=True)
-                out = runs_dir / f"{ctrl}-{task}-{suite}"
-                out.mkdir(parents=True, exist_ok=True)
-                write_outputs(out, r, plots=True)
-                if (ctrl, task, suite) in DOC_PLOTS:
-                    img_dir.mkdir(parents=True, exist_ok=True)
-                    for name in ("distributions", "worst_episode"):
-                        shutil.copyfile(out / f"{name}.png", img_dir / f"bench_{ctrl}_{task}_{suite}_{name}.png")
-                s = r.summary
-                print(f"{ctrl:9s} {task:10s} {suite:9s} success {s['success_rate']:5.0%}  "
-                      f"peak F {s['peak_probe_force_kN']:5.1f} kN  ({time.perf_counter() - t0:5.1f} s)", flush=True)
-                summaries.append(s)
+            runs_dir: Path, img_dir: Path, ray: str | None = None, ray_cpus: int | None = None,
+            resume: bool = False) -> list[dict[str, Any]]:
+    """Bench every (task, controller, suite) as one campaign into runs_dir (serially, or on Ray with an
+    address); the DOC_PLOTS' plots are copied to img_dir."""
+    jobs = leaderboard_jobs(controllers, tasks, suites, episodes, version)
+    summaries = run_campaign(jobs, runs_dir, source="benchmarks/leaderboard.py", plots=True, force=not resume,
+                             resume=resume, ray_address=ray, ray_cpus=ray_cpus)
+    copy_doc_plots(runs_dir, img_dir)
     return summaries
+
+
+def copy_doc_plots(runs_dir: Path, img_dir: Path) -> None:
+    """The DOC_PLOTS' distributions and worst-episode plots, from a campaign folder into img_dir."""
+    for ctrl, task, suite in DOC_PLOTS:
+        out = runs_dir / f"{ctrl}-{task}-{suite}"
+        if (out / "distributions.png").is_file():
+            img_dir.mkdir(parents=True, exist_ok=True)
+            for name in ("distributions", "worst_episode"):
+                if (out / f"{name}.png").is_file():
+                    shutil.copyfile(out / f"{name}.png", img_dir / f"bench_{ctrl}_{task}_{suite}_{name}.png")
 
 
 def plot_leaderboard(summaries: list[dict[str, Any]], img_dir: Path) -> list[str]:
@@ -339,15 +351,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--docs", default=str(ROOT / "docs" / "benchmarks.md"))
     ap.add_argument("--img", default=str(ROOT / "docs" / "img"))
     ap.add_argument("--from-json", action="store_true", help="do not run: regenerate the page from the results JSON")
+    ap.add_argument("--from-campaign", default=None, metavar="DIR",
+                    help="do not run: take the summaries of a finished campaign folder (heliman bench --campaign), "
+                         "store them in the results JSON and regenerate the page")
+    ap.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                    help="run the campaign on Ray: a new local instance, or the cluster at ADDRESS (auto, HOST:6379)")
+    ap.add_argument("--ray-cpus", type=int, default=None, help="CPUs of the local Ray instance (default: all)")
+    ap.add_argument("--resume", action="store_true", help="finish the campaign in --runs (skips the runs done)")
     args = ap.parse_args(argv)
     results = Path(args.results or ROOT / "benchmarks" / "results" / f"leaderboard_{args.version}.json")
     img = Path(args.img)
     if args.from_json:
         summaries = json.loads(results.read_text())["summaries"]
     else:
-        split = lambda s: [v.strip() for v in s.split(",") if v.strip()]  # noqa: E731
-        new = run_all(split(args.controllers), split(args.tasks), split(args.suites), args.episodes, args.version,
-                      Path(args.runs), img)
+        if args.from_campaign is not None:
+            new = campaign_summaries(args.from_campaign)
+            copy_doc_plots(Path(args.from_campaign), img)
+        else:
+            split = lambda s: [v.strip() for v in s.split(",") if v.strip()]  # noqa: E731
+            new = run_all(split(args.controllers), split(args.tasks), split(args.suites), args.episodes,
+                          args.version, Path(args.runs), img, ray=args.ray, ray_cpus=args.ray_cpus,
+                          resume=args.resume)
         old = json.loads(results.read_text())["summaries"] if results.exists() else []
         keyed = {(s["controller"], s["task"], s["suite"]): s for s in old}
         keyed.update({(s["controller"], s["task"], s["suite"]): s for s in new})

@@ -117,7 +117,10 @@ def plot_distributions(episodes: list[dict[str, Any]], summary: dict[str, Any], 
         v = np.asarray([e[key] for e in episodes], dtype=float)
         v = v[np.isfinite(v)]
         if v.size:
-            ax.hist(v, bins=min(30, max(5, v.size // 3)), color="C0", alpha=0.8)
+            lo, hi = float(v.min()), float(v.max())
+            if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # (nearly) one value: bins of a width numpy can make
+                lo, hi = lo - 0.5, hi + 0.5
+            ax.hist(v, bins=min(30, max(5, v.size // 3)), range=(lo, hi), color="C0", alpha=0.8)
         if vline is not None:
             ax.axvline(vline, color="C3", ls="--", label="limit")
             ax.legend()

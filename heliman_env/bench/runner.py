@@ -4,6 +4,11 @@ The suite's scenarios are run in batches of up to `batch_size` envs of one nativ
 at once by default). Each env plays exactly one episode: when it ends (same-step autoreset), its final
 info is scored, the controller's `reset(mask)` is called for it, and whatever it does afterwards is
 ignored. Padded envs of a short last batch are ignored from the start.
+
+Each batch is self-contained (`run_batch`: its own env and its own controller, set up and reset for it),
+so its episodes depend only on its seeds and settings, not on the batches before it or on the process
+that runs it: a campaign (heliman_env/bench/campaign.py) runs the same batches on Ray workers and gets
+the same episodes.
 """
 
 from __future__ import annotations
@@ -59,103 +64,179 @@ def _merge_final_info(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
     return merged
 
 
-def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int | None = None,
-              version: str = DEFAULT_VERSION, batch_size: int = DEFAULT_BATCH, options: dict | None = None,
-              record_traces: bool = True, progress: bool = False, env_kwargs: dict | None = None,
-              seed_offset: int = 0, allow_files: bool = False) -> BenchResult:
-    """Score a controller (registered name, class or instance; with allow_files, the command line's
-    path/to/file.py:Class) on the suite `task`/`suite`.
+class Progress:
+    """A progress bar over the env steps of a run's batches (tqdm, made at the first step, when the
+    horizon is known), with the count of finished episodes."""
 
-    Returns a BenchResult with one dict per episode (metrics.EPISODE_COLUMNS) and the summary.
-    `seed_offset` shifts the suite's base seed: scenarios outside the benchmark, for tuning (recorded in
-    the summary; benchmark numbers use 0)."""
-    spec = load_suite(task, suite, version)
-    if seed_offset:
-        spec = replace(spec, base_seed=spec.base_seed + int(seed_offset))
-    seeds = spec.seeds(episodes)
-    n_total = len(seeds)
-    if not isinstance(batch_size, int) or batch_size < 1:
+    def __init__(self, n_batches: int, n_total: int, desc: str) -> None:
+        self.n_batches, self.n_total, self.desc = n_batches, n_total, desc
+        self.done = 0
+        self.bar: Any = None
+
+    def step(self, horizon: int, ended: int) -> None:
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.n_batches * horizon, unit="step", desc=self.desc, leave=False)
+        self.bar.update(1)
+        if ended:
+            self.done += ended
+            self.bar.set_postfix(episodes=f"{self.done}/{self.n_total}")
+
+    def finish_batch(self, horizon: int, steps: int) -> None:
+        if self.bar is not None:
+            self.bar.update(max(0, horizon - steps))
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+@dataclass
+class BatchResult:
+    """The episodes of one batch of a bench run (a self-contained unit: its own env and controller, so any
+    process or machine gives the same numbers), with what the summary needs from the run."""
+
+    first: int  # index of the batch's first episode in the suite
+    episodes: list[dict[str, Any]]
+    traces: dict[int, dict[str, np.ndarray]]
+    controller: str
+    settings: dict[str, Any]
+    action_mode: str
+    env_kwargs: dict[str, Any]
+    force_max: float
+    wall_s: float  # from the controller's setup to the batch's last step, s
+    deck: Any = None
+    aircraft: Any = None
+
+
+def batch_plan(n_total: int, batch_size: int) -> tuple[int, list[int]]:
+    """(envs per batch, first episode index of each batch) for n_total episodes in batches of batch_size."""
+    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
         raise ValueError(f"batch_size={batch_size!r}: must be a positive integer")
+    n_envs = min(batch_size, n_total)
+    return n_envs, list(range(0, n_total, n_envs))
+
+
+def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs: int, *,
+              options: dict | None = None, record_traces: bool = True, worst_trace_only: bool = False,
+              env_kwargs: dict | None = None, allow_files: bool = False, bar: Any = None) -> BatchResult:
+    """Play the scenarios `seeds` (episodes first .. first + len(seeds) - 1 of the suite `spec`) on a fresh
+    native vector env of n_envs envs (padded with the following seeds, whose episodes are ignored) and a
+    fresh controller (an instance given is set up again). With worst_trace_only, only the batch's worst
+    episode keeps its trace (all a report needs: the run's worst is the worst of its batches' worst)."""
+    real = len(seeds)
+    if not 1 <= real <= n_envs:
+        raise ValueError(f"batch of {real} seeds for {n_envs} envs")
     ctrl = make_controller(controller, options, allow_files=allow_files)
     name = controller_name(ctrl, controller)
     kw = spec.env_kwargs()
     kw["actions"] = getattr(ctrl, "actions", "full")
     kw.update(env_kwargs or {})
-    n_envs = min(batch_size, n_total)
     env = gym.make_vec(spec.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
     if getattr(ctrl, "action_mode", "velocity") == "joystick":
         env = JoystickVectorActions(env)
     core = env.unwrapped.core
     force_max = float(core.deck.rsd_max_force)
     t0 = time.perf_counter()
-    if hasattr(ctrl, "setup"):
-        ctrl.setup(env)
-    all_episodes: list[dict[str, Any]] = []
     traces: dict[int, dict[str, np.ndarray]] = {}
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        n_batches = -(-n_total // n_envs)
-        bar = tqdm(total=n_batches * core.max_episode_steps, unit="step", desc=f"{name} {spec.name}",
-                   leave=False)
-        done_count = 0
     try:
-        for first in range(0, n_total, n_envs):
-            batch_seeds = seeds[first : first + n_envs]
-            real = len(batch_seeds)
-            pad = [seeds[-1] + 1 + k for k in range(n_envs - real)]
-            obs, info = env.reset(seed=batch_seeds + pad)
-            if hasattr(ctrl, "reset"):
-                ctrl.reset(np.ones(n_envs, dtype=bool))
-            acc = EpisodeAccumulator(n_envs, core.control_period, force_max, record_traces, core.max_episode_steps)
-            acc.start(info)
-            live = np.zeros(n_envs, dtype=bool)
-            live[:real] = True
-            acc.finished[real:] = True
-            plant = core.plant
-            steps = 0
-            while live.any():
-                actions = np.asarray(ctrl(obs, info), dtype=np.float32)
-                obs, rewards, terminated, truncated, info = env.step(actions)
-                steps += 1
-                done = terminated | truncated
-                step_info = _merge_final_info(info, done)
-                # the plant's force-limit flag of the step is valid for envs that were not reset
-                acc.update(step_info, actions, rewards, live, np.where(done, False, plant.force_limited))
-                ended = done & live
-                acc.finish(ended, truncated)
-                live &= ~done
-                if done.any() and hasattr(ctrl, "reset"):
-                    ctrl.reset(done)
-                if bar is not None:
-                    done_count += int(ended.sum())
-                    bar.update(1)
-                    if ended.any():
-                        bar.set_postfix(episodes=f"{done_count}/{n_total}")
-                if steps > core.max_episode_steps + 1:
-                    raise RuntimeError("bench: episodes did not end within the horizon")
+        if hasattr(ctrl, "setup"):
+            ctrl.setup(env)
+        pad = [seeds[-1] + 1 + k for k in range(n_envs - real)]
+        obs, info = env.reset(seed=list(seeds) + pad)
+        if hasattr(ctrl, "reset"):
+            ctrl.reset(np.ones(n_envs, dtype=bool))
+        acc = EpisodeAccumulator(n_envs, core.control_period, force_max, record_traces, core.max_episode_steps)
+        acc.start(info)
+        live = np.zeros(n_envs, dtype=bool)
+        live[:real] = True
+        acc.finished[real:] = True
+        plant = core.plant
+        steps = 0
+        while live.any():
+            actions = np.asarray(ctrl(obs, info), dtype=np.float32)
+            obs, rewards, terminated, truncated, info = env.step(actions)
+            steps += 1
+            done = terminated | truncated
+            step_info = _merge_final_info(info, done)
+            # the plant's force-limit flag of the step is valid for envs that were not reset
+            acc.update(step_info, actions, rewards, live, np.where(done, False, plant.force_limited))
+            ended = done & live
+            acc.finish(ended, truncated)
+            live &= ~done
+            if done.any() and hasattr(ctrl, "reset"):
+                ctrl.reset(done)
             if bar is not None:
-                bar.update(max(0, core.max_episode_steps - steps))
-            eps = acc.episodes(batch_seeds + pad, first, mask=np.arange(n_envs) < real)
-            all_episodes.extend(eps)
-            if record_traces and acc.traces is not None:
-                for i in range(real):
-                    rows = acc.traces[:, i]
-                    keep = np.isfinite(rows[:, 0])
-                    traces[first + i] = {f: rows[keep, k].astype(float) for k, f in enumerate(TRACE_FIELDS)}
-    finally:
+                bar.step(core.max_episode_steps, int(ended.sum()))
+            if steps > core.max_episode_steps + 1:
+                raise RuntimeError("bench: episodes did not end within the horizon")
         if bar is not None:
-            bar.close()
+            bar.finish_batch(core.max_episode_steps, steps)
+        episodes = acc.episodes(list(seeds) + pad, first, mask=np.arange(n_envs) < real)
+        if record_traces and acc.traces is not None:
+            keep = range(real)
+            if worst_trace_only:
+                keep = [worst_episode(episodes)["episode"] - first]
+            for i in keep:
+                rows = acc.traces[:, i]
+                finite = np.isfinite(rows[:, 0])
+                traces[first + i] = {f: rows[finite, k].astype(float) for k, f in enumerate(TRACE_FIELDS)}
+    finally:
         env.close()
-    wall = time.perf_counter() - t0
-    summary = summarise(all_episodes, task=task, suite=suite, controller=name, force_max=force_max)
+    return BatchResult(first, episodes, traces, name, ctrl.describe() if hasattr(ctrl, "describe") else {},
+                       getattr(ctrl, "action_mode", "velocity"), dict(kw), force_max, time.perf_counter() - t0,
+                       deck=core.deck, aircraft=core.aircraft)
+
+
+def assemble(spec: Suite, task: str, suite: str, batches: list[BatchResult], seed_offset: int = 0) -> BenchResult:
+    """The BenchResult of a run from its batches (in any order): the episodes in suite order, the summary."""
+    batches = sorted(batches, key=lambda b: b.first)
+    episodes = [e for b in batches for e in b.episodes]
+    traces = {k: v for b in batches for k, v in b.traces.items()}
+    b0 = batches[0]
+    summary = summarise(episodes, task=task, suite=suite, controller=b0.controller, force_max=b0.force_max)
     summary.update({
         "suite_version": spec.version, "suite_base_seed": spec.base_seed, "seed_offset": int(seed_offset),
         "env_id": spec.env_id,
-        "env_kwargs": {k: v for k, v in kw.items()}, "heliman_version": __version__,
-        "action_mode": getattr(ctrl, "action_mode", "velocity"),
-        "rsd_force_limit_kN": force_max / 1e3, "wall_time_s": wall,
-        "controller_settings": ctrl.describe() if hasattr(ctrl, "describe") else {},
+        "env_kwargs": dict(b0.env_kwargs), "heliman_version": __version__,
+        "action_mode": b0.action_mode,
+        "rsd_force_limit_kN": b0.force_max / 1e3, "wall_time_s": float(sum(b.wall_s for b in batches)),
+        "controller_settings": b0.settings,
     })  # fmt: skip
-    return BenchResult(spec, name, all_episodes, summary, traces, deck=core.deck, aircraft=core.aircraft)
+    return BenchResult(spec, b0.controller, episodes, summary, traces, deck=b0.deck, aircraft=b0.aircraft)
+
+
+def bench_suite(task: str, suite: str, version: str | Any = DEFAULT_VERSION, seed_offset: int = 0) -> Suite:
+    """The suite of a run, its base seed shifted by seed_offset."""
+    spec = load_suite(task, suite, version)
+    if seed_offset:
+        spec = replace(spec, base_seed=spec.base_seed + int(seed_offset))
+    return spec
+
+
+def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int | None = None,
+              version: str = DEFAULT_VERSION, batch_size: int = DEFAULT_BATCH, options: dict | None = None,
+              record_traces: bool = True, progress: bool = False, env_kwargs: dict | None = None,
+              seed_offset: int = 0, allow_files: bool = False) -> BenchResult:
+    """Score a controller (registered name, class or instance; with allow_files, the command line's
+    path/to/file.py:Class) on the suite `task`/`suite`, batch after batch in this process.
+
+    Returns a BenchResult with one dict per episode (metrics.EPISODE_COLUMNS) and the summary.
+    `seed_offset` shifts the suite's base seed: scenarios outside the benchmark, for tuning (recorded in
+    the summary; benchmark numbers use 0). Each batch has its own env and controller (`run_batch`), so a
+    distributed run of the same batches (heliman_env/bench/campaign.py) gives the same episodes."""
+    spec = bench_suite(task, suite, version, seed_offset)
+    seeds = spec.seeds(episodes)
+    n_total = len(seeds)
+    n_envs, firsts = batch_plan(n_total, batch_size)
+    bar = Progress(len(firsts), n_total, f"{controller if isinstance(controller, str) else 'controller'} "
+                   f"{spec.name}") if progress else None
+    try:
+        batches = [run_batch(controller, spec, seeds[first : first + n_envs], first, n_envs, options=options,
+                             record_traces=record_traces, env_kwargs=env_kwargs, allow_files=allow_files, bar=bar)
+                   for first in firsts]
+    finally:
+        if bar is not None:
+            bar.close()
+    return assemble(spec, task, suite, batches, seed_offset)

@@ -1,0 +1,120 @@
+"""Benchmark campaigns (heliman_env/bench/campaign.py): the campaign file, a serial campaign and a run on a
+local Ray instance give byte for byte the episodes.csv of single local `heliman bench` runs with the same
+batches, resume skips what is done, and bad input is a one-line error."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from heliman_env.bench.campaign import BenchJob, load_campaign
+from heliman_env.cli import main
+
+# Three episodes in batches of two: a full batch and a padded one. random draws one stream per batch (its
+# generator restarts with each batch's fresh controller), zero runs every episode to the horizon.
+RUN = ["--task", "straighten", "--suite", "calm", "--episodes", "3", "--batch-size", "2", "--no-progress"]
+CONTROLLERS = ("zero", "random")
+
+
+@pytest.fixture(scope="module")
+def local_runs(tmp_path_factory) -> dict[str, bytes]:
+    """episodes.csv of single local runs (no plots)."""
+    root = tmp_path_factory.mktemp("local")
+    out = {}
+    for c in CONTROLLERS:
+        assert main(["bench", *RUN, "--controller", c, "--out", str(root / c), "--no-plot"]) == 0
+        out[c] = (root / c / "episodes.csv").read_bytes()
+    return out
+
+
+def test_campaign_file_gives_the_product_and_the_extra_runs(tmp_path: Path) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text('episodes = 5\nbatch_size = 3\ncontrollers = ["pid", "random"]\ntasks = ["traverse"]\n'
+                 'suites = ["calm", "windy"]\n[options.random]\nseed = 4\n'
+                 '[[run]]\ncontroller = "zero"\ntask = "stow"\nsuite = "sea_state"\nepisodes = 2\n')
+    jobs, settings = load_campaign(f)
+    assert [j.name for j in jobs] == ["pid-traverse-calm", "pid-traverse-windy", "random-traverse-calm",
+                                      "random-traverse-windy", "zero-stow-sea_state"]
+    assert jobs[2] == BenchJob("random", "traverse", "calm", 5, "v2", 3, {"seed": 4})
+    assert jobs[4].episodes == 2 and jobs[0].options == {} and settings["plots"] is True
+    # batches of a local run: 5 episodes in batches of 3 -> firsts 0 and 3, the second padded
+    assert [(first, len(seeds), n) for first, seeds, n in jobs[0].batches()] == [(0, 3, 3), (3, 2, 3)]
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ('controllers = ["pid"]\nepisode = 3\n', "unknown key 'episode'; allowed: version, episodes"),
+    ('controllers = ["pid"]\nepisodes = 0\n', "episodes = 0: expected a positive integer"),
+    ('controllers = "pid"\n', "controllers = 'pid': expected a list of names"),
+    ('tasks = ["traverse"]\n', "tasks and suites need a list of controllers"),
+    ('[[run]]\ncontroller = "pid"\ntask = "traverse"\n', "[[run]] 1: suite must be given"),
+    ('version = "v2"\n', "no runs"),
+])  # fmt: skip
+def test_bad_campaign_files_are_one_line_errors(tmp_path: Path, capsys, text: str, message: str) -> None:
+    f = tmp_path / "c.toml"
+    f.write_text(text)
+    assert main(["bench", "--campaign", str(f), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_checks_before_any_work(tmp_path: Path, capsys) -> None:
+    cases = [
+        (["--campaign", str(tmp_path / "nope.toml")], "no such file"),
+        (["--controller", "pid,nope", "--task", "traverse"], "unknown controller 'nope'"),
+        (["--controller", "pid,pid", "--task", "traverse"], "the run pid-traverse-calm is given twice"),
+        (["--controller", "zero", "--task", "traverse", "--episodes", "101", "--ray"], "has only 100 scenarios"),
+        (["--controller", "random", "--task", "traverse", "-o", "hold=0", "--ray"], "hold=0"),
+        (["--task", "traverse", "--ray-cpus", "2"], "--ray-cpus: only with --ray"),
+    ]
+    f = tmp_path / "file.toml"
+    f.write_text('controllers = ["tests/x.py:Ctrl"]\ntasks = ["traverse"]\nsuites = ["calm"]\n')
+    cases.append((["--campaign", str(f)], "a controller file is allowed on the command line only"))
+    cases.append((["--campaign", str(f), "--task", "stow"], "--task is set in the campaign file"))
+    for argv, message in cases:
+        assert main(["bench", *argv, "--out", str(tmp_path / "out"), "--no-progress"]) == 2, argv
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_serial_campaign_matches_local_runs_and_resumes(tmp_path: Path, local_runs: dict[str, bytes],
+                                                        capsys) -> None:
+    out = tmp_path / "campaign"
+    argv = ["bench", *RUN, "--controller", ",".join(CONTROLLERS), "--out", str(out), "--no-plot"]
+    assert main(argv) == 0
+    for c in CONTROLLERS:
+        assert (out / f"{c}-straighten-calm" / "episodes.csv").read_bytes() == local_runs[c], c
+    record = json.loads((out / "campaign.json").read_text())
+    assert [j["done"] for j in record["jobs"]] == [True, True] and record["executor"].startswith("serial")
+    assert "| zero-straighten-calm | 3 | 0% |" in (out / "summary.md").read_text()
+    capsys.readouterr()
+    assert main(argv) == 2 and "--resume" in capsys.readouterr().err  # an existing campaign is not overwritten
+    # resume: a run whose folder is gone is run again; the other one is left as it is
+    kept = out / "zero-straighten-calm" / "summary.json"
+    stamp = kept.stat().st_mtime_ns
+    for p in (out / "random-straighten-calm").iterdir():
+        p.unlink()
+    (out / "random-straighten-calm").rmdir()
+    assert main([*argv, "--resume"]) == 0
+    assert "resuming" in capsys.readouterr().out
+    assert kept.stat().st_mtime_ns == stamp
+    assert (out / "random-straighten-calm" / "episodes.csv").read_bytes() == local_runs["random"]
+
+
+@pytest.mark.ray
+@pytest.mark.xdist_group("ray")
+def test_ray_runs_give_the_local_episodes_byte_for_byte(tmp_path: Path, local_runs: dict[str, bytes],
+                                                        ray_local) -> None:
+    single = tmp_path / "single"
+    assert main(["bench", *RUN, "--controller", "random", "--out", str(single), "--ray"]) == 0
+    assert (single / "episodes.csv").read_bytes() == local_runs["random"]
+    for name in ("summary.json", "summary.md", "distributions.png", "worst_episode.png"):
+        assert (single / name).is_file(), name
+    out = tmp_path / "campaign"
+    assert main(["bench", *RUN, "--controller", ",".join(CONTROLLERS), "--out", str(out), "--no-plot", "--ray"]) == 0
+    for c in CONTROLLERS:
+        assert (out / f"{c}-straighten-calm" / "episodes.csv").read_bytes() == local_runs[c], c
+    assert json.loads((out / "campaign.json").read_text())["executor"] == "Ray (local)"
