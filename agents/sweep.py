@@ -328,6 +328,426 @@ def write_summary(runs: Sequence[Path], out: str | Path, group_by: Sequence[str]
     return summary
 
 
+# ---- sweeps: the trials ------------------------------------------------------------------------------------
+
+SWEEP_FILE = "sweep.json"
+TUNE_DIR = "tune"  # Ray Tune's experiment state (for --resume on Ray)
+CONFIGS_DIR = "configs"  # one config file per grid point
+LOGS_DIR = "logs"  # each trial's train.py output
+# train.py options that the sweep sets per trial (or that belong to the sweep), with how many values they take
+SWEEP_OPTIONS = {"--seeds": 1, "--grid": 1, "--ray": "?", "--ray-cpus": 1, "--cpus-per-trial": 1, "--out": 1,
+                 "--seed": 1, "--resume": 0, "--force": 0, "--config": 1}
+POLL_S = 2.0  # how often a running trial's evaluations are read (progress for Tune)
+
+
+def parse_seeds(text: str) -> list[int]:
+    """'0,1,2' or '0-4' (or both: '0-2,7') -> [0, 1, 2, ...]; each seed once."""
+    seeds: list[int] = []
+    for part in (p.strip() for p in text.split(",")):
+        try:
+            if "-" in part:
+                lo, hi = part.split("-", 1)
+                seeds.extend(range(int(lo), int(hi) + 1))
+            else:
+                seeds.append(int(part))
+        except ValueError:
+            raise SweepError(f"--seeds {text!r}: expected integers such as 0,1,2 or a range 0-4") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise SweepError(f"--seeds {text!r}: give each seed once")
+    return seeds
+
+
+def option_value(argv: Sequence[str], name: str) -> str | None:
+    """The value of `--name VALUE` or `--name=VALUE` in a command line (the last one), or None."""
+    value = None
+    for k, a in enumerate(argv):
+        if a == name and k + 1 < len(argv):
+            value = argv[k + 1]
+        elif a.startswith(name + "="):
+            value = a.split("=", 1)[1]
+    return value
+
+
+def _toml_values(raw: str) -> Any:
+    from .config import tomllib
+
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        return raw
+
+
+def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
+    """The config grid: each item a TOML file whose [grid] table maps dotted config keys to lists of values
+    (and `config` to a list of base config files), or KEY=V1,V2 (values read as TOML; list values, such as
+    net_arch, need the file form). Key -> values."""
+    from .config import tomllib
+
+    grid: dict[str, list[Any]] = {}
+    for item in items:
+        if item.endswith(".toml") and "=" not in item:
+            path = Path(item)
+            if not path.is_file():
+                raise SweepError(f"--grid {item!r}: no such file")
+            try:
+                data = tomllib.loads(path.read_text())
+            except tomllib.TOMLDecodeError as exc:
+                raise SweepError(f"--grid {item}: not valid TOML: {exc}") from None
+            if set(data) != {"grid"} or not isinstance(data["grid"], dict):
+                raise SweepError(f"--grid {item}: expected one table [grid] of key = [values]")
+            entries = list(data["grid"].items())
+        elif "=" in item:
+            key, _, raw = item.partition("=")
+            entries = [(key.strip(), [_toml_values(v.strip()) for v in raw.split(",")])]
+        else:
+            raise SweepError(f"--grid {item!r}: expected KEY=V1,V2 or a .toml file with a [grid] table")
+        for key, values in entries:
+            if not isinstance(values, list) or not values:
+                raise SweepError(f"--grid {key} = {values!r}: expected a non-empty list of values")
+            if key != "config" and (key.count(".") != 1 or not all(p.isidentifier() for p in key.split("."))):
+                raise SweepError(f"--grid {key!r}: expected a config key SECTION.KEY (e.g. ppo.learning_rate) or "
+                                 "config")
+            if key in grid:
+                raise SweepError(f"--grid {key!r} is given twice")
+            grid[key] = values
+    return grid
+
+
+def grid_points(grid: dict[str, list[Any]]) -> list[dict[str, Any]]:
+    """Every combination of the grid's values (one empty point without a grid)."""
+    import itertools
+
+    keys = list(grid)
+    return [dict(zip(keys, combo)) for combo in itertools.product(*(grid[k] for k in keys))]
+
+
+def point_name(point: dict[str, Any]) -> str:
+    """A folder name for a grid point: 'learning_rate=0.0001_config=traverse_residual'."""
+    parts = []
+    for key, value in point.items():
+        text = Path(str(value)).stem if key == "config" else (repr(value) if isinstance(value, float) else str(value))
+        parts.append(f"{key.split('.')[-1]}={text}")
+    name = "_".join(parts)
+    return "".join(c if c.isalnum() or c in "=._-+" else "-" for c in name)
+
+
+def toml_text(data: dict[str, Any]) -> str:
+    """A config (sections of scalar or list values) as TOML; read back by tomllib to the same data."""
+    def value(v: Any) -> str:
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        if isinstance(v, (int, float)):
+            return repr(v) if not isinstance(v, float) or math.isfinite(v) else ("nan" if v != v else
+                                                                               ("inf" if v > 0 else "-inf"))
+        if isinstance(v, str):
+            return json.dumps(v)
+        if isinstance(v, list):
+            return "[" + ", ".join(value(x) for x in v) + "]"
+        raise SweepError(f"config value {v!r}: only numbers, booleans, strings and lists can be written")
+
+    lines = []
+    for section, values in data.items():
+        if not isinstance(values, dict):
+            raise SweepError(f"config: {section!r} is not a section")
+        lines.append(f"[{section}]")
+        lines += [f"{k} = {value(v)}" for k, v in values.items()]
+        lines.append("")
+    return "\n".join(lines)
+
+
+def plan_trials(*, task: str, seeds: Sequence[int], grid: dict[str, list[Any]], base_config: str | None,
+                sweep: Path, passthrough: Sequence[str], threads: int) -> tuple[list[dict[str, Any]], dict[str, str]]:
+    """The trials (seed x grid point): each one's name, seed, grid point, run folder and train.py arguments;
+    and the config files to write (path -> TOML text), one per grid point that changes the config."""
+    from .config import ConfigError, default_config_path, resolve_config, tomllib
+
+    trials, configs = [], {}
+    for point in grid_points(grid):
+        config_arg = base_config
+        overrides = {k: v for k, v in point.items() if k != "config"}
+        base = point.get("config", base_config)
+        if overrides or "config" in point:
+            path = Path(base) if base is not None else default_config_path(task)
+            if path.is_file():
+                data = tomllib.loads(path.read_text())
+            elif base is None:
+                data = {}  # a task without a default config file: the defaults of agents/config.py
+            else:
+                raise SweepError(f"--grid config {str(base)!r}: no such file")
+            for key, v in overrides.items():
+                section, name = key.split(".")
+                data.setdefault(section, {})[name] = v
+            target = sweep / CONFIGS_DIR / f"{point_name(point)}.toml"
+            text = toml_text(data)
+            if tomllib.loads(text) != data:
+                raise SweepError(f"{target}: the config does not read back as written")
+            configs[str(target)] = text
+            config_arg = str(target)
+            try:  # every key and value checked now, not when the trial starts
+                resolve_config(data, f"--grid {point}")
+            except ConfigError as exc:
+                raise SweepError(str(exc)) from None
+        for seed in seeds:
+            name = f"{task}-{point_name(point) + '-' if point else ''}seed{seed}"
+            out = sweep / RUNS_DIR / name
+            argv = [*passthrough, "--seed", str(seed), "--out", str(out)]
+            if config_arg is not None:
+                argv += ["--config", str(Path(config_arg).resolve())]
+            if option_value(passthrough, "--torch-threads") is None:
+                argv += ["--torch-threads", str(threads)]
+            trials.append({"name": name, "seed": int(seed), "point": point, "out": str(out), "argv": argv})
+    return trials, configs
+
+
+def strip_sweep_options(argv: Sequence[str]) -> list[str]:
+    """train.py's command line without the options that the sweep sets per trial or that are its own."""
+    out: list[str] = []
+    k = 0
+    argv = list(argv)
+    while k < len(argv):
+        a = argv[k]
+        name = a.split("=", 1)[0]
+        if name in SWEEP_OPTIONS:
+            takes = SWEEP_OPTIONS[name]
+            if "=" not in a:
+                if takes == 1 or (takes == "?" and k + 1 < len(argv) and not argv[k + 1].startswith("-")):
+                    k += 1
+            k += 1
+            continue
+        out.append(a)
+        k += 1
+    return out
+
+
+# ---- sweeps: running a trial -------------------------------------------------------------------------------
+
+
+def trial_done(out: Path, argv: Sequence[str]) -> bool:
+    """A trial's run folder is finished: trained to its total (timing.json) and, unless --no-final-eval,
+    evaluated (evaluation/summary.json)."""
+    timing = out / "timing.json"
+    if not timing.is_file():
+        return False
+    total = int(option_value(argv, "--total-timesteps") or 0)
+    if int(_read_json(timing).get("total_timesteps", -1)) < total:
+        return False
+    return "--no-final-eval" in argv or (out / "evaluation" / "summary.json").is_file()
+
+
+def _has_checkpoint(out: Path) -> bool:
+    return any((d / "manifest.json").is_file() for d in (out / "checkpoints").glob("step_*"))
+
+
+def _die_with_parent() -> None:  # pragma: no cover - runs in the child between fork and exec
+    """A trial's train.py ends when the process that started it dies (Linux: PR_SET_PDEATHSIG), so a killed
+    sweep leaves no training writing into a run folder that a resumed sweep will continue."""
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)
+    except OSError:
+        pass
+
+
+def run_trial(trial: dict[str, Any], trainer: Sequence[str], threads: int, cwd: str,
+              report: Any = None) -> dict[str, Any]:
+    """Run one trial's train.py in a child process (threads: its CPU share, for torch, OpenMP and numba),
+    continuing its run folder from the newest checkpoint if one is there (--resume) and skipping it if it
+    is finished. report(metrics) gets the newest evaluation while it runs. Returns the run's summary row."""
+    import os
+    import subprocess
+
+    out = Path(trial["out"])
+    argv = list(trial["argv"])
+    if not trial_done(out, argv):
+        attempts = [["--resume"], ["--force"]] if _has_checkpoint(out) else [["--force"]]
+        env = {**os.environ, "OMP_NUM_THREADS": str(threads), "MKL_NUM_THREADS": str(threads),
+               "NUMBA_NUM_THREADS": str(threads), "PYTHONUNBUFFERED": "1"}
+        log = out.parent.parent / LOGS_DIR / f"{trial['name']}.log"
+        log.parent.mkdir(parents=True, exist_ok=True)
+        for extra in attempts:
+            with open(log, "a") as fh:
+                fh.write(f"\n$ {' '.join([*trainer, *argv, *extra])}\n")
+                fh.flush()
+                proc = subprocess.Popen([sys.executable, *trainer, *argv, *extra], stdout=fh, stderr=subprocess.STDOUT,
+                                        cwd=cwd, env=env,
+                                        preexec_fn=_die_with_parent if sys.platform.startswith("linux") else None)
+                seen = 0
+                while True:
+                    try:
+                        proc.wait(timeout=POLL_S)
+                        break
+                    except subprocess.TimeoutExpired:
+                        seen = _report_progress(out, seen, report)
+            if proc.returncode == 0:
+                break
+        else:
+            raise RuntimeError(f"trial {trial['name']}: train.py exited with {proc.returncode}; see {log}")
+    row = read_run(out)
+    if report is not None:
+        report({"done": 1, **{k: v for k, v in row.items() if isinstance(v, (int, float)) and v is not None}})
+    return row
+
+
+def _report_progress(out: Path, seen: int, report: Any) -> int:
+    if report is None:
+        return seen
+    try:
+        curve = read_curve(out)
+    except (OSError, ValueError, KeyError, EOFError):  # the file is being written
+        return seen
+    if curve is None or curve["timesteps"].size <= seen:
+        return seen
+    k = curve["timesteps"].size - 1
+    sr = float(curve["success_rate"][k])
+    report({"done": 0, "timesteps": float(curve["timesteps"][k]), "eval_mean_return": float(curve["mean_return"][k]),
+            **({"eval_success_rate": sr} if math.isfinite(sr) else {})})
+    return curve["timesteps"].size
+
+
+def _trial_name(trial: Any) -> str:
+    """Tune's name (and folder name) of a trial: the run folder's name."""
+    return str(trial.config["trial"]["name"])
+
+
+def _tune_trial(config: dict[str, Any]) -> None:
+    """The Ray Tune trainable: one trial (config: the trial, the trainer, its CPU share, the working dir)."""
+    from ray import tune
+
+    run_trial(config["trial"], config["trainer"], config["threads"], config["cwd"], report=tune.report)
+
+
+# ---- sweeps: the whole -------------------------------------------------------------------------------------
+
+
+def run_sweep(*, task: str, seeds: Sequence[int], out: str | Path, trainer: Sequence[str],
+              passthrough: Sequence[str] = (), grid: dict[str, list[Any]] | None = None,
+              base_config: str | None = None, ray_address: str | None = None, ray_cpus: int | None = None,
+              cpus_per_trial: int = 1, resume: bool = False, force: bool = False,
+              validate: Any = None, echo: Any = print) -> dict[str, Any]:
+    """Run every trial (seed x grid point) of a sweep into out/runs/ (serially, or as Ray Tune trials of
+    cpus_per_trial CPUs each), then write the sweep summary into out. `trainer` is the training script
+    (train.py) and its leading arguments, run as `python TRAINER ARGS`; `validate(argv)` checks a trial's
+    arguments before anything runs. resume continues a killed sweep (Ray: Tune's experiment restore of
+    out/tune; serially: each unfinished run from its newest checkpoint); force starts it again."""
+    import os
+    import shutil
+
+    out = Path(out).resolve()
+    grid = grid or {}
+    if isinstance(cpus_per_trial, bool) or not isinstance(cpus_per_trial, int) or cpus_per_trial < 1:
+        raise SweepError(f"--cpus-per-trial {cpus_per_trial!r}: must be a positive integer")
+    if resume and force:
+        raise SweepError("--resume and --force exclude each other")
+    trials, configs = plan_trials(task=task, seeds=seeds, grid=grid, base_config=base_config, sweep=out,
+                                  passthrough=strip_sweep_options(passthrough), threads=cpus_per_trial)
+    if validate is not None:
+        for t in trials:
+            validate(t["argv"])
+    record = {"task": task, "seeds": list(seeds), "grid": grid, "trainer": [str(p) for p in trainer],
+              "cpus_per_trial": cpus_per_trial, "trials": trials}
+    if resume:
+        if not (out / SWEEP_FILE).is_file():
+            raise SweepError(f"--resume: {out} has no {SWEEP_FILE}: not a sweep folder")
+        old = _read_json(out / SWEEP_FILE)
+        if old.get("trials") != json.loads(json.dumps(trials)):
+            raise SweepError(f"--resume: the trials differ from those of the sweep in {out} (same --seeds, --grid "
+                             "and training options, please)")
+    elif out.exists() and any(out.iterdir()):
+        if not force:
+            raise SweepError(f"sweep folder {str(out)!r} exists and is not empty: use --resume to finish it, --force "
+                             "to start it again, or another --out")
+        shutil.rmtree(out)
+    for path, text in configs.items():
+        with atomic_file(Path(path)) as tmp:
+            tmp.write_text(text)
+    record["executor"] = "serial (this process)" if ray_address is None else f"Ray Tune ({ray_address})"
+    write_json(out / SWEEP_FILE, record)
+    cwd = os.getcwd()
+    if ray_address is None:
+        for k, t in enumerate(trials):
+            done = trial_done(Path(t["out"]), t["argv"])
+            echo(f"trial {k + 1}/{len(trials)} {t['name']}: " + ("done already" if done else "training"))
+            run_trial(t, list(trainer), cpus_per_trial, cwd)
+    else:
+        _run_tune(trials, list(trainer), cpus_per_trial, cwd, out, ray_address, ray_cpus, resume)
+    missing = [t["name"] for t in trials if not trial_done(Path(t["out"]), t["argv"])]
+    if missing:
+        raise RuntimeError(f"sweep {out}: trials not finished: {', '.join(missing)} (see {out / LOGS_DIR})")
+    group_by = [k if k != "config" else "source" for k in grid]
+    return write_summary([Path(t["out"]) for t in trials], out, group_by, force=True,
+                         extra={"sweep": {k: record[k] for k in ("task", "seeds", "grid", "executor",
+                                                                  "cpus_per_trial")}})
+
+
+def _run_tune(trials: list[dict[str, Any]], trainer: list[str], threads: int, cwd: str, out: Path, address: str,
+              ray_cpus: int | None, resume: bool) -> None:
+    from heliman_env.bench.distributed import connect
+
+    ray, started = connect(address, ray_cpus)
+    try:
+        from ray import tune
+
+        trainable = tune.with_resources(_tune_trial, {"cpu": threads})
+        state = out / TUNE_DIR
+        if resume and tune.Tuner.can_restore(str(state)):
+            tuner = tune.Tuner.restore(str(state), trainable, resume_unfinished=True, resume_errored=True)
+        else:
+            space = {"trial": tune.grid_search(trials), "trainer": trainer, "threads": threads, "cwd": cwd}
+            tuner = tune.Tuner(trainable, param_space=space,
+                               tune_config=tune.TuneConfig(reuse_actors=False, trial_name_creator=_trial_name,
+                                                           trial_dirname_creator=_trial_name),
+                               run_config=tune.RunConfig(name=TUNE_DIR, storage_path=str(out), verbose=1,
+                                                         failure_config=tune.FailureConfig(max_failures=1)))
+        results = tuner.fit()
+        errors = [str(r.error).splitlines()[-1] for r in results if r.error is not None]
+        if errors:
+            raise RuntimeError(f"sweep {out}: {len(errors)} trial(s) failed: {errors[0]}")
+    finally:
+        if started:
+            ray.shutdown()
+
+
+def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
+    """train.py's sweep options."""
+    p.add_argument("--seeds", default=None, metavar="LIST",
+                   help="a sweep: one run per seed (0,1,2 or 0-4) into OUT/runs/, summarised in OUT")
+    p.add_argument("--grid", action="append", default=None, metavar="KEY=V1,V2 | FILE.toml",
+                   help="a sweep over config values (repeatable; a .toml with a [grid] table; config=FILE,FILE "
+                        "for base configs): every combination, for every seed")
+    p.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
+                   help="run the sweep's trials with Ray Tune: alone, on a new local Ray instance; with an ADDRESS "
+                        "(auto, HOST:6379, ray://HOST:10001), on that cluster (extra [ray])")
+    p.add_argument("--ray-cpus", type=int, default=None, help="CPUs of the local Ray instance (default: all)")
+    p.add_argument("--cpus-per-trial", type=int, default=1,
+                   help="CPUs reserved for each trial (its torch, OpenMP and numba threads; default 1)")
+
+
+def run_sweep_cli(args: argparse.Namespace, argv: Sequence[str], trainer: Sequence[str], validate: Any) -> int:
+    """train.py --seeds/--grid: the sweep from train.py's parsed arguments and its command line."""
+    try:
+        if args.ray_cpus is not None and args.ray is None:
+            raise SweepError("--ray-cpus: only with --ray")
+        if any(a == "--seed" or a.startswith("--seed=") for a in argv):
+            raise SweepError("--seed: a sweep takes --seeds")
+        seeds = parse_seeds(args.seeds) if args.seeds is not None else [args.seed]
+        summary = run_sweep(task=args.task, seeds=seeds, out=args.out, trainer=trainer, passthrough=argv,
+                            grid=parse_grid(args.grid or []), base_config=args.config, ray_address=args.ray,
+                            ray_cpus=args.ray_cpus, cpus_per_trial=args.cpus_per_trial, resume=args.resume,
+                            force=args.force, validate=validate)
+    except SweepError as exc:
+        print(f"train.py: error: {exc}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:  # a trial's training failed: its log says why
+        print(f"train.py: {exc}", file=sys.stderr)
+        return 1
+    print(summary_markdown(summary))
+    print(f"wrote {args.out}: runs/ ({len(summary['runs'])} run folders), summary.json, summary.md, "
+          "learning_curves.png")
+    return 0
+
+
 # ---- command line ---------------------------------------------------------------------------------------
 
 

@@ -124,3 +124,155 @@ def test_bad_inputs_are_one_line_errors(tmp_path: Path, capsys) -> None:
         assert sweep.main(argv) == 2, argv
         err = capsys.readouterr().err
         assert message in err and err.count("\n") == 1, err
+
+
+# ---- sweeps (train.py --seeds / --grid), with a stand-in trainer that writes known numbers ---------------
+
+FAKE = Path(__file__).parent / "fake_trainer.py"
+BASE = ["--task", "traverse", "--total-timesteps", "1024"]
+
+
+def calls(run: Path) -> list[str]:
+    return (run / "calls.txt").read_text().splitlines()
+
+
+def test_serial_sweep_over_seeds_and_a_grid_then_resume(tmp_path: Path) -> None:
+    import train
+
+    out = tmp_path / "sweep"
+    grid = sweep.parse_grid(["ppo.learning_rate=1e-4,3e-4"])
+    argv = [*BASE, "--seeds", "0,1", "--grid", "ppo.learning_rate=1e-4,3e-4", "--out", str(out)]
+    kw = {"task": "traverse", "seeds": [0, 1], "out": out, "trainer": [str(FAKE)], "passthrough": argv,
+          "grid": grid, "validate": train.parse_args, "echo": lambda _m: None}
+    s = sweep.run_sweep(**kw)
+    names = sorted(p.name for p in (out / "runs").iterdir())
+    assert names == ["traverse-learning_rate=0.0001-seed0", "traverse-learning_rate=0.0001-seed1",
+                     "traverse-learning_rate=0.0003-seed0", "traverse-learning_rate=0.0003-seed1"]
+    from agents.config import default_config_path, tomllib
+
+    made = tomllib.loads((out / "configs" / "learning_rate=0.0001.toml").read_text())
+    base = tomllib.loads(default_config_path("traverse").read_text())
+    assert made == {**base, "ppo": {**base.get("ppo", {}), "learning_rate": 1e-4}}
+    run = out / "runs" / names[0]
+    assert calls(run) == ["resume=False threads=1 torch_threads=1"]  # one CPU's share of threads
+    # grouped by the grid's key; final success rate = seed / 10 + 1000 x learning rate
+    means = {g["label"]: g["tasks"]["traverse"]["final_success_rate"]["mean"] for g in s["groups"]}
+    assert means == {"ppo.learning_rate=0.0001": pytest.approx(0.15), "ppo.learning_rate=0.0003": pytest.approx(0.35)}
+    for name in (*sweep.SUMMARY_FILES, "sweep.json"):
+        assert (out / name).is_file(), name
+    # a sweep folder is not overwritten; resume runs what is unfinished, from its checkpoint
+    with pytest.raises(sweep.SweepError, match="use --resume to finish it"):
+        sweep.run_sweep(**kw)
+    with pytest.raises(sweep.SweepError, match="the trials differ"):
+        sweep.run_sweep(**{**kw, "seeds": [0, 1, 2]}, resume=True)
+    (out / "runs" / names[3] / "timing.json").unlink()  # as if killed after its first checkpoint
+    sweep.run_sweep(**kw, resume=True)
+    assert calls(out / "runs" / names[3])[-1].startswith("resume=True")
+    assert len(calls(out / "runs" / names[3])) == 2 and len(calls(run)) == 1
+
+
+def test_grid_forms_and_the_config_file_they_make(tmp_path: Path) -> None:
+    f = tmp_path / "grid.toml"
+    f.write_text('[grid]\n"ppo.net_arch" = [[64, 64], [128]]\nconfig = ["a.toml", "b.toml"]\n')
+    grid = sweep.parse_grid([str(f), "ppo.n_steps=256,512", "ppo.activation=tanh,relu"])
+    assert grid == {"ppo.net_arch": [[64, 64], [128]], "config": ["a.toml", "b.toml"], "ppo.n_steps": [256, 512],
+                    "ppo.activation": ["tanh", "relu"]}
+    assert len(sweep.grid_points({"a.x": [1, 2], "b.y": [3, 4, 5]})) == 6 and sweep.grid_points({}) == [{}]
+    assert sweep.point_name({"ppo.learning_rate": 1e-4, "config": "agents/configs/t_r.toml"}) == \
+        "learning_rate=0.0001_config=t_r"
+    data = {"ppo": {"learning_rate": 1e-4, "net_arch": [64, 64], "activation": "tanh"},
+            "normalize": {"norm_obs": True}}
+    from agents.config import tomllib
+
+    assert tomllib.loads(sweep.toml_text(data)) == data
+    assert sweep.parse_seeds("0-2,7") == [0, 1, 2, 7]
+    for bad, message in (("x", "expected integers"), ("1,1", "each seed once")):
+        with pytest.raises(sweep.SweepError, match=message):
+            sweep.parse_seeds(bad)
+    for bad, message in ((["lr=1"], "SECTION.KEY"), (["nope"], "KEY=V1,V2"), ([str(tmp_path / "x.toml")], "no such")):
+        with pytest.raises(sweep.SweepError, match=message):
+            sweep.parse_grid(bad)
+    with pytest.raises(sweep.SweepError, match=r"ppo\.gamma = 2\.0: must be in \(0, 1\]"):
+        sweep.plan_trials(task="traverse", seeds=[0], grid={"ppo.gamma": [2.0]}, base_config=None,
+                          sweep=tmp_path / "s", passthrough=BASE, threads=1)
+
+
+def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys) -> None:
+    import train
+
+    out = str(tmp_path / "s")
+    for argv, message in (
+        ([*BASE, "--seeds", "0,1", "--seed", "3", "--out", out], "--seed: a sweep takes --seeds"),
+        ([*BASE, "--seeds", "0,0", "--out", out], "give each seed once"),
+        ([*BASE, "--seeds", "0", "--grid", "ppo.nope=1,2", "--out", out], "unknown key ppo.nope"),
+        ([*BASE, "--seeds", "0", "--cpus-per-trial", "0", "--out", out], "--cpus-per-trial 0"),
+    ):
+        assert train.main(argv) == 2, argv
+        err = capsys.readouterr().err
+        assert message in err and err.count("\n") == 1, err
+    with pytest.raises(SystemExit):
+        train.main([*BASE, "--ray", "--out", out])
+    assert "--ray: runs a sweep" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # a trial's own arguments are checked by train.py before anything runs
+        train.main([*BASE, "--seeds", "0,200", "--out", out])
+    assert "--seed 200: allowed 0 to 99" in capsys.readouterr().err
+    assert not (tmp_path / "s").exists()
+
+
+@pytest.mark.ray
+@pytest.mark.xdist_group("ray")
+def test_ray_tune_sweep_resumes_after_the_driver_is_killed(tmp_path: Path, ray_local) -> None:
+    """Two trials on the local Ray instance: seed 0 finishes, seed 1 hangs after its first checkpoint; the
+    driver is killed (and with it the trials' training processes), then the sweep is resumed by Tune's
+    experiment restore: seed 1 continues from its checkpoint, seed 0 is not trained again."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from tests import ROOT
+
+    out = tmp_path / "sweep"
+    (tmp_path / "hang_seed").write_text("1")
+    address = ray_local.get_runtime_context().gcs_address
+    kw = {"task": "traverse", "seeds": [0, 1], "out": out, "trainer": [str(FAKE)], "passthrough": BASE,
+          "ray_address": address}
+    code = f"from agents import sweep; sweep.run_sweep(**{kw!r})".replace("PosixPath", "str")
+    driver = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)
+    runs = out / "runs"
+    try:
+        deadline = time.monotonic() + 90
+        while not ((runs / "traverse-seed0" / "timing.json").is_file() and (runs / "traverse-seed1" / "pid").is_file()):
+            assert driver.poll() is None and time.monotonic() < deadline, "the sweep did not get going"
+            time.sleep(0.2)
+        time.sleep(1.0)  # Tune records the finished trial
+    finally:
+        driver.send_signal(signal.SIGKILL)
+        driver.wait()
+    hung = int((runs / "traverse-seed1" / "pid").read_text())
+    deadline = time.monotonic() + 30
+    while _alive(hung):
+        assert time.monotonic() < deadline, "the killed sweep's training process is still running"
+        time.sleep(0.2)
+    assert (out / "tune").is_dir() and not (out / "summary.json").exists()
+    s = sweep.run_sweep(**kw, resume=True)
+    assert calls(runs / "traverse-seed0") == ["resume=False threads=1 torch_threads=1"]
+    assert [c.split()[0] for c in calls(runs / "traverse-seed1")] == ["resume=False", "resume=True"]
+    assert json.loads((runs / "traverse-seed1" / "timing.json").read_text())["resumed_from"] == 512
+    final = s["groups"][0]["tasks"]["traverse"]["final_success_rate"]
+    assert sorted(final["values"]) == pytest.approx([0.3, 0.4])  # seed / 10 + 1000 x 3e-4
+    assert json.loads((out / "sweep.json").read_text())["executor"].startswith("Ray Tune")
+
+
+def _alive(pid: int) -> bool:
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie (dead, not yet reaped) counts as ended
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+    except OSError:
+        return False
