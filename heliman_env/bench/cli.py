@@ -58,7 +58,8 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--resume", action="store_true", help="campaign: finish the campaign in --out (skips runs done)")
     p.add_argument("--config", default=None, help="controller config file (passed as the config= option)")
     p.add_argument("--option", "-o", action="append", default=[], metavar="KEY=VALUE",
-                   help="controller option (repeatable; values parsed as TOML)")
+                   help="controller option (repeatable; values parsed as TOML; with a list of controllers, given "
+                        "to each)")
     p.add_argument("--batch-size", type=int, default=None,
                    help=f"envs per native vector env, the unit of work on Ray (default: {DEFAULT_BATCH})")
     p.add_argument("--ray", nargs="?", const=LOCAL, default=None, metavar="ADDRESS",
@@ -106,7 +107,7 @@ def run_bench_cli(args: argparse.Namespace) -> int:
     task_names = _names(args.task, None)
     suites = _names(args.suite, "calm")
     batch_size = args.batch_size or DEFAULT_BATCH
-    if len(controllers) * len(task_names) * len(suites) > 1 or args.resume:
+    if len(controllers) * len(task_names) * len(suites) > 1:
         from .campaign import jobs_from_product
 
         jobs = jobs_from_product(controllers, task_names, suites, episodes=args.episodes,
@@ -114,6 +115,8 @@ def run_bench_cli(args: argparse.Namespace) -> int:
                                  options={c: options for c in controllers}, allow_files=True)
         out = Path(args.out or Path("runs") / "campaign")
         return _campaign(args, jobs, out, "command line", not args.no_plot)
+    if args.resume:
+        raise ValueError("--resume: finishes a campaign (--campaign FILE or lists of controllers, tasks or suites)")
     controller, task, suite = controllers[0], task_names[0], suites[0]
     out = Path(args.out or Path("runs") / "bench" / f"{controller.replace(':', '_').replace('/', '_')}-{task}-{suite}")
     if args.ray is not None:

@@ -218,6 +218,7 @@ def test_cli_bench_writes_every_output(tmp_path, capsys):
     (["--controller", "zero", "--suite", "stormy"], "suite 'stormy'"),
     (["--controller", "zero", "--episodes", "0"], "--episodes 0"),
     (["--controller", "zero", "--config", "/no/such/file.toml"], "no such file"),
+    (["--controller", "zero", "--resume"], "--resume: finishes a campaign"),
 ])  # fmt: skip
 def test_cli_bench_bad_arguments_give_clear_errors(tmp_path, capsys, argv, message):
     rc = main(["bench", "--task", "traverse", "--out", str(tmp_path / "x"), "--no-progress", *argv])
