@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 from typing import Any
 
@@ -74,3 +75,21 @@ def test_a_placeholder_without_a_value_is_a_clear_error(tmp_path):
     bad.write_text("<!-- $ignored -->\n# Page\n\n$targets_table\n\n$not_computed\n")
     with pytest.raises(LB.TemplateError, match=r"benchmarks\.md: no value for placeholder\(s\) \$not_computed$"):
         render(template=bad)
+
+
+def test_the_campaign_file_is_the_leaderboard_and_the_page_regenerates_from_a_campaign(tmp_path):
+    from heliman_env.bench.campaign import load_campaign, run_campaign
+
+    jobs, _ = load_campaign(ROOT / "benchmarks" / "campaigns" / "leaderboard.toml")
+    expected = LB.leaderboard_jobs(list(LB.CONTROLLERS), list(LB.TASKS), list(LB.SUITES), None, "v2")
+    assert jobs == expected and len(jobs) == len(LB.CONTROLLERS) * len(LB.TASKS) * len(LB.SUITES) == 45
+    campaign = tmp_path / "campaign"
+    small = LB.leaderboard_jobs(["zero"], ["straighten"], ["calm"], 1, "v2")
+    run_campaign(small, campaign, plots=False, echo=lambda _m: None)
+    results, docs, img = tmp_path / "results.json", tmp_path / "benchmarks.md", tmp_path / "img"
+    assert LB.main(["--from-campaign", str(campaign), "--results", str(results), "--docs", str(docs),
+                    "--img", str(img)]) == 0
+    (summary,) = json.loads(results.read_text())["summaries"]
+    assert (summary["controller"], summary["task"], summary["suite"], summary["episodes"]) == (
+        "zero", "straighten", "calm", 1)
+    assert "| zero | calm | 0% |" in docs.read_text() and (img / "leaderboard_straighten.png").is_file()
