@@ -38,7 +38,7 @@ def ray_local():
     ray = pytest.importorskip("ray", reason="Ray is not installed (extra [ray])")
     started = not ray.is_initialized()
     if started:
-        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, object_store_memory=200 * 1024**2)
     yield ray
     if started:
         ray.shutdown()
