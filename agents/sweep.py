@@ -1,7 +1,9 @@
-"""Training sweeps and their summaries.
+"""Training sweeps and their summaries (docs/distributed.md, docs/training.md).
 
 A sweep is several train.py runs that differ in the seed and, optionally, in config values (a grid); each
-run is a normal train.py run folder. `summarize` reads finished (or partly finished) run folders as data
+run is a normal train.py run folder, made by a train.py child process of its own (`run_trial`), one after
+the other or as Ray Tune trials (`run_sweep`, reached through `train.py --seeds ... [--grid ...] [--ray
+[ADDRESS]]`). `summarize` reads finished (or partly finished) run folders as data
 (JSON, CSV and npz files; nothing is unpickled or imported) and writes into a summary folder:
 
 - summary.json: per run (task, seed, group, final evaluation and last fixed-suite evaluation) and, per
