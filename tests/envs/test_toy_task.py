@@ -99,8 +99,10 @@ def test_a_train_py_smoke_run(park, tmp_path, capsys):
     import train
 
     out = tmp_path / "run"
+    cfg = tmp_path / "park.toml"  # a task without a shipped config trains on the defaults, here made small
+    cfg.write_text("[ppo]\nn_steps = 64\nbatch_size = 128\n[eval]\nfreq = 128\nepisodes = 2\n")
     assert train.main(["--task", "park", "--total-timesteps", "256", "--n-envs", "2", "--out", str(out),
-                       "--eval-episodes", "2"]) == 0
+                       "--config", str(cfg), "--eval-episodes", "2"]) == 0
     config = json.loads((out / "config.json").read_text())
     assert config["task"] == "park" and (out / "policy.pt").is_file() and (out / "manifest.json").is_file()
     assert json.loads((out / "evaluation" / "summary.json").read_text())["episodes"] == 2

@@ -132,7 +132,12 @@ def test_probe_force_table_sets_the_probe_force(tmp_path: Path) -> None:
         c, s = math.cos(h["psi"][k]), math.sin(h["psi"][k])
         assert h["probe_fx_h"][k] == pytest.approx(c * fx + s * fy, abs=1e-9)
         assert h["probe_fy_h"][k] == pytest.approx(-s * fx + c * fy, abs=1e-9)
-    assert h["x"][-1] > 0.05, "a 2 kN pull against 2.2 kN rolling resistance at speed still moves the aircraft"
+    # The 2 kN fore-aft pull is below the rolling resistance mu_rr m g = 2207 N, so the tires hold: the aircraft
+    # rolls only its pre-rolling roll-in, quasi-statically -x_b ln(1 - 2000 / 2207) = 23.7 mm (x_b = 1 cm),
+    # and springs back part of it when released; it never rolls away.
+    roll_in = -0.01 * math.log(1.0 - 2000.0 / (0.025 * 9000.0 * 9.81))
+    assert 0.5 * roll_in < h["x"].max() < 1.5 * roll_in, h["x"].max()
+    assert 0.0 <= h["x"][-1] <= h["x"].max() and abs(h["vx"][-1]) < 1e-4
 
 
 def test_linear_interpolation_and_zero_order_hold_at_mid_points(tmp_path: Path) -> None:
@@ -235,6 +240,7 @@ def test_missing_table_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[st
         ('[control]\ntype = "table"\n', ["control.table"]),
         ("duration = -1.0\n", ["duration = -1.0", "positive"]),
         ("[initial]\nx = \"far\"\n", ["initial.x = 'far'", "number"]),
+        ('side_load_rolling = "eq42"\n', ["side_load_rolling = 'eq42'", "'axle'", "'quadratic'"]),
     ],
 )
 def test_bad_scenarios_give_clear_errors(tmp_path: Path, body: str, expected: list[str]) -> None:
@@ -246,6 +252,18 @@ def test_scenario_errors_found_when_the_plant_is_built(tmp_path: Path) -> None:
         build_plant(load_scenario(write_scenario(tmp_path, None, name="a", castor_mode="lock2")))
     with pytest.raises(ValueError, match=r"tire_deflections has 2 values.*4 tires"):
         build_plant(load_scenario(write_scenario(tmp_path, None, name="b", tire_deflections=[0.01, 0.0])))
+
+
+def test_scenario_selects_the_side_load_rolling_resistance(tmp_path: Path) -> None:
+    """Default off (the deck file's "none"); a scenario's side_load_rolling overrides it for its plant."""
+    from heliman_env.model import layout as L
+
+    default = build_plant(load_scenario(write_scenario(tmp_path, None, name="a")))
+    assert default.params[0, L.P_SIDE_LOAD_MODEL] == 0.0
+    for index, model in enumerate(("none", "axle", "quadratic")):
+        path = write_scenario(tmp_path, None, name=f"m{index}")
+        path.write_text(f'side_load_rolling = "{model}"\n' + path.read_text())
+        assert build_plant(load_scenario(path)).params[0, L.P_SIDE_LOAD_MODEL] == index
 
 
 # ------------------------------------------------------------------------------------------------ outputs
