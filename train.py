@@ -2,8 +2,6 @@
 
     python train.py --task {straighten,traverse,stow} --total-timesteps N --n-envs 16 --seed 0 \
         --out runs/NAME [--config agents/configs/TASK.toml] [--resume] [--force] [--tensorboard]
-    python train.py --task TASK --total-timesteps N --seeds 0-4 [--grid ppo.learning_rate=1e-4,3e-4] \
-        [--ray [ADDRESS]] --out runs/SWEEP          # a sweep: one run per seed and grid point (agents/sweep.py)
 
 The run folder receives: config.json (the resolved config and command), policy.pt, normalization.npz and
 manifest.json (the policy as weights, its observation/reward normalisation as numbers, and what they are:
@@ -49,12 +47,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--no-final-eval", action="store_true", help="skip the final bench evaluation")
     p.add_argument("--torch-threads", type=int, default=None,
                    help="torch threads (default 2 on 2 or more cores; 1 when two runs share 2 cores)")
-    from agents.sweep import add_sweep_arguments
-
-    add_sweep_arguments(p)  # --seeds, --grid, --ray, --ray-cpus, --cpus-per-trial
     args = p.parse_args(argv)
-    if args.seeds is None and args.grid is None and (args.ray is not None or args.ray_cpus is not None):
-        p.error("--ray: runs a sweep; give --seeds (and/or --grid)")
     if args.torch_threads is not None and args.torch_threads < 1:
         p.error(f"--torch-threads {args.torch_threads}: must be at least 1")
     if args.total_timesteps <= 0:
@@ -254,12 +247,11 @@ def curriculum_callback(cfg: dict[str, Any], out: Path) -> Any:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    if args.seeds is not None or args.grid is not None:
-        from agents.sweep import run_sweep_cli
+    from agents import sweep
 
-        return run_sweep_cli(args, sys.argv[1:] if argv is None else argv, trainer=[str(Path(__file__).resolve())],
-                             validate=parse_args)
+    if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):  # --seeds/--grid/--ray: docs/distributed.md
+        return sweep.train_main(argv, trainer=[str(Path(__file__).resolve())], parse_train_args=parse_args)
+    args = parse_args(argv)
     from agents.config import ConfigError, load_config, load_run_config, ppo_kwargs
 
     try:

@@ -711,6 +711,14 @@ def _run_tune(trials: list[dict[str, Any]], trainer: list[str], threads: int, cw
             ray.shutdown()
 
 
+SWEEP_FLAGS = ("--seeds", "--grid", "--ray", "--ray-cpus", "--cpus-per-trial")  # train.py's sweep options
+
+
+def wants_sweep(argv: Sequence[str]) -> bool:
+    """A train.py command line with a sweep option (train.py then hands it to `train_main`)."""
+    return any(a.split("=", 1)[0] in SWEEP_FLAGS for a in argv)
+
+
 def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
     """train.py's sweep options."""
     p.add_argument("--seeds", default=None, metavar="LIST",
@@ -726,8 +734,28 @@ def add_sweep_arguments(p: argparse.ArgumentParser) -> None:
                    help="CPUs reserved for each trial (its torch, OpenMP and numba threads; default 1)")
 
 
+def train_main(argv: Sequence[str] | None, trainer: Sequence[str], parse_train_args: Any) -> int:
+    """train.py with sweep options (`wants_sweep`): the sweep options are parsed here, every other option by
+    train.py's own parser (`parse_train_args`, which also checks each trial's arguments before anything runs);
+    `trainer` is train.py's path, run once per trial."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    p = argparse.ArgumentParser(prog="train.py", add_help=False, allow_abbrev=False,
+                                usage="train.py TRAIN-OPTIONS --seeds LIST [--grid KEY=V1,V2] [--ray [ADDRESS]]")
+    add_sweep_arguments(p)
+    if "-h" in argv or "--help" in argv:
+        p.print_help()
+        print()
+    sweep_args, rest = p.parse_known_args(argv)
+    if sweep_args.seeds is None and sweep_args.grid is None:
+        given = next(a.split("=", 1)[0] for a in argv if a.split("=", 1)[0] in SWEEP_FLAGS)
+        p.error(f"{given}: runs a sweep; give --seeds (and/or --grid)")
+    args = parse_train_args(rest)  # train.py's own options, with its own errors (exit 2)
+    return run_sweep_cli(argparse.Namespace(**vars(args), **vars(sweep_args)), argv, trainer, parse_train_args)
+
+
 def run_sweep_cli(args: argparse.Namespace, argv: Sequence[str], trainer: Sequence[str], validate: Any) -> int:
-    """train.py --seeds/--grid: the sweep from train.py's parsed arguments and its command line."""
+    """train.py --seeds/--grid: the sweep from the parsed arguments (train.py's and the sweep's) and the
+    command line."""
     try:
         if args.ray_cpus is not None and args.ray is None:
             raise SweepError("--ray-cpus: only with --ray")

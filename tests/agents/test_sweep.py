@@ -213,6 +213,9 @@ def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit):
         train.main([*BASE, "--ray", "--out", out])
     assert "--ray: runs a sweep" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        train.main([*BASE, "--cpus-per-trial=2", "--out", out])
+    assert "--cpus-per-trial: runs a sweep" in capsys.readouterr().err
     with pytest.raises(SystemExit):  # a trial's own arguments are checked by train.py before anything runs
         train.main([*BASE, "--seeds", "0,200", "--out", out])
     assert "--seed 200: allowed 0 to 99" in capsys.readouterr().err
