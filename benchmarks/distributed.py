@@ -1,15 +1,17 @@
 """Benchmark campaigns and training sweeps on Ray against the same work in one process (docs/distributed.md).
 
     python benchmarks/distributed.py                      # everything (about an hour on a loaded 2-core machine)
-    python benchmarks/distributed.py --parts overhead,ab  # some parts: overhead, ab, campaign, sweep
+    python benchmarks/distributed.py --parts overhead,ab  # some parts: overhead, ab, ab_free, campaign, sweep
 
 Parts, each on one local Ray instance of --cpus CPUs (default 2) started once:
 
 - overhead: Ray's start-up, the round trip of an empty task (one at a time, and many in flight), and the
   cost of a bench batch as a Ray task over the same batch in this process (one episode of PID on the
-  calm straighten suite: env and controller made, episode played, its result sent back).
+  calm straighten suite: env and controller made, episode played, its result sent back), and the CPU
+  that Ray's own processes use while idle.
 - ab: a smaller campaign (one controller on every task and condition) run serially and on Ray in
   alternation, --ab-rounds times, so both see the same background load: the ratio of each pair.
+  ab_free: the same, each round started only once the capacity (below) reaches --min-capacity.
 - campaign: the leaderboard campaign (5 controllers x 3 tasks x 3 conditions, 100 episodes each, with
   plots) serially, then on Ray; the episodes.csv of every run compared byte for byte.
 - sweep: a 4-seed train.py sweep with a tiny budget, serially and as Ray Tune trials (one CPU each); then
@@ -123,12 +125,45 @@ def same_episodes(a: Path, b: Path, jobs: list[BenchJob]) -> list[str]:
             .read_bytes()]
 
 
-def part_ab(work: Path, rounds: int) -> dict[str, Any]:
+def ray_idle_cpu(seconds: float = 20.0) -> float:
+    """CPU time that Ray's own processes (raylet, GCS, agents, idle workers) use per second of wall time
+    while nothing runs (Linux /proc)."""
+    def ray_cpu() -> float:
+        total = 0.0
+        for d in Path("/proc").iterdir():
+            if not d.name.isdigit():
+                continue
+            try:
+                cmd = (d / "cmdline").read_bytes().replace(b"\0", b" ")
+                if b"ray" not in cmd or b"benchmarks/distributed.py" in cmd:
+                    continue
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+                total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+            except OSError:
+                continue
+        return total
+
+    c0 = ray_cpu()
+    time.sleep(seconds)
+    return round((ray_cpu() - c0) / seconds, 3)
+
+
+def wait_for_capacity(minimum: float, timeout: float) -> float:
+    """Measure the capacity until it reaches minimum (or the timeout passes); the last reading."""
+    deadline = time.monotonic() + timeout
+    cap = capacity()
+    while cap < minimum and time.monotonic() < deadline:
+        time.sleep(20)
+        cap = capacity()
+    return cap
+
+
+def part_ab(work: Path, rounds: int, min_capacity: float = 0.0, timeout: float = 0.0) -> dict[str, Any]:
     jobs = jobs_from_product(["pid"])  # 3 tasks x 3 conditions, 100 episodes each
     pairs = []
     for k in range(rounds):
         order = ("serial", "ray") if k % 2 == 0 else ("ray", "serial")
-        res: dict[str, Any] = {"capacity_before": capacity()}
+        res: dict[str, Any] = {"capacity_before": wait_for_capacity(min_capacity, timeout)}
         for mode in order:
             res[mode] = _campaign(jobs, work / f"ab_{mode}", None if mode == "serial" else "local")
         res["capacity_after"] = capacity()
@@ -139,7 +174,7 @@ def part_ab(work: Path, rounds: int) -> dict[str, Any]:
               f"speedup {res['speedup']:.2f} (load {res['serial']['load_before']}-{res['ray']['load_after']}, "
               f"capacity {res['capacity_before']}-{res['capacity_after']})", flush=True)
     return {"campaign": "pid x 3 tasks x 3 conditions x 100 episodes, plots", "rounds": pairs,
-            "median_speedup": statistics.median(p["speedup"] for p in pairs)}
+            "median_speedup": statistics.median(p["speedup"] for p in pairs), "min_capacity": min_capacity}
 
 
 def part_campaign(work: Path) -> dict[str, Any]:
@@ -202,6 +237,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cpus", type=int, default=2, help="CPUs of the local Ray instance")
     ap.add_argument("--ab-rounds", type=int, default=3)
     ap.add_argument("--sweep-steps", type=int, default=8192)
+    ap.add_argument("--min-capacity", type=float, default=1.8, help="ab_free: start a round at this capacity")
+    ap.add_argument("--capacity-timeout", type=float, default=600, help="ab_free: longest wait per round, s")
     ap.add_argument("--work", default=str(ROOT / "runs" / "bench-distributed"), help="scratch folder")
     ap.add_argument("--results", default=str(ROOT / "benchmarks" / "results" / "distributed.json"))
     args = ap.parse_args(argv)
@@ -213,10 +250,12 @@ def main(argv: list[str] | None = None) -> int:
     results["ray_init_s"] = init_wall
     try:
         if "overhead" in parts:
-            results["overhead"] = part_overhead(ray)
+            results["overhead"] = {**part_overhead(ray), "ray_idle_cpu_per_s": ray_idle_cpu()}
             print(json.dumps(results["overhead"], indent=1), flush=True)
         if "ab" in parts:
             results["ab"] = part_ab(work, args.ab_rounds)
+        if "ab_free" in parts:  # rounds that start only when two cores are free
+            results["ab_free"] = part_ab(work, args.ab_rounds, args.min_capacity, args.capacity_timeout)
         if "campaign" in parts:
             results["campaign"] = part_campaign(work)
     finally:
