@@ -647,6 +647,8 @@ def run_sweep(*, task: str, seeds: Sequence[int], out: str | Path, trainer: Sequ
     if validate is not None:
         for t in trials:
             validate(t["argv"])
+    if ray_address is not None:
+        require_tune()  # before anything is written
     record = {"task": task, "seeds": list(seeds), "grid": grid, "trainer": [str(p) for p in trainer],
               "cpus_per_trial": cpus_per_trial, "trials": trials}
     if resume:
@@ -683,14 +685,27 @@ def run_sweep(*, task: str, seeds: Sequence[int], out: str | Path, trainer: Sequ
                                                                   "cpus_per_trial")}})
 
 
+def require_tune() -> Any:
+    """ray.tune, or a one-line error naming the extra to install."""
+    from heliman_env.bench.distributed import EXTRA_HINT
+
+    try:
+        from ray import tune
+    except ImportError:
+        raise SweepError(f"--ray: Ray Tune is not installed; {EXTRA_HINT}") from None
+    return tune
+
+
 def _run_tune(trials: list[dict[str, Any]], trainer: list[str], threads: int, cwd: str, out: Path, address: str,
               ray_cpus: int | None, resume: bool) -> None:
     from heliman_env.bench.distributed import connect
 
-    ray, started = connect(address, ray_cpus)
+    tune = require_tune()
     try:
-        from ray import tune
-
+        ray, started = connect(address, ray_cpus)
+    except ValueError as exc:  # a bad --ray address or --ray-cpus: one line
+        raise SweepError(str(exc)) from None
+    try:
         trainable = tune.with_resources(_tune_trial, {"cpu": threads})
         state = out / TUNE_DIR
         if resume and tune.Tuner.can_restore(str(state)):

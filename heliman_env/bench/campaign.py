@@ -361,6 +361,10 @@ def run_campaign(jobs: Sequence[BenchJob], out: str | Path, *, source: str = "co
         with atomic_file(out / "summary.md") as tmp:
             tmp.write_text(campaign_markdown(record))
 
+    if ray_address is not None:
+        from .distributed import require_ray
+
+        require_ray()  # without the extra: its one-line error before anything is written
     if previous:
         record["previous_wall_s"] = float(read_campaign(out).get("wall_s", 0.0))
         echo(f"resuming {out}: {len(jobs) - len(todo)} of {len(jobs)} runs done")

@@ -4,6 +4,7 @@ bands of train.py run folders made by hand with known values."""
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -197,7 +198,7 @@ def test_grid_forms_and_the_config_file_they_make(tmp_path: Path) -> None:
                           sweep=tmp_path / "s", passthrough=BASE, threads=1)
 
 
-def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys) -> None:
+def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys, monkeypatch) -> None:
     import train
 
     out = str(tmp_path / "s")
@@ -216,6 +217,11 @@ def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit):
         train.main([*BASE, "--cpus-per-trial=2", "--out", out])
     assert "--cpus-per-trial: runs a sweep" in capsys.readouterr().err
+    with monkeypatch.context() as m:  # without Ray: one line naming the extra, before anything is written
+        m.setitem(sys.modules, "ray", None)
+        assert train.main([*BASE, "--seeds", "0", "--ray", "--out", out]) == 2
+        err = capsys.readouterr().err
+        assert "Ray Tune is not installed" in err and "heliman-gym[ray]" in err and err.count("\n") == 1, err
     with pytest.raises(SystemExit):  # a trial's own arguments are checked by train.py before anything runs
         train.main([*BASE, "--seeds", "0,200", "--out", out])
     assert "--seed 200: allowed 0 to 99" in capsys.readouterr().err

@@ -118,3 +118,14 @@ def test_ray_runs_give_the_local_episodes_byte_for_byte(tmp_path: Path, local_ru
     for c in CONTROLLERS:
         assert (out / f"{c}-straighten-calm" / "episodes.csv").read_bytes() == local_runs[c], c
     assert json.loads((out / "campaign.json").read_text())["executor"] == "Ray (local)"
+
+
+def test_without_ray_the_ray_option_is_a_one_line_error_naming_the_extra(tmp_path: Path, capsys,
+                                                                         monkeypatch) -> None:
+    monkeypatch.setitem(__import__("sys").modules, "ray", None)  # `import ray` fails as if not installed
+    for controllers in ("zero", "zero,random"):  # a single run and a campaign
+        out = tmp_path / controllers
+        assert main(["bench", *RUN, "--controller", controllers, "--out", str(out), "--ray"]) == 2
+        err = capsys.readouterr().err
+        assert "Ray is not installed" in err and "heliman-gym[ray]" in err and err.count("\n") == 1, err
+        assert not out.exists()
