@@ -128,8 +128,8 @@ def same_episodes(a: Path, b: Path, jobs: list[BenchJob]) -> list[str]:
 def ray_idle_cpu(seconds: float = 20.0) -> float:
     """CPU time that Ray's own processes (raylet, GCS, agents, idle workers) use per second of wall time
     while nothing runs (Linux /proc)."""
-    def ray_cpu() -> float:
-        total = 0.0
+    def ray_cpu() -> dict[str, float]:  # CPU seconds of each Ray process so far, by pid
+        total: dict[str, float] = {}
         for d in Path("/proc").iterdir():
             if not d.name.isdigit():
                 continue
@@ -138,14 +138,15 @@ def ray_idle_cpu(seconds: float = 20.0) -> float:
                 if b"ray" not in cmd or b"benchmarks/distributed.py" in cmd:
                     continue
                 fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
-                total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+                total[d.name] = (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
             except OSError:
                 continue
         return total
 
     c0 = ray_cpu()
     time.sleep(seconds)
-    return round((ray_cpu() - c0) / seconds, 3)
+    c1 = ray_cpu()  # processes that ended or started in between are left out (their share is unknown)
+    return round(sum(c1[p] - c0[p] for p in c1.keys() & c0.keys()) / seconds, 3)
 
 
 def wait_for_capacity(minimum: float, timeout: float) -> float:
