@@ -247,6 +247,10 @@ def curriculum_callback(cfg: dict[str, Any], out: Path) -> Any:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from agents import sweep
+
+    if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):  # --seeds/--grid/--ray: docs/distributed.md
+        return sweep.train_main(argv, trainer=[str(Path(__file__).resolve())], parse_train_args=parse_args)
     args = parse_args(argv)
     from agents.config import ConfigError, load_config, load_run_config, ppo_kwargs
 
