@@ -1,0 +1,212 @@
+"""The multi-seed PPO results of docs/training.md from run folders and benchmark folders (a study, not a test).
+
+Reads, per task and seed, the train.py run folder RUNS/TASK-sSEED (timing.json, eval/evaluations.npz,
+eval/clock.csv) and the `heliman bench` folders BENCH/TASK-sSEED-SUITE/summary.json of its final model on
+the benchmark suites, and optionally the baselines' bench folders BASELINES/CONTROLLER-TASK-SUITE. Writes
+OUT/ppo_campaign.md (per-seed table, IQM with its 95 % stratified-bootstrap interval, spread, time to 95 %,
+the comparison with the baselines), OUT/ppo_campaign.json and OUT/learning_curves.png (mean evaluation
+success across seeds with the 95 % bootstrap interval of the mean as a band; agents/sweep.py).
+
+The time to 95 % is the wall time of the run at its first training-side evaluation (train.py's fixed
+scenarios: 32 episodes of the training conditions, deterministic policy) with a success rate of at least
+0.95; the benchmark suites are never used to select or stop a model.
+
+    python benchmarks/ppo_campaign.py --runs runs/campaign --bench runs/campaign-bench \\
+        --baselines runs/baselines --out runs/campaign-report
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from agents.stats import iqm  # noqa: E402
+from agents.sweep import aggregate, mean_band, read_curve  # noqa: E402
+
+TASKS = ("traverse", "straighten", "stow")
+SUITES = ("calm", "windy")
+THRESHOLD = 0.95
+
+
+def _json(path: Path) -> dict[str, Any] | None:
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def read_seed(runs: Path, bench: Path, task: str, seed: int) -> dict[str, Any] | None:
+    """One seed's row: benchmark results per suite, training time split, time to the threshold."""
+    run = runs / f"{task}-s{seed}"
+    if not (run / "config.json").is_file():
+        return None
+    row: dict[str, Any] = {"task": task, "seed": seed, "run": str(run)}
+    timing = _json(run / "timing.json")
+    if timing:
+        row.update({k: timing.get(k) for k in ("wall_s", "env_s", "learner_s", "eval_s", "total_timesteps",
+                                               "steps_per_s")})
+    curve = read_curve(run)
+    if curve is not None:
+        steps, success = curve["timesteps"], curve["success_rate"]
+        row["curve"] = {"timesteps": steps.tolist(), "success_rate": success.tolist()}
+        hit = np.flatnonzero(success >= THRESHOLD)
+        row["steps_to_95"] = int(steps[hit[0]]) if hit.size else None
+        clock = run / "eval" / "clock.csv"
+        if hit.size and clock.is_file():
+            with clock.open() as f:
+                wall = {int(float(r["timesteps"])): float(r["wall_s"]) for r in csv.DictReader(f)}
+            row["wall_to_95_s"] = wall.get(int(steps[hit[0]]))
+    for suite in SUITES:
+        s = _json(bench / f"{task}-s{seed}-{suite}" / "summary.json")
+        if s:
+            row[suite] = {k: s[k] for k in ("success_rate", "peak_probe_force_kN", "mean_peak_probe_force_kN",
+                                            "mean_time_s", "failures")}
+    return row
+
+
+def baseline_rows(baselines: Path | None) -> list[dict[str, Any]]:
+    rows = []
+    if baselines is None:
+        return rows
+    for summary in sorted(baselines.glob("*/summary.json")):
+        s = json.loads(summary.read_text())
+        name = s["controller"]
+        name = f"PPO+PID residual ({Path(name[4:]).name})" if name.startswith("ppo:") else name.upper()
+        rows.append({"controller": name, "task": s["task"], "suite": s["suite"],
+                     **{k: s[k] for k in ("success_rate", "peak_probe_force_kN", "mean_peak_probe_force_kN",
+                                          "mean_time_s")}})
+    return rows
+
+
+def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per task and suite: per-seed success, IQM, its stratified-bootstrap interval, min and max; and across
+    tasks (stratified by task) for the calm suite."""
+    out: dict[str, Any] = {}
+    for task in TASKS:
+        task_rows = [r for r in rows if r["task"] == task]
+        for suite in SUITES:
+            vals = [r[suite]["success_rate"] for r in task_rows if suite in r]
+            if vals:
+                out[f"{task}/{suite}"] = {**aggregate(vals), "min": min(vals), "max": max(vals)}
+    calm = {t: [r["calm"]["success_rate"] for r in rows if r["task"] == t and "calm" in r] for t in TASKS}
+    calm = {t: v for t, v in calm.items() if v}
+    if calm:
+        out["all/calm"] = aggregate(calm)
+    return out
+
+
+def _pct(x: float | None) -> str:
+    return "-" if x is None else f"{100 * x:.0f} %"
+
+
+def _num(x: float | None, fmt: str = "{:.1f}") -> str:
+    return "-" if x is None else fmt.format(x)
+
+
+def markdown(rows: list[dict[str, Any]], summary: dict[str, Any], base: list[dict[str, Any]]) -> str:
+    lines = ["## Per seed (final models, 100 benchmark episodes per suite, deterministic policy)", "",
+             "| task | seed | calm success | windy success | calm peak / mean peak (kN) | windy peak / mean peak (kN) "
+             "| steps to 95 % | wall to 95 % (min) | total steps | wall (min) | env / learner / eval (min) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        c, w = r.get("calm", {}), r.get("windy", {})
+        split = "/".join(_num(r.get(k) and r[k] / 60) for k in ("env_s", "learner_s", "eval_s"))
+        lines.append(
+            f"| {r['task']} | {r['seed']} | {_pct(c.get('success_rate'))} | {_pct(w.get('success_rate'))} "
+            f"| {_num(c.get('peak_probe_force_kN'))} / {_num(c.get('mean_peak_probe_force_kN'))} "
+            f"| {_num(w.get('peak_probe_force_kN'))} / {_num(w.get('mean_peak_probe_force_kN'))} "
+            f"| {_num(r.get('steps_to_95') and r['steps_to_95'] / 1e6, '{:.2f} M')} "
+            f"| {_num(r.get('wall_to_95_s') and r['wall_to_95_s'] / 60)} "
+            f"| {_num(r.get('total_timesteps') and r['total_timesteps'] / 1e6, '{:.2f} M')} "
+            f"| {_num(r.get('wall_s') and r['wall_s'] / 60)} | {split} |")
+    lines += ["", "## Success across seeds (IQM, 95 % stratified-bootstrap interval, spread)", "",
+              "| task / suite | seeds | IQM | 95 % interval | min - max |", "|---|---|---|---|---|"]
+    for key, s in summary.items():
+        spread = f"{_pct(s['min'])} - {_pct(s['max'])}" if "min" in s else "-"
+        lines.append(f"| {key} | {s['n']} | {_pct(s['iqm'])} | {_pct(s['ci_low'])} - {_pct(s['ci_high'])} | {spread} |")
+    if base:
+        lines += ["", "## Against the baselines (same suites, 100 episodes)", "",
+                  "| task / suite | controller | success | peak probe force (kN) | mean peak per episode (kN) "
+                  "| mean time (s) |", "|---|---|---|---|---|---|"]
+        for task in TASKS:
+            for suite in SUITES:
+                for b in base:
+                    if b["task"] == task and b["suite"] == suite:
+                        lines.append(f"| {task} / {suite} | {b['controller']} | {_pct(b['success_rate'])} "
+                                     f"| {b['peak_probe_force_kN']:.1f} | {b['mean_peak_probe_force_kN']:.1f} "
+                                     f"| {b['mean_time_s']:.0f} |")
+                seeds = [r for r in rows if r["task"] == task and suite in r]
+                if seeds:
+                    peaks = [r[suite]["peak_probe_force_kN"] for r in seeds]
+                    means = [r[suite]["mean_peak_probe_force_kN"] for r in seeds]
+                    times = [r[suite]["mean_time_s"] for r in seeds]
+                    lines.append(f"| {task} / {suite} | PPO ({len(seeds)} seeds: IQM) "
+                                 f"| {_pct(iqm([r[suite]['success_rate'] for r in seeds]))} "
+                                 f"| {iqm(peaks):.1f} ({min(peaks):.1f} - {max(peaks):.1f}) "
+                                 f"| {iqm(means):.1f} | {iqm(times):.0f} |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(rows: list[dict[str, Any]], path: Path) -> dict[str, Any]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    bands = {}
+    fig, axes = plt.subplots(1, len(TASKS), figsize=(4.2 * len(TASKS), 3.4), sharey=True)
+    for ax, task in zip(axes, TASKS, strict=True):
+        curves = [r["curve"] for r in rows if r["task"] == task and "curve" in r]
+        if not curves:
+            continue
+        band = bands[task] = mean_band([{k: np.asarray(v) for k, v in c.items()} for c in curves], "success_rate")
+        t = np.asarray(band["timesteps"]) / 1e6
+        for c in curves:
+            ax.plot(np.asarray(c["timesteps"]) / 1e6, c["success_rate"], color="0.75", lw=0.8)
+        ax.fill_between(t, band["low"], band["high"], alpha=0.3, label="95 % interval of the mean")
+        ax.plot(t, band["mean"], lw=2, label=f"mean of {len(curves)} seeds")
+        ax.axhline(THRESHOLD, color="k", ls=":", lw=0.8)
+        ax.set(title=task, xlabel="env steps (M)")
+    axes[0].set_ylabel("training-side evaluation success")
+    axes[0].legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return bands
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--runs", type=Path, required=True, help="folder of train.py runs named TASK-sSEED")
+    p.add_argument("--bench", type=Path, required=True, help="folder of bench outputs named TASK-sSEED-SUITE")
+    p.add_argument("--baselines", type=Path, help="folder of bench outputs of the controllers to compare with "
+                   "(any folder names: PID, LQR, residual agents)")
+    p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--out", type=Path, required=True)
+    args = p.parse_args(argv)
+    from heliman_env.io import atomic_file, write_json
+
+    rows = [r for t in TASKS for s in range(args.seeds) if (r := read_seed(args.runs, args.bench, t, s))]
+    if not rows:
+        p.error(f"--runs {args.runs}: no run folders named TASK-sSEED")
+    summary = summarise(rows)
+    base = baseline_rows(args.baselines)
+    args.out.mkdir(parents=True, exist_ok=True)
+    bands = plot(rows, args.out / "learning_curves.png")
+    text = markdown(rows, summary, base)
+    with atomic_file(args.out / "ppo_campaign.md") as tmp:
+        tmp.write_text(text)
+    write_json(args.out / "ppo_campaign.json", {"rows": rows, "summary": summary, "baselines": base,
+                                                "bands": bands})
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
