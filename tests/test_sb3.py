@@ -29,7 +29,7 @@ def test_adapter_is_a_vec_env_with_the_single_spaces():
     assert env.num_envs == 4
     assert env.observation_space == TraverseEnv().observation_space
     assert env.action_space == TraverseEnv().action_space
-    assert env.get_attr("num_envs") == [4] * 4 and env.get_attr("max_episode_steps", [0, 2]) == [1500, 1500]
+    assert env.get_attr("num_envs") == [4] * 4 and env.get_attr("max_episode_steps", [0, 2]) == [300, 300]  # 150 s at 0.5 s
     assert env.env_is_wrapped(VecMonitor) == [False] * 4
     assert make_sb3_vec_env("HeliMan/Stow-v1", 1).num_envs == 1
     with pytest.raises(ValueError, match="task"):

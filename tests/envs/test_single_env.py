@@ -487,7 +487,7 @@ def test_outline_over_the_aft_deck_edge_is_off_deck(env_cls):
     aircraft, deck = load_aircraft("sh60b"), load_deck("frigate")
     tail = aircraft.outline_length - aircraft.outline_nose
     x = deck.deck_x[0] + tail - 0.3  # the tail 0.3 m beyond the aft edge
-    env = env_cls()
+    env = env_cls(control_period=0.1)  # one short step: a check of the pose, not of where it rolls
     env.reset(seed=0, options=_pose_options(x, 0.0))
     _, _, term, trunc, info = env.step(np.zeros(4, dtype=np.float32))
     assert term and not trunc and info["failure"] == "off_deck"

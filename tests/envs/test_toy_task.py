@@ -57,7 +57,7 @@ def park():
 def test_gym_make_and_the_native_vector_env(park):
     env = gym.make(park.env_id)
     obs, info = env.reset(seed=5)
-    assert env.unwrapped.core.max_episode_steps == 400 and env.observation_space.contains(obs)
+    assert env.unwrapped.core.max_episode_steps == 80 and env.observation_space.contains(obs)  # 40 s at 0.5 s
     x0 = info["x"]
     assert env.unwrapped.core.goal[0].tolist() == [pytest.approx(x0 + 3.0), 0.0, 0.0, 3.0]  # and the distance
     assert "## Description" in type(env.unwrapped).__doc__ and "## Version History" in type(env.unwrapped).__doc__

@@ -73,7 +73,7 @@ def test_metadata_spaces_and_make_vec():
     assert venv.single_observation_space == TraverseEnv().observation_space
     assert venv.single_action_space == TraverseEnv().action_space
     assert venv.observation_space.shape == (3, 33) and venv.action_space.shape == (3, 4)
-    assert venv.unwrapped.core.max_episode_steps == 1500  # the registered horizon is passed on
+    assert venv.unwrapped.core.max_episode_steps == 300  # 150 s at the default 0.5 s: the registered horizon
     venv.close()
     short = gym.make_vec("HeliMan/Stow-v1", num_envs=2, max_episode_steps=30)
     assert isinstance(short.unwrapped, StowVectorEnv) and short.unwrapped.core.max_episode_steps == 30
@@ -163,8 +163,8 @@ def _run_against_singles(task: str, seed: int, steps: int, n: int = 4, horizon: 
 @pytest.mark.parametrize("task,seed", [("straighten", 0), ("traverse", 5), ("stow", 100)])
 def test_sub_env_i_reproduces_the_single_env_seeded_s_plus_i(task, seed):
     counts = _run_against_singles(task, seed, steps=200)
-    assert counts["truncated"] >= 4 * 5, counts  # several autoresets per sub-env
-    assert counts["terminated"] + counts["truncated"] >= 4 * 6
+    assert counts["truncated"] >= 4 * 3, counts  # several autoresets per sub-env, by the time limit
+    assert counts["terminated"] + counts["truncated"] >= 4 * 6, counts  # and in all
 
 
 def test_autoresets_include_failures():
