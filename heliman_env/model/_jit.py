@@ -20,8 +20,8 @@ from numba import njit
 _PACKAGE = Path(__file__).resolve().parent.parent
 # The modules that hold @jit kernels or constants compiled into them, by folder.
 _COMPILED_SOURCES = {
-    "model": ("_jit", "layout", "tire", "castor", "probe", "aero", "deck_motion", "wind", "geometry", "readout",
-              "dynamics", "integrator"),
+    "model": ("_jit", "layout", "tire", "castor", "probe", "aero", "deck_motion", "wind", "free_region", "geometry",
+              "readout", "dynamics", "integrator"),
     "envs": ("kernels",),
 }
 

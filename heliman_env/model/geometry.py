@@ -17,9 +17,12 @@ import math
 
 import numpy as np
 
+from . import free_region
 from . import layout as L
 from ._jit import jit
 from .params import Aircraft, Deck
+
+_contains = jit(free_region.contains)
 
 N_OBSTACLES = 8
 OFF_DECK_OBSTACLES = 3  # the first three segments are deck edges (aft, port, starboard)
@@ -126,10 +129,9 @@ def obstacle_segment(k, p):
 @jit
 def inside_free_region(px, py, p):
     """True if the point (deck frame, m) lies on the deck (up to the hangar face) or in the hangar, for the
-    region of parameter row p."""
-    if px <= p[L.P_HANGAR_DOOR_X]:
-        return p[L.P_DECK_X0] <= px and p[L.P_DECK_Y0] <= py <= p[L.P_DECK_Y1]
-    return px <= p[L.P_HANGAR_BACK_X] and abs(py) <= p[L.P_HANGAR_HALF_WIDTH]
+    region of parameter row p (free_region.contains)."""
+    return _contains(px, py, p[L.P_DECK_X0], p[L.P_DECK_Y0], p[L.P_DECK_Y1], p[L.P_HANGAR_DOOR_X],
+                     p[L.P_HANGAR_BACK_X], p[L.P_HANGAR_HALF_WIDTH])
 
 
 @jit

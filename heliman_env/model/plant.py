@@ -23,6 +23,8 @@ from .tire import TIRE_TYPES, tire_properties
 DEFAULT_DT = 0.01
 """Default RK4 step, s, from the convergence study in docs/model.md (halving it changes the 60 s
 validation trajectories by far less than 0.5 %)."""
+DT_RANGE = (1e-4, 0.1)
+"""s: the RK4 steps that scenario files and env arguments may ask for (below 0.1 ms a run only takes longer)."""
 
 EnvIds = "int | Sequence[int] | np.ndarray | slice | None"
 
@@ -165,9 +167,9 @@ class Plant:
     def __init__(self, aircraft: Aircraft, deck: Deck, num_envs: int = 1, dt: float = DEFAULT_DT,
                  parallel: bool = False) -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+            raise ParameterError(f"num_envs={num_envs!r}: must be a positive integer")
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 0.1):
-            raise ValueError(f"dt={dt!r} s: must be in (0, 0.1]")
+            raise ParameterError(f"dt={dt!r} s: must be in (0, 0.1]")
         self.aircraft = aircraft
         self.deck = deck
         self.num_envs = int(num_envs)
@@ -267,7 +269,7 @@ class Plant:
         n_locks = self.params[ids, L.P_N_LOCKS].astype(int)
         bad = (modes < 0) | (modes > n_locks)
         if bad.any():
-            raise ValueError(f"castor_mode={modes[bad][0]}: allowed 0 (free) to {n_locks[bad][0]} (lock angles)")
+            raise ParameterError(f"castor_mode={modes[bad][0]}: allowed 0 (free) to {n_locks[bad][0]} (lock angles)")
         self.inputs[ids, L.U_CASTOR_MODE] = modes
         # Arm and capture the lock exactly as a step would (the mode stored is the one applied).
         s[ids, L.S_MODE] = -1.0
@@ -305,7 +307,7 @@ class Plant:
         n_locks = self.params[ids, L.P_N_LOCKS].astype(int)
         bad = (modes < 0) | (modes > n_locks)
         if bad.any():
-            raise ValueError(f"castor mode {modes[bad][0]}: allowed 0 (free) to {n_locks[bad][0]}")
+            raise ParameterError(f"castor mode {modes[bad][0]}: allowed 0 (free) to {n_locks[bad][0]}")
         self.inputs[ids, L.U_CASTOR_MODE] = modes
 
     def set_wind(self, wx: float | np.ndarray, wy: float | np.ndarray, env_ids: EnvIds = None) -> None:

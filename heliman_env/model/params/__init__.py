@@ -6,11 +6,22 @@ scenario), `aircraft` the aircraft and its gear, `deck` the deck, RSD, air and s
 """
 
 from .aircraft import INCH, STATIONS, Aircraft, TireMount, load_aircraft, parse_aircraft, validate_aircraft
-from .deck import Deck, load_deck, parse_deck, validate_deck
-from .schema import REQUIRED, ParameterError, check_section, check_value, read_toml, tomllib
+from .deck import MAX_WIND_SPEED, Deck, load_deck, parse_deck, validate_deck
+from .schema import (
+    REQUIRED,
+    ParameterError,
+    check_section,
+    check_value,
+    finite_number,
+    integer,
+    read_toml,
+    short_repr,
+    tomllib,
+)
 
 __all__ = [
     "INCH",
+    "MAX_WIND_SPEED",
     "REQUIRED",
     "STATIONS",
     "Aircraft",
@@ -19,11 +30,14 @@ __all__ = [
     "TireMount",
     "check_section",
     "check_value",
+    "finite_number",
+    "integer",
     "load_aircraft",
     "load_deck",
     "parse_aircraft",
     "parse_deck",
     "read_toml",
+    "short_repr",
     "tomllib",
     "validate_aircraft",
     "validate_deck",

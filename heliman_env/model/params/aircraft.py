@@ -10,7 +10,7 @@ metres in the castor frame. Derived constants (static loads) are computed here o
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import astuple, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -18,7 +18,7 @@ import numpy as np
 
 from ..layout import MAX_LOCK_ANGLES, MAX_TIRES, N_STATIONS
 from ..tire import TIRE_TYPES, SmileyHorneTire
-from .schema import REQUIRED, ParameterError, check_section, read_toml
+from .schema import REQUIRED, ParameterError, check_section, read_toml, short_repr
 
 INCH = 0.0254
 STATIONS = ("main_left", "main_right", "tail")
@@ -262,8 +262,16 @@ def parse_aircraft(data: dict[str, Any], source: str = "<aircraft>", gravity: fl
         raise ParameterError(f"{source}: {len(tires_raw)} tires given; at most {MAX_TIRES} (dual at each station)")
     cm_from_pivot = (-castor["cm_aft_of_pivot"], 0.0)
     mounts = []
+    names: dict[str, int] = {}
     for k, traw in enumerate(tires_raw):
         t = check_section(source, f"tires[{k}]", traw, _TIRE)
+        if not t["name"].isidentifier():
+            raise ParameterError(f"{source}: tires[{k}].name = {short_repr(t['name'])} is invalid: a name of letters, "
+                                 "digits and underscores (it names the history.csv columns <name>_fz, ...)")
+        if t["name"] in names:
+            raise ParameterError(f"{source}: tires[{k}].name = {t['name']!r} is the name of tires[{names[t['name']]}] "
+                                 "too: every tire needs its own name (it names the history.csv columns)")
+        names[t["name"]] = k
         if t["station"] not in STATIONS:
             raise ParameterError(
                 f"{source}: tires[{k}].station = {t['station']!r} is invalid: allowed {list(STATIONS)}")
@@ -326,6 +334,17 @@ def validate_aircraft(a: Aircraft, gravity: float = 9.81) -> None:
         v = getattr(a, name)
         if not (math.isfinite(v) and v > 0):
             raise ParameterError(f"{src}: {name} = {v!r} is invalid: must be positive")
+    seen = [t.name for t in a.tires]
+    duplicates = sorted({n for n in seen if seen.count(n) > 1})
+    if duplicates:
+        raise ParameterError(f"{src}: tire name {duplicates[0]!r} is given to {seen.count(duplicates[0])} tires: every "
+                             "tire needs its own name")
+    if not 0.0 < a.outline_nose < a.outline_length:
+        raise ParameterError(f"{src}: outline.nose_ahead_of_cm = {a.outline_nose!r} is invalid: the c.m. must lie "
+                             f"inside the folded outline, 0 < nose_ahead_of_cm < outline.length = {a.outline_length!r}")
+    if not abs(a.kingpin_inclination) < math.pi / 2:
+        raise ParameterError(f"{src}: castor.kingpin_inclination_deg = {math.degrees(a.kingpin_inclination)!r} is "
+                             "invalid: must lie strictly between -90 and 90")
     for name in ("probe_soft_stiffness", "probe_stiffness", "probe_damping", "probe_clearance"):
         v = getattr(a, name)
         if any(not (math.isfinite(c) and c > 0) for c in v):
@@ -337,14 +356,19 @@ def validate_aircraft(a: Aircraft, gravity: float = 9.81) -> None:
         raise ParameterError(f"{src}: no tail tire: the castor assembly needs at least one")
     loads = a.static_tire_loads(gravity)
     for tire, load in zip(a.tires, loads):
-        if load <= 0:
+        if not load > 0:  # also NaN, from a degenerate gear
             raise ParameterError(
                 f"{src}: tire {tire.name!r} gets a static load of {load:.1f} N: the c.m. lies outside the "
                 "support triangle of the gear; move the gear or the c.m. so that every station carries load")
-        if load > tire.tire.max_load():
+        if not load <= tire.tire.max_load():
             raise ParameterError(
                 f"{src}: tire {tire.name!r} static load {load:.0f} N is outside the Smiley-Horne range "
                 f"(at most {tire.tire.max_load():.0f} N for this tire, d_z/2r <= 0.2)")
+        state = tire.tire.at_load(float(load))
+        if not all(math.isfinite(v) and v > 0 for v in astuple(state)):
+            raise ParameterError(
+                f"{src}: tire {tire.name!r} ({tire.tire.width} m x {tire.tire.radius} m at {load:.0f} N) gives "
+                "non-finite or non-positive Smiley-Horne properties: check its width, radius and pressures")
 
 
 def load_aircraft(name_or_path: str | Path = "sh60b") -> Aircraft:

@@ -8,7 +8,12 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from .. import free_region
 from .schema import REQUIRED, ParameterError, check_section, read_toml
+
+MAX_WIND_SPEED = 60.0
+"""m/s (about 117 kn): the largest mean wind, and ship speed, accepted anywhere (scenario files, conditions,
+reset options, deck files); far beyond any deck-handling limit, well inside what the model integrates."""
 
 
 @dataclass(frozen=True)
@@ -51,6 +56,16 @@ class Deck:
         new = replace(self, **changes)
         validate_deck(new)
         return new
+
+    def contains(self, x: float, y: float) -> bool:
+        """True if the point (deck frame, m) lies in the free region: on the deck or in the hangar."""
+        return bool(free_region.contains(x, y, self.deck_x[0], self.deck_y[0], self.deck_y[1], self.hangar_door_x,
+                                         self.hangar_back_x, self.hangar_width / 2))
+
+    def region_text(self) -> str:
+        """The free region in words, for error messages."""
+        return (f"the deck x in [{self.deck_x[0]}, {self.hangar_door_x}], y in [{self.deck_y[0]}, {self.deck_y[1]}], "
+                f"or the hangar x in ({self.hangar_door_x}, {self.hangar_back_x}], |y| <= {self.hangar_width / 2}")
 
 
 _DECK_TOP = {"name": ("str", REQUIRED), "notes": ("str", "")}
@@ -156,6 +171,8 @@ def parse_deck(data: dict[str, Any], source: str = "<deck>") -> Deck:
 
 
 def validate_deck(d: Deck) -> None:
+    """Physical checks beyond the types: ordered ranges, the RSD home on its track, a hangar that fits the
+    deck, positive friction (the tire side-force ratio divides by it), the stow pose inside the free region."""
     src = d.source or "<deck>"
     for name in ("rsd_travel_x", "rsd_travel_y", "deck_x", "deck_y"):
         lo, hi = getattr(d, name)
@@ -166,10 +183,35 @@ def validate_deck(d: Deck) -> None:
     if d.hangar_back_x <= d.hangar_door_x:
         raise ParameterError(f"{src}: hangar_back_x = {d.hangar_back_x} must lie beyond hangar_door_x = "
                              f"{d.hangar_door_x}")
-    for name in ("friction", "rolling_resistance", "rsd_max_force", "float_time_constant", "gravity"):
+    if not d.deck_x[0] < d.hangar_door_x <= d.deck_x[1]:
+        raise ParameterError(f"{src}: geometry.hangar_door_x = {d.hangar_door_x} is invalid: the hangar face must lie "
+                             f"on the deck, deck_x[0] < hangar_door_x <= deck_x[1] (deck_x = {list(d.deck_x)})")
+    if not (d.deck_y[0] < -d.hangar_door_width / 2 and d.hangar_door_width / 2 < d.deck_y[1]):
+        raise ParameterError(f"{src}: geometry.hangar_door_width = {d.hangar_door_width} is invalid: the door (centred "
+                             f"on y = 0) must fit between the deck edges deck_y = {list(d.deck_y)}")
+    if d.hangar_door_width > d.hangar_width:
+        raise ParameterError(f"{src}: geometry.hangar_door_width = {d.hangar_door_width} is invalid: at most "
+                             f"hangar_width = {d.hangar_width}")
+    for name in ("friction", "friction_wet", "rolling_smoothing", "axle_radius", "rsd_max_force",
+                 "float_time_constant", "gravity"):
         v = getattr(d, name)
-        if not (math.isfinite(v) and v >= 0):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ParameterError(f"{src}: {name} = {v!r} is invalid: must be positive (the model divides by it)")
+    for name in ("rolling_resistance", "axle_friction", "air_density"):
+        v = getattr(d, name)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
             raise ParameterError(f"{src}: {name} = {v!r} is invalid: must be zero or positive")
+    if not math.hypot(*d.ship_velocity) <= MAX_WIND_SPEED:
+        raise ParameterError(f"{src}: ship.velocity = {list(d.ship_velocity)} is invalid: at most {MAX_WIND_SPEED} m/s")
+    for name in ("roll_amplitude", "pitch_amplitude"):
+        amplitudes = getattr(d, name)
+        if not all(math.isfinite(a) and abs(a) < math.pi / 2 for a in amplitudes):
+            raise ParameterError(f"{src}: deck_motion.{name}_deg = {[math.degrees(a) for a in amplitudes]} is invalid: "
+                                 "amplitudes must lie strictly between -90 and 90 deg")
+    x, y, heading = d.stow_pose
+    if not (all(math.isfinite(v) for v in d.stow_pose) and d.contains(x, y)):
+        raise ParameterError(f"{src}: geometry.stow_pose = [{x}, {y}, {math.degrees(heading)}] is invalid: the c.m. "
+                             f"must lie inside the free region ({d.region_text()})")
 
 
 def load_deck(name_or_path: str | Path = "frigate") -> Deck:
