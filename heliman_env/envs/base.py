@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import inspect
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -12,7 +13,8 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
-from .core import TaskCore
+from ..model.params import ParameterError, short_repr
+from .core import TaskCore, check_seed
 from .docs import env_docstring
 from .observation import OBS_BOUND
 from .registry import ENV_CLASSES, TASKS, Task
@@ -24,6 +26,18 @@ def _spaces(core: TaskCore) -> tuple[spaces.Box, spaces.Box]:
     obs = spaces.Box(-OBS_BOUND, OBS_BOUND, shape=(core.obs_dim,), dtype=np.float32)
     act = spaces.Box(-1.0, 1.0, shape=(core.action_dim,), dtype=np.float32)
     return obs, act
+
+
+ENV_ARGUMENTS = tuple(n for n in inspect.signature(TaskCore).parameters if n not in ("task", "num_envs"))
+
+
+def _core(task: Task, num_envs: int, kwargs: dict[str, Any]) -> TaskCore:
+    """The task core of an env; an unknown argument is a ParameterError naming the allowed ones."""
+    unknown = sorted(set(kwargs) - set(ENV_ARGUMENTS), key=str)
+    if unknown:
+        raise ParameterError(f"{task.env_id}: unknown argument {short_repr(unknown[0])}; allowed: "
+                             f"render_mode, {', '.join(ENV_ARGUMENTS)}")
+    return TaskCore(task, num_envs, **{**task.defaults, **kwargs})
 
 
 def _single_info(info: dict[str, np.ndarray], i: int) -> dict[str, Any]:
@@ -51,13 +65,16 @@ class HeliManEnv(gym.Env):
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode={render_mode!r}: allowed {self.metadata['render_modes']} or None")
+            raise ParameterError(f"render_mode={short_repr(render_mode)}: allowed {self.metadata['render_modes']} "
+                                 "or None")
         self.render_mode = render_mode
-        self.core = TaskCore(self.task, 1, **{**self.task.defaults, **kwargs})
+        self.core = _core(self.task, 1, kwargs)
         self.observation_space, self.action_space = _spaces(self.core)
         self._renderer = None
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        seed = check_seed(seed)
+        options = self.core.check_reset_options(options)  # before the generator is re-seeded
         super().reset(seed=seed)
         ids = np.array([0])
         self.core.rngs[0] = self.np_random  # Gymnasium's generator (re-created when a seed is given)
@@ -68,10 +85,14 @@ class HeliManEnv(gym.Env):
         return self.core.buf["obs"][0].copy(), _single_info(self.core.info_arrays(), 0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        a = np.asarray(action)
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(f"action {short_repr(action)}: expected {self.action_space.shape} numbers "
+                                 f"{list(self.core.action_names)} in [-1, 1]") from None
         if a.shape != self.action_space.shape:
-            raise ValueError(f"action of shape {a.shape}: expected {self.action_space.shape} "
-                             f"{list(self.core.action_names)} in [-1, 1]")
+            raise ParameterError(f"action of shape {a.shape}: expected {self.action_space.shape} "
+                                 f"{list(self.core.action_names)} in [-1, 1]")
         self.core.step(a.reshape(1, -1))
         b = self.core.buf
         info = _single_info(self.core.info_arrays(), 0)
@@ -124,12 +145,13 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode={render_mode!r}: allowed {self.metadata['render_modes']} or None")
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+            raise ParameterError(f"render_mode={short_repr(render_mode)}: allowed {self.metadata['render_modes']} "
+                                 "or None")
+        if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be a positive integer")
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
-        self.core = TaskCore(self.task, self.num_envs, **{**self.task.defaults, **kwargs})
+        self.core = _core(self.task, self.num_envs, kwargs)
         self.single_observation_space, self.single_action_space = _spaces(self.core)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -137,23 +159,38 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
         self._renderer = None
 
     def reset(self, *, seed: int | list[int] | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
-        super().reset(seed=seed if isinstance(seed, int) or seed is None else None)
+        """Reset all envs, or those of options["reset_mask"] (a bool array of shape (num_envs,)); seed: None,
+        an integer (env i gets seed + i) or one integer or None per env."""
+        seeds = self._check_seeds(seed)
         ids = self._all
+        if options is not None and not isinstance(options, dict):
+            raise ParameterError(f"reset options={short_repr(options)}: expected a dict")
         if options and "reset_mask" in options:
             options = dict(options)
-            ids = np.flatnonzero(np.asarray(options.pop("reset_mask"), dtype=bool))
-        if isinstance(seed, (list, tuple)):
-            if len(seed) != self.num_envs:
-                raise ValueError(f"{len(seed)} seeds given for {self.num_envs} envs")
+            mask = np.asarray(options.pop("reset_mask"))
+            if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+                raise ParameterError(f"reset option reset_mask of dtype {mask.dtype} and shape {mask.shape}: expected "
+                                     f"a bool array of shape ({self.num_envs},)")
+            ids = np.flatnonzero(mask)
+        options = self.core.check_reset_options(options)  # before any generator is re-seeded
+        super().reset(seed=seeds if isinstance(seeds, int) else None)
+        if isinstance(seeds, list):
             for i in ids:
-                if seed[i] is not None:
-                    self.core.seed(seed[i], np.array([i]))
-        elif seed is not None:
+                if seeds[i] is not None:
+                    self.core.seed(seeds[i], np.array([i]))
+        elif seeds is not None:
             for i in ids:  # env i gets seed + i, also under a reset_mask (as SyncVectorEnv does)
-                self.core.seed(seed + int(i), np.array([i]))
+                self.core.seed(seeds + int(i), np.array([i]))
         self.core.reset_envs(ids, options)
         self.core.observe_reset(ids)
         return self.core.buf["obs"].copy(), self._vector_info(self.core.info_arrays())
+
+    def _check_seeds(self, seed: Any) -> int | list[int | None] | None:
+        if isinstance(seed, (list, tuple, np.ndarray)):
+            if len(seed) != self.num_envs:
+                raise ParameterError(f"{len(seed)} seeds given for {self.num_envs} envs")
+            return [check_seed(s, f"seed[{i}]") for i, s in enumerate(seed)]
+        return check_seed(seed)
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         core = self.core

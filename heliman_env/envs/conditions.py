@@ -17,11 +17,28 @@ from typing import Any
 
 import numpy as np
 
-from ..model.params import ParameterError, read_toml
-from ..model.params.schema import tomllib
+from ..model.params import MAX_WIND_SPEED, ParameterError, finite_number, read_toml, short_repr
+from ..model.params.schema import parse_toml_text
 
 RANDOMISATION_KEYS = ("friction", "rolling_resistance", "mass_scale", "cg_offset_x", "cg_offset_y")
 """In their draw order."""
+RANGE_LIMITS: dict[str, tuple[float, float, bool]] = {
+    # key: (low, high, low excluded): what each range may span. The randomised parameters are also checked
+    # at their box's corners against the aircraft and deck files' own checks when an env is built.
+    "wind_speed": (0.0, MAX_WIND_SPEED, False),
+    "wind_direction_deg": (-360.0, 360.0, False),
+    "gust_period_factor": (0.0, 100.0, True),
+    "gust_amplitude_factor": (0.0, 10.0, False),
+    "roll_amplitude_deg": (0.0, 89.0, False),
+    "pitch_amplitude_deg": (0.0, 89.0, False),
+    "roll_period_s": (0.0, 1e4, True),
+    "pitch_period_s": (0.0, 1e4, True),
+    "friction": (0.0, math.inf, True),
+    "rolling_resistance": (0.0, math.inf, False),
+    "mass_scale": (0.0, math.inf, True),
+    "cg_offset_x": (-math.inf, math.inf, False),
+    "cg_offset_y": (-math.inf, math.inf, False),
+}
 _RANGE_KEYS = ("wind_speed", "wind_direction_deg", "gust_period_factor", "gust_amplitude_factor",
                "roll_amplitude_deg", "roll_period_s", "pitch_amplitude_deg", "pitch_period_s")
 _KEYS = ("description", "like", "mixture", "gust_periods_s", "gust_amplitude", "randomisation", *_RANGE_KEYS)
@@ -40,11 +57,20 @@ class Randomisation:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any] | None, where: str = "randomisation") -> Randomisation:
+        if data is not None and not isinstance(data, dict):
+            raise ParameterError(f"{where} = {short_repr(data)}: expected a dict of (low, high) ranges, keys "
+                                 f"{list(RANDOMISATION_KEYS)}")
         data = dict(data or {})
-        unknown = sorted(set(data) - set(RANDOMISATION_KEYS))
+        unknown = sorted(set(data) - set(RANDOMISATION_KEYS), key=str)
         if unknown:
-            raise ValueError(f"{where} key {unknown[0]!r}: allowed {list(RANDOMISATION_KEYS)}")
-        return cls(**{k: check_range(f"{where} {k}", v) for k, v in data.items()})
+            raise ParameterError(f"{where} key {short_repr(unknown[0])}: allowed {list(RANDOMISATION_KEYS)}")
+        return cls(**{k: check_range(f"{where} {k}", v, k) for k, v in data.items()})
+
+    def checked(self, where: str = "randomisation") -> Randomisation:
+        """These ranges, each checked (for a Randomisation made in code rather than from a dict or file)."""
+        for f in fields(self):
+            check_range(f"{where} {f.name}", getattr(self, f.name), f.name)
+        return self
 
     def merged(self, other: Randomisation) -> Randomisation:
         """These ranges with every range that `other` sets replacing its own."""
@@ -52,16 +78,21 @@ class Randomisation:
                                 else getattr(self, f.name) for f in fields(self)})
 
 
-def check_range(name: str, value: Any) -> Range | None:
-    """A (low, high) pair of finite numbers with low <= high, or None."""
+def check_range(name: str, value: Any, key: str | None = None) -> Range | None:
+    """A (low, high) pair of finite numbers with low <= high, or None; with `key`, also inside the key's
+    RANGE_LIMITS. ParameterError naming `name` otherwise."""
     if value is None:
         return None
-    try:
-        lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}={value!r}: expected a (low, high) pair of numbers") from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-        raise ValueError(f"{name}=({lo}, {hi}): need finite low <= high")
+    if not isinstance(value, (list, tuple, np.ndarray)) or len(value) != 2:
+        raise ParameterError(f"{name} = {short_repr(value)}: expected a (low, high) pair of numbers")
+    lo, hi = (finite_number(v) for v in value)
+    if lo is None or hi is None or not lo <= hi:
+        raise ParameterError(f"{name} = {short_repr(value)}: need finite numbers low <= high")
+    if key is not None and key in RANGE_LIMITS:
+        a, b, open_low = RANGE_LIMITS[key]
+        if (lo <= a if open_low else lo < a) or hi > b:
+            bracket = "(" if open_low else "["
+            raise ParameterError(f"{name} = ({lo!r}, {hi!r}): must lie in {bracket}{a:g}, {b:g}]")
     return (lo, hi)
 
 
@@ -140,48 +171,73 @@ class Condition:
 def _parse(name: str, data: dict[str, Any], raw: dict[str, Any], source: str, seen: tuple[str, ...]) -> Condition:
     where = f"{source}: [{name}]"
     if not isinstance(data, dict):
-        raise ParameterError(f"{where} must be a table")
+        raise ParameterError(f"{where} must be a table, got {short_repr(data)}")
     unknown = sorted(set(data) - set(_KEYS))
     if unknown:
-        raise ParameterError(f"{where}: unknown key {unknown[0]!r}; allowed: {', '.join(_KEYS)}")
+        raise ParameterError(f"{where}: unknown key {short_repr(unknown[0])}; allowed: {', '.join(_KEYS)}")
     if "like" in data:
         base = data["like"]
-        if base not in raw or base in (*seen, name):
-            raise ParameterError(f"{where}: like = {base!r} names no other condition of the file (or a cycle)")
+        if not isinstance(base, str) or base not in raw or base in (*seen, name) or not isinstance(raw[base], dict):
+            raise ParameterError(f"{where}: like = {short_repr(base)} names no other condition of the file (or a "
+                                 "cycle)")
         merged = {k: v for k, v in raw[base].items() if k != "description"}
         merged.update({k: v for k, v in data.items() if k != "like"})
         if "like" in raw[base]:
             return _parse(name, {**merged, "like": raw[base]["like"]}, raw, source, (*seen, name))
         data = merged
-    kw: dict[str, Any] = {"name": name, "description": str(data.get("description", ""))}
+    description = data.get("description", "")
+    if not isinstance(description, str):
+        raise ParameterError(f"{where}: description = {short_repr(description)}: expected a string")
+    kw: dict[str, Any] = {"name": name, "description": description}
     for key in _RANGE_KEYS:
         if key in data:
-            try:
-                kw[key] = check_range(key, data[key])
-            except ValueError as exc:
-                raise ParameterError(f"{where}: {exc}") from None
+            kw[key] = check_range(f"{where}: {key}", data[key], key)
     if "gust_periods_s" in data:
         periods = data["gust_periods_s"]
         if (not isinstance(periods, list) or len(periods) > 3
-                or not all(isinstance(p, (int, float)) and not isinstance(p, bool) and p > 0 for p in periods)):
-            raise ParameterError(f"{where}: gust_periods_s = {periods!r}: up to 3 positive periods, s")
+                or not all(finite_number(p) is not None and p > 0 for p in periods)):
+            raise ParameterError(f"{where}: gust_periods_s = {short_repr(periods)}: up to 3 positive finite periods, s")
         kw["gust_periods_s"] = tuple(float(p) for p in periods)
     if "gust_amplitude" in data:
-        a = data["gust_amplitude"]
-        if isinstance(a, bool) or not isinstance(a, (int, float)) or not (math.isfinite(a) and a >= 0):
-            raise ParameterError(f"{where}: gust_amplitude = {a!r}: a fraction >= 0 of the wind speed")
-        kw["gust_amplitude"] = float(a)
+        a = finite_number(data["gust_amplitude"])
+        if a is None or not 0 <= a <= 1:
+            raise ParameterError(f"{where}: gust_amplitude = {short_repr(data['gust_amplitude'])}: a fraction of the "
+                                 "wind speed, in [0, 1]")
+        kw["gust_amplitude"] = a
     if "randomisation" in data:
-        try:
-            kw["randomisation"] = Randomisation.from_dict(data["randomisation"], "randomisation")
-        except (ValueError, TypeError) as exc:
-            raise ParameterError(f"{where}: {exc}") from None
+        kw["randomisation"] = Randomisation.from_dict(data["randomisation"], f"{where}: randomisation")
     if "mixture" in data:
         names = data["mixture"]
-        if not isinstance(names, list) or not names or any(n not in raw or n == name for n in names):
-            raise ParameterError(f"{where}: mixture = {names!r}: a list of other conditions of the file")
+        if (not isinstance(names, list) or not names
+                or any(not isinstance(n, str) or n not in raw or n in (*seen, name) for n in names)):
+            raise ParameterError(f"{where}: mixture = {short_repr(names)}: a list of other conditions of the file (no "
+                                 "cycle)")
         kw["mixture"] = tuple(_parse(n, raw[n], raw, source, (*seen, name)) for n in names)
-    return Condition(**kw)
+    return check_condition(Condition(**kw), where)
+
+
+def check_condition(c: Condition, where: str | None = None) -> Condition:
+    """A condition's ranges against RANGE_LIMITS, and its strongest gust: the mean wind plus its gusts at
+    their largest must stay within MAX_WIND_SPEED. Returns the condition (ParameterError otherwise)."""
+    where = where or f"condition {c.name!r}"
+    for key in _RANGE_KEYS:
+        check_range(f"{where}: {key}", getattr(c, key), key)
+    c.randomisation.checked(f"{where}: randomisation")
+    if c.wind_speed is not None:
+        peak = c.wind_speed[1] * (1.0 + c.gust_amplitude * c.gust_amplitude_factor[1] * len(c.gust_periods_s))
+        if not peak <= MAX_WIND_SPEED:
+            raise ParameterError(f"{where}: the wind with its gusts reaches {peak:.4g} m/s (wind_speed up to "
+                                 f"{c.wind_speed[1]:g} m/s, gust_amplitude {c.gust_amplitude:g} times up to "
+                                 f"{c.gust_amplitude_factor[1]:g} for each of {len(c.gust_periods_s)} gust periods): "
+                                 f"at most {MAX_WIND_SPEED:g} m/s")
+    for component in c.mixture:
+        check_condition(component, f"{where} (mixture {component.name!r})")
+    return c
+
+
+def leaf_conditions(c: Condition) -> list[Condition]:
+    """The conditions an episode of `c` may draw from: itself, or every component of its mixture."""
+    return [leaf for m in c.mixture for leaf in leaf_conditions(m)] if c.mixture else [c]
 
 
 _PACKAGED: dict[str, Condition] | None = None
@@ -192,22 +248,27 @@ def load_conditions(path: str | Path | None = None) -> dict[str, Condition]:
     global _PACKAGED
     if path is None:
         if _PACKAGED is None:
-            text = (resources.files("heliman_env") / "data" / "conditions.toml").read_text()
-            _PACKAGED = _parse_file(tomllib.loads(text), "conditions.toml")
+            text = (resources.files("heliman_env") / "data" / "conditions.toml").read_text(encoding="utf-8")
+            _PACKAGED = _parse_file(parse_toml_text(text, "conditions.toml"), "conditions.toml")
         return dict(_PACKAGED)
     data, source = read_toml("conditions", path)
     return _parse_file(data, source)
 
 
 def _parse_file(raw: dict[str, Any], source: str) -> dict[str, Condition]:
-    return {name: _parse(name, data, raw, source, ()) for name, data in raw.items()}
+    if not raw:
+        raise ParameterError(f"{source}: no condition: give at least one [NAME] table")
+    try:
+        return {name: _parse(name, data, raw, source, ()) for name, data in raw.items()}
+    except RecursionError:
+        raise ParameterError(f"{source}: like or mixture chains nested too deeply") from None
 
 
 def get_condition(condition: str | Condition, conditions: dict[str, Condition] | None = None) -> Condition:
     """A condition by name (ValueError naming the allowed ones) or the Condition itself."""
     if isinstance(condition, Condition):
-        return condition
+        return check_condition(condition)
     table = conditions if conditions is not None else load_conditions()
-    if condition not in table:
-        raise ValueError(f"disturbance={condition!r}: allowed {list(table)}")
+    if not isinstance(condition, str) or condition not in table:
+        raise ParameterError(f"disturbance={short_repr(condition)}: allowed {list(table)}")
     return table[condition]

@@ -20,6 +20,7 @@ commands only, the castor free and float off throughout.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -28,11 +29,19 @@ from typing import Any
 import numpy as np
 from gymnasium.utils import seeding
 
-from ..model import DEFAULT_DT, Plant, load_aircraft, load_deck
-from ..model.params import Aircraft, Deck
+from ..errors import ResetNeededError
+from ..model import DEFAULT_DT, DT_RANGE, Plant, load_aircraft, load_deck
+from ..model.params import MAX_WIND_SPEED, Aircraft, Deck, ParameterError, finite_number, integer, short_repr
 from . import kernels as K
 from . import quantities as Q
-from .conditions import Condition, EpisodeDisturbance, Randomisation, get_condition, load_conditions
+from .conditions import (
+    Condition,
+    EpisodeDisturbance,
+    Randomisation,
+    get_condition,
+    leaf_conditions,
+    load_conditions,
+)
 from .observation import ObservationSpec, observe
 from .registry import Task
 
@@ -41,6 +50,17 @@ ACTION_SETS = {"full": ("rsd_vx", "rsd_vy", "float", "steer"), "rsd": ("rsd_vx",
 RESET_OPTIONS = ("x", "y", "heading_deg", "castor_deg", "castor_mode", "wind")
 SWITCH_ON, SWITCH_OFF = 0.5, -0.5  # switch positions that ask for on / off; between them the state holds
 MIN_SWITCH_STEPS = 4
+MAX_ANGLE_DEG = 360.0  # reset options heading_deg and castor_deg lie within +-this
+
+
+def check_seed(seed: Any, name: str = "seed") -> int | None:
+    """A seed: None or an integer >= 0 (Python or numpy; not a bool, not a float). ParameterError otherwise."""
+    if seed is None:
+        return None
+    n = integer(seed)
+    if n is None or n < 0:
+        raise ParameterError(f"{name}={short_repr(seed)}: must be None or an integer >= 0 (not a float or a bool)")
+    return n
 
 
 @dataclass(frozen=True)
@@ -75,14 +95,31 @@ class TaskCore:
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
                  actions: str = "full", switch_time: float = 1.0, reward_weights: RewardWeights | dict | None = None,
                  max_episode_steps: int | None = None, parallel: bool = False) -> None:
-        if actions not in ACTION_SETS:
-            raise ValueError(f"actions={actions!r}: allowed {list(ACTION_SETS)}")
+        if not isinstance(actions, str) or actions not in ACTION_SETS:
+            raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ValueError(f"{name}={v!r}: must be a positive number of seconds")
+            if finite_number(v) is None or not v > 0:
+                raise ParameterError(f"{name}={short_repr(v)}: must be a positive number of seconds")
+        if not DT_RANGE[0] <= physics_dt <= DT_RANGE[1]:
+            raise ParameterError(f"physics_dt={physics_dt!r}: the RK4 step must lie in [{DT_RANGE[0]}, "
+                                 f"{DT_RANGE[1]}] s")
         ratio = control_period / physics_dt
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ValueError(f"control_period={control_period} must be a whole multiple of physics_dt={physics_dt}")
+        if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ParameterError(f"control_period={control_period} must be a whole multiple of "
+                                 f"physics_dt={physics_dt}")
+        if integer(num_envs) is None or num_envs < 1:
+            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be a positive integer")
+        if max_episode_steps is not None and (integer(max_episode_steps) is None or max_episode_steps < 1):
+            raise ParameterError(f"max_episode_steps={short_repr(max_episode_steps)}: must be None or an integer >= 1")
+        if not isinstance(parallel, (bool, np.bool_)):
+            raise ParameterError(f"parallel={short_repr(parallel)}: must be True or False")
+        for name, v, cls in (("aircraft", aircraft, Aircraft), ("deck", deck, Deck)):
+            if not isinstance(v, (str, Path, cls)):
+                raise ParameterError(f"{name}={short_repr(v)}: give a packaged name, a .toml path or a {cls.__name__}")
+        if conditions is not None and not isinstance(conditions, (str, Path)):
+            raise ParameterError(f"conditions={short_repr(conditions)}: give a .toml path or None")
+        if not isinstance(disturbance, (str, Condition)):
+            raise ParameterError(f"disturbance={short_repr(disturbance)}: give a condition name or a Condition")
         self.task = task
         self.num_envs = int(num_envs)
         self.control_period = float(control_period)
@@ -94,13 +131,22 @@ class TaskCore:
         self.disturbance = self.condition.name
         if isinstance(randomisation, dict):
             randomisation = Randomisation.from_dict(randomisation)
+        elif isinstance(randomisation, Randomisation):
+            randomisation = randomisation.checked()
+        elif randomisation is not None:
+            raise ParameterError(f"randomisation={short_repr(randomisation)}: give a dict of (low, high) ranges, a "
+                                 "Randomisation or None")
         self.randomisation = randomisation or Randomisation()
+        self._check_randomisation()
         if isinstance(reward_weights, dict):
-            unknown = set(reward_weights) - {f.name for f in fields(RewardWeights)}
+            unknown = sorted(set(reward_weights) - {f.name for f in fields(RewardWeights)}, key=str)
             if unknown:
-                raise ValueError(f"reward_weights key {sorted(unknown)[0]!r}: allowed "
-                                 f"{[f.name for f in fields(RewardWeights)]}")
+                raise ParameterError(f"reward_weights key {short_repr(unknown[0])}: allowed "
+                                     f"{[f.name for f in fields(RewardWeights)]}")
             reward_weights = RewardWeights(**reward_weights)
+        elif reward_weights is not None and not isinstance(reward_weights, RewardWeights):
+            raise ParameterError(f"reward_weights={short_repr(reward_weights)}: give a dict of weights, a "
+                                 "RewardWeights or None")
         self.reward_weights = reward_weights or RewardWeights()
         self.actions = actions
         self.action_names = ACTION_SETS[actions]
@@ -126,18 +172,53 @@ class TaskCore:
         self.float_count = np.zeros(self.num_envs, dtype=np.int64)
         self.lock_count = np.zeros(self.num_envs, dtype=np.int64)
         self.rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.num_envs)]
+        self.needs_reset = np.ones(self.num_envs, dtype=bool)  # stepping an env never reset is an error
         self._all = np.arange(self.num_envs)
         self._randomised = False
         self.start_scale = 1.0  # < 1: start ranges shrunk about their middles (a training-side curriculum)
         self._refresh_scales()
 
     # ------------------------------------------------------------------ configuration
+    def _check_randomisation(self) -> None:
+        """Every randomised parameter checked over its whole box, now rather than at some later draw: the
+        aircraft and the deck built at each corner of the ranges (for every component of a mixture, the
+        condition's ranges merged with this env's) must pass the files' own checks (validate_aircraft,
+        validate_deck: masses, a load in every tire's range, positive friction, ...). The checks are
+        monotonic or bilinear in the parameters, so the corners bound every draw."""
+        for leaf in leaf_conditions(self.condition):
+            r = leaf.randomisation.merged(self.randomisation)
+            where = f"randomisation of {self.condition.name!r}" + (f" ({leaf.name})" if leaf is not self.condition
+                                                                    else "")
+            for k, dx, dy in itertools.product(r.mass_scale or (1.0,), r.cg_offset_x or (0.0,),
+                                               r.cg_offset_y or (0.0,)):
+                try:
+                    a = self.aircraft
+                    if r.mass_scale is not None:
+                        a = a.replace(helicopter_mass=a.helicopter_mass * k,
+                                      helicopter_yaw_inertia=a.helicopter_yaw_inertia * k)
+                    a.with_cg_offset(dx, dy).replace()
+                except ParameterError as exc:
+                    ranges = ", ".join(f"{n} = {getattr(r, n)}" for n in ("mass_scale", "cg_offset_x", "cg_offset_y")
+                                       if getattr(r, n) is not None)
+                    raise ParameterError(f"{where}: {ranges} reach an invalid aircraft at the corner mass_scale = "
+                                         f"{k:g}, cg offset = ({dx:g}, {dy:g}) m: {exc}") from None
+            for mu, rr in itertools.product(r.friction or (self.deck.friction,),
+                                            r.rolling_resistance or (self.deck.rolling_resistance,)):
+                try:
+                    self.deck.replace(friction=mu, rolling_resistance=rr)
+                except ParameterError as exc:
+                    ranges = ", ".join(f"{n} = {getattr(r, n)}" for n in ("friction", "rolling_resistance")
+                                       if getattr(r, n) is not None)
+                    raise ParameterError(f"{where}: {ranges} reach an invalid deck at friction = {mu:g}, "
+                                         f"rolling_resistance = {rr:g}: {exc}") from None
+
     def _config(self) -> np.ndarray:
         w = self.reward_weights
         for f in fields(RewardWeights):
             v = getattr(w, f.name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise ValueError(f"reward_weights {f.name}={v!r}: must be a finite number")
+            if finite_number(v) is None:
+                raise ParameterError(f"reward_weights[{f.name!r}] = {short_repr(v)} is invalid: must be a finite "
+                                     "number")
         cfg = np.zeros(K.NC)
         cfg[K.C_MAX_STEPS] = self.max_episode_steps
         cfg[K.C_HOLD_STEPS] = max(1, round(self.task.hold_time / self.control_period))
@@ -161,8 +242,8 @@ class TaskCore:
     def set_start_scale(self, scale: float) -> None:
         """Shrink every start range about its middle to `scale` of its width (1: the task's distribution),
         for the envs' next resets: a curriculum for training; evaluation and benchmarks use 1."""
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not 0.0 <= scale <= 1.0:
-            raise ValueError(f"start_scale={scale!r}: must be a number in [0, 1]")
+        if finite_number(scale) is None or not 0.0 <= scale <= 1.0:
+            raise ParameterError(f"start_scale={short_repr(scale)}: must be a number in [0, 1]")
         self.start_scale = float(scale)
 
     def _start_range(self, r: tuple[float, float]) -> tuple[float, float]:
@@ -173,18 +254,16 @@ class TaskCore:
 
     def seed(self, seed: int | None, env_ids: np.ndarray) -> None:
         """Seed env i of env_ids with seed + k (k its position), Gymnasium's np_random convention."""
+        seed = check_seed(seed)
         for k, i in enumerate(env_ids):
-            self.rngs[i] = seeding.np_random(None if seed is None else int(seed) + k)[0]
+            self.rngs[i] = seeding.np_random(None if seed is None else seed + k)[0]
 
     # ------------------------------------------------------------------ reset
     def reset_envs(self, env_ids: np.ndarray, options: dict | None = None) -> None:
         """New episodes for env_ids, drawn from each env's own generator (options may pin the start:
         x, y, heading_deg, castor_deg, castor_mode, and the mean wind (wx, wy), deck frame, m/s, without gusts)."""
         start = self.task.start
-        options = dict(options or {})
-        unknown = set(options) - set(RESET_OPTIONS)
-        if unknown:
-            raise ValueError(f"reset option {sorted(unknown)[0]!r}: allowed {sorted(RESET_OPTIONS)}")
+        options = self.check_reset_options(options)
         randomised = False
         for i in env_ids:
             rng = self.rngs[i]
@@ -194,12 +273,12 @@ class TaskCore:
             castor = math.radians(rng.uniform(*self._start_range(start.castor_deg)))
             drawn = self.condition.draw(rng, self.randomisation)
             randomised |= self._apply_parameters(int(i), drawn)
-            x = float(options.get("x", x))
-            y = float(options.get("y", y))
-            heading = math.radians(float(options["heading_deg"])) if "heading_deg" in options else heading
-            castor = math.radians(float(options["castor_deg"])) if "castor_deg" in options else castor
+            x = options.get("x", x)
+            y = options.get("y", y)
+            heading = math.radians(options["heading_deg"]) if "heading_deg" in options else heading
+            castor = math.radians(options["castor_deg"]) if "castor_deg" in options else castor
             mode = 0 if self.actions == "rsd" else start.castor_mode  # the reduced problem: castor free
-            mode = int(options.get("castor_mode", mode))
+            mode = options.get("castor_mode", mode)
             if mode == 1 and self.n_locks:
                 castor = self.aircraft.lock_angles[0] if start.castor_mode == 1 else castor
             self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode)
@@ -215,9 +294,59 @@ class TaskCore:
             self.locked[i] = mode > 0
             self.float_count[i] = 0
             self.lock_count[i] = 0
+            self.needs_reset[i] = False
         self.plant.update_outputs(env_ids)  # the wind in the readout
         if randomised:
             self._refresh_scales()
+
+    def check_reset_options(self, options: Any) -> dict[str, Any]:
+        """Reset options checked before any env is touched: known keys; x, y finite with the c.m. in the deck's
+        free region; heading_deg, castor_deg finite within +-MAX_ANGLE_DEG; castor_mode an integer 0 (free) ..
+        number of lock angles (0 only with actions="rsd"); wind a (wx, wy) pair of finite numbers within
+        MAX_WIND_SPEED. Returns them as plain floats and ints."""
+        if options is None:
+            return {}
+        if not isinstance(options, dict):
+            raise ParameterError(f"reset options={short_repr(options)}: expected a dict with keys "
+                                 f"{list(RESET_OPTIONS)}")
+        unknown = sorted(set(options) - set(RESET_OPTIONS), key=str)
+        if unknown:
+            raise ParameterError(f"reset option {short_repr(unknown[0])}: allowed {sorted(RESET_OPTIONS)}")
+        out: dict[str, Any] = {}
+        for key in ("x", "y", "heading_deg", "castor_deg"):
+            if key in options:
+                v = finite_number(options[key])
+                if v is None:
+                    raise ParameterError(f"reset option {key}={short_repr(options[key])}: must be a finite number")
+                if key.endswith("_deg") and abs(v) > MAX_ANGLE_DEG:
+                    raise ParameterError(f"reset option {key}={v!r}: must lie in [-{MAX_ANGLE_DEG:g}, "
+                                         f"{MAX_ANGLE_DEG:g}]")
+                out[key] = v
+        if "x" in out or "y" in out:  # the pinned c.m. must be on the deck, whatever the other coordinate draws
+            start = self.task.start
+            xs = [out["x"]] if "x" in out else start.x
+            for cx, cy in itertools.product(xs, [out["y"]] if "y" in out else start.y):
+                if not self.deck.contains(cx, cy):
+                    raise ParameterError(f"reset options x={options.get('x')!r}, y={options.get('y')!r}: the c.m. "
+                                         f"must lie in the free region of the deck {self.deck.name!r} "
+                                         f"({self.deck.region_text()})")
+        if "castor_mode" in options:
+            mode = integer(options["castor_mode"])
+            top = 0 if self.actions == "rsd" else self.n_locks
+            if mode is None or not 0 <= mode <= top:
+                allowed = "0 (free): actions='rsd' keeps the castor free" if top == 0 else \
+                    f"an integer 0 (free) to {top} (lock angle k of the aircraft)"
+                raise ParameterError(f"reset option castor_mode={short_repr(options['castor_mode'])}: allowed "
+                                     f"{allowed}")
+            out["castor_mode"] = mode
+        if "wind" in options:
+            w = options["wind"]
+            pair = [finite_number(v) for v in w] if isinstance(w, (list, tuple, np.ndarray)) and len(w) == 2 else None
+            if pair is None or None in pair or math.hypot(*pair) > MAX_WIND_SPEED:
+                raise ParameterError(f"reset option wind={short_repr(w)}: expected (wx, wy), two finite numbers, m/s, "
+                                     f"deck frame, a speed of at most {MAX_WIND_SPEED:g} m/s")
+            out["wind"] = (pair[0], pair[1])
+        return out
 
     def _apply_parameters(self, i: int, drawn: EpisodeDisturbance) -> bool:
         """Set env i's aircraft and deck for the episode (deck motion, randomised parameters); True if the
@@ -248,15 +377,18 @@ class TaskCore:
 
     # ------------------------------------------------------------------ step
     def validate_actions(self, actions: Any) -> np.ndarray:
-        a = np.asarray(actions, dtype=np.float64)
+        expected = f"({self.num_envs}, {self.action_dim}) {list(self.action_names)} in [-1, 1]"
+        try:
+            a = np.asarray(actions, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ParameterError(f"action {short_repr(actions)}: expected numbers of shape {expected}") from None
         if a.shape != (self.num_envs, self.action_dim):
-            raise ValueError(f"action of shape {np.shape(actions)}: expected ({self.num_envs}, {self.action_dim}) "
-                             f"{list(self.action_names)} in [-1, 1]")
+            raise ParameterError(f"action of shape {a.shape}: expected {expected}")
         bad = ~np.isfinite(a)
         if bad.any():
             env, comp = np.argwhere(bad)[0]
-            raise ValueError(f"action component {comp} ({self.action_names[comp]}) of env {env} is {a[env, comp]}: "
-                             "actions must be finite numbers in [-1, 1]")
+            raise ParameterError(f"action component {comp} ({self.action_names[comp]}) of env {env} is "
+                                 f"{a[env, comp]}: actions must be finite numbers in [-1, 1]")
         return np.clip(a, -1.0, 1.0)
 
     def _switch(self, position: np.ndarray, state: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -281,6 +413,10 @@ class TaskCore:
         self.last_actions[:] = a
 
     def step(self, actions: Any) -> None:
+        if self.needs_reset.any():
+            never = np.flatnonzero(self.needs_reset)
+            which = "the env has" if self.num_envs == 1 else f"env(s) {never[:8].tolist()} have"
+            raise ResetNeededError(f"{self.task.env_id}: {which} not been reset: call reset() before step()")
         self.apply_actions(self.validate_actions(actions))
         self.plant.step(self.substeps)
         self._evaluate(self._all, False)
