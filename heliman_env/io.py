@@ -1,17 +1,50 @@
 """Output files written so that nothing is lost or half-written: `atomic_file` (a temporary file renamed onto
-the target), `write_json`, and `RunFolder` (a whole output folder staged and then put in place, never
-overwriting an existing one without force). The bottom of the import graph: standard library only."""
+the target), `write_json`, `check_output_file`, and `RunFolder` (a whole output folder claimed, staged and
+then put in place, never overwriting an existing one without force, never deleting one it does not own).
+The bottom of the import graph: standard library only.
+
+How a RunFolder keeps its promises (OUT is the output folder, all helpers live beside it in its parent):
+
+- The claim: `.OUT.lock`, held with an exclusive `flock` for the whole run. A second run for the same OUT
+  cannot take it and stops before it runs (OutputExistsError naming the holder's pid); the kernel releases
+  the lock when its holder dies, even by kill -9, so a dead run never blocks the next one. The lock file is
+  removed at the end of the run.
+- The staging folder `.OUT.staging-HOST-PID-TOKEN` names its owner. Under the claim, a staging folder of OUT
+  whose owner (same host) is no longer alive is removed: what kill -9 leaves behind.
+- Publishing: OUT's identity (device, inode, or absence) is noted at the claim. If OUT is no longer what it
+  was (someone created or replaced it during the run), it is left untouched: the run's outputs go to
+  `OUT.new-TOKEN` and OutputExistsError says so. Otherwise an absent or empty OUT is replaced by one rename;
+  an existing one (with force) is first renamed to `.OUT.old-DEV-INO`, DEV-INO being the identity of the
+  staging folder about to replace it, then the staging folder is renamed to OUT and the old folder removed.
+- Recovery (at the claim, before anything else): a `.OUT.old-DEV-INO` left by a run killed between the two
+  renames is restored to OUT if OUT is missing (the killed run did not finish, so OUT keeps the previous
+  complete run, as after any failure); removed if OUT is the folder DEV-INO (the replace had finished, only
+  the clean-up was cut short); kept, with a warning, if OUT is some other folder (it may hold someone's data).
+- `--out` must name a folder: `.`, `..`, `/` or any folder that holds the current directory are refused. A
+  symbolic link is followed: the folder it points to is the output folder, the link itself stays.
+"""
 
 from __future__ import annotations
 
 import csv
+import errno
 import json
 import os
+import secrets
 import shutil
+import socket
+import sys
 import tempfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
+
+from .errors import OutputError, OutputExistsError
+
+try:  # POSIX: a lock that the kernel releases when its holder dies
+    import fcntl
+except ImportError:  # pragma: no cover (Windows: an exclusive lock file, removed by its run)
+    fcntl = None
 
 
 def _umask() -> int:
@@ -26,6 +59,12 @@ def _default_mode(path: Path, directory: bool) -> None:
     os.chmod(path, (0o777 if directory else 0o666) & ~_umask())
 
 
+def _output_error(exc: OSError, what: str | Path) -> OutputError:
+    """An OSError on writing outputs as the project's input error, naming the path."""
+    where = exc.filename if exc.filename is not None else what
+    return OutputError(exc.errno or 0, f"cannot write {str(where)!r}: {exc.strerror or exc}", str(where))
+
+
 class atomic_file:
     """Context manager: yields a temporary path next to `path`, renamed onto it on success."""
 
@@ -33,8 +72,11 @@ class atomic_file:
         self.path = Path(path)
 
     def __enter__(self) -> Path:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, name = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            fd, name = tempfile.mkstemp(prefix=f".{self.path.name}.", dir=self.path.parent)
+        except OSError as exc:
+            raise _output_error(exc, self.path) from exc
         os.close(fd)
         self.tmp = Path(name)
         _default_mode(self.tmp, directory=False)
@@ -42,9 +84,26 @@ class atomic_file:
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
         if exc_type is None:
-            os.replace(self.tmp, self.path)
-        else:
-            self.tmp.unlink(missing_ok=True)
+            try:
+                os.replace(self.tmp, self.path)
+            except OSError as err:
+                self.tmp.unlink(missing_ok=True)
+                raise _output_error(err, self.path) from err
+            return
+        self.tmp.unlink(missing_ok=True)
+        if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+            raise _output_error(exc, self.path) from exc
+
+
+def check_output_file(path: str | Path) -> Path:
+    """Check, before any work, that a file can be written at `path` (its folder is made if missing): raises
+    OutputError naming the path otherwise. Nothing is left behind."""
+    p = Path(path)
+    if p.is_dir():
+        raise OutputError(errno.EISDIR, f"cannot write {str(p)!r}: it is a folder; give a file name", str(p))
+    with atomic_file(p) as tmp:
+        tmp.unlink()
+    return p
 
 
 def write_csv(path: Path, columns: Sequence[str], rows: Iterable[Iterable[float]]) -> None:
@@ -68,34 +127,257 @@ def write_json(path: Path, data: dict[str, Any]) -> None:
         tmp.write_text(json.dumps(data, indent=2, sort_keys=True, default=str) + "\n")
 
 
+# ---------------------------------------------------------------------------------------------- run folders
+def _host() -> str:
+    return "".join(c for c in socket.gethostname() if c.isalnum() or c == ".") or "host"
+
+
+def _alive(pid: int) -> bool:
+    """True if a process with this pid exists (on this host)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    except OSError:  # pragma: no cover (an impossible pid)
+        return False
+    return True
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    """(device, inode) of the folder entry at `path` (a link is not followed), None if there is none."""
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return None
+    return (st.st_dev, st.st_ino)
+
+
+def _siblings(path: Path, prefix: str) -> list[Path]:
+    """The entries beside `path` whose names start with `prefix` (no glob: a name may hold * or [)."""
+    return [p for p in path.parent.iterdir() if p.name.startswith(prefix)]
+
+
+def _warn(message: str) -> None:
+    print(f"heliman: warning: {message}", file=sys.stderr)
+
+
+def resolve_output_folder(path: str | Path) -> Path:
+    """The folder a run writes for `--out path`: absolute, a symbolic link followed (the link stays); refuses
+    what cannot be replaced as a whole (the current folder or one holding it, a filesystem root)."""
+    requested = Path(path)
+    if str(path) == "":
+        raise OutputError(errno.EINVAL, "--out '': give an output folder", "")
+    if requested.is_symlink():
+        target = requested.resolve()
+        if not target.exists():
+            raise OutputError(errno.ENOENT, f"--out {str(path)!r} is a symbolic link to {str(target)!r}, which does "
+                                            "not exist: create that folder or give another --out", str(path))
+    else:
+        absolute = Path(os.path.abspath(requested))
+        if absolute.name == "":
+            raise OutputError(errno.EINVAL, f"--out {str(path)!r} is a filesystem root: give a folder inside it",
+                              str(path))
+        parent = absolute.parent
+        target = (parent.resolve() if parent.exists() else parent) / absolute.name
+    cwd = Path.cwd().resolve()
+    if target == cwd or target in cwd.parents:
+        raise OutputError(errno.EINVAL, f"--out {str(path)!r} is the current folder or holds it ({target}): a run "
+                                        "replaces its output folder as a whole; give a new folder, e.g. runs/NAME",
+                          str(path))
+    return target
+
+
 class RunFolder:
-    """An output folder written as a whole: files go to a hidden staging folder that replaces `path` only
-    when the run completes. An existing non-empty folder is kept unless force is given."""
+    """An output folder written as a whole (see the module docstring): `with RunFolder(out, force) as
+    staging:` claims `out`, yields the staging folder to write into and puts it in place when the block
+    completes; after an error nothing of the run is left. An existing non-empty folder is kept unless
+    force is given. Construction already checks the claim and the folder, so a run fails before it starts."""
 
     def __init__(self, path: str | Path, force: bool = False) -> None:
-        self.path = Path(path)
-        if self.path.exists() and not self.path.is_dir():
-            raise FileExistsError(f"output folder {str(self.path)!r} is an existing file: choose another --out")
-        if self.path.exists() and any(self.path.iterdir()) and not force:
-            raise FileExistsError(f"output folder {str(self.path)!r} exists and is not empty: use --force to "
-                                  "overwrite it or choose another --out")
-        self.force = force
+        self.requested = Path(path)
+        self.path = resolve_output_folder(path)
+        self.force = bool(force)
+        self._lock_fd: int | None = None
+        self.staging: Path | None = None
+        self._claim()
+        try:
+            self._recover()
+            self._check()
+        finally:
+            self._release()
+
+    # ---------------------------------------------------------------- the claim
+    @property
+    def lock_path(self) -> Path:
+        return self.path.with_name(f".{self.path.name}.lock")
+
+    def _claim(self) -> None:
+        """Take the lock of the folder (OutputExistsError if another live run holds it)."""
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            for _ in range(100):
+                fd = self._open_lock()
+                if fd is None:
+                    holder = self._holder()
+                    raise OutputExistsError(errno.EBUSY, f"output folder {str(self.path)!r} is being written by "
+                                                         f"another run ({holder}, lock {self.lock_path}): wait for it "
+                                                         "to finish or choose another --out", str(self.path))
+                try:  # the lock file we locked must still be the one at the path (not unlinked by its last owner)
+                    if os.fstat(fd).st_ino == os.stat(self.lock_path).st_ino:
+                        os.ftruncate(fd, 0)
+                        os.write(fd, f"pid {os.getpid()} on {_host()}\n".encode())
+                        self._lock_fd = fd
+                        return
+                except FileNotFoundError:
+                    pass
+                os.close(fd)
+            raise OutputExistsError(errno.EBUSY, f"output folder {str(self.path)!r}: could not take its lock "
+                                                 f"{self.lock_path}", str(self.path))
+        except OutputError:
+            raise
+        except OSError as exc:
+            raise _output_error(exc, self.path) from exc
+
+    def _open_lock(self) -> int | None:
+        """An open, locked descriptor of the lock file, or None if another process holds it."""
+        if fcntl is None:  # pragma: no cover
+            try:
+                return os.open(self.lock_path, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o666)
+            except FileExistsError:
+                return None
+        fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            return None
+        return fd
+
+    def _holder(self) -> str:
+        try:
+            return self.lock_path.read_text().strip() or "unknown pid"
+        except OSError:
+            return "unknown pid"
+
+    def _release(self) -> None:
+        if self._lock_fd is None:
+            return
+        try:
+            self.lock_path.unlink(missing_ok=True)  # while still held: a waiting run then sees a new file
+        finally:
+            os.close(self._lock_fd)
+            self._lock_fd = None
+
+    # ---------------------------------------------------------------- under the claim
+    def _recover(self) -> None:
+        """Finish or undo a replace that a killed run left half done (see the module docstring)."""
+        name, parent = self.path.name, self.path.parent
+        olds = sorted(_siblings(self.path, f".{name}.old-"), key=lambda p: p.stat().st_mtime, reverse=True)
+        legacy = parent / f".{name}.old"  # left by HeliMan-Gym 0.2.0, which did not record the new folder
+        if legacy.is_dir():
+            olds.append(legacy)
+        for old in olds:
+            current = _identity(self.path)
+            tag = old.name[len(f".{name}.old-"):].split("-")
+            new_id = (int(tag[0]), int(tag[1])) if old is not legacy and len(tag) == 2 and all(
+                t.isdigit() for t in tag) else None
+            if current is None:
+                os.rename(old, self.path)
+                _warn(f"restored {self.path} from {old.name}: an earlier run was stopped while replacing it")
+            elif new_id is not None and current == new_id:
+                shutil.rmtree(old, ignore_errors=True)
+            else:
+                _warn(f"{old} holds an earlier folder of {self.path} that an interrupted run left; it is kept: "
+                      "remove it yourself once you have checked it")
+
+    def _check(self) -> None:
+        p = self.path
+        if p.exists() and not p.is_dir():
+            raise OutputExistsError(errno.EEXIST, f"output folder {str(self.requested)!r} is an existing file: "
+                                                  "choose another --out", str(p))
+        if p.is_dir() and any(p.iterdir()) and not self.force:
+            raise OutputExistsError(errno.EEXIST, f"output folder {str(self.requested)!r} exists and is not empty: "
+                                                  "use --force to overwrite it or choose another --out", str(p))
+
+    def _clean_stale(self) -> None:
+        """Remove staging folders of this output folder whose owner (a run on this host) is gone."""
+        prefix = f".{self.path.name}.staging-"
+        for st in _siblings(self.path, prefix):
+            host, _, rest = st.name[len(prefix):].rpartition("-")[0].rpartition("-")
+            pid = rest if rest.isdigit() else ""
+            if st.is_dir() and host == _host() and pid and not _alive(int(pid)):
+                shutil.rmtree(st, ignore_errors=True)
 
     def __enter__(self) -> Path:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.staging = Path(tempfile.mkdtemp(prefix=f".{self.path.name}.", dir=self.path.parent))
-        _default_mode(self.staging, directory=True)
-        return self.staging
+        self._claim()
+        try:
+            self._recover()
+            self._check()
+            self._clean_stale()
+            self._identity_at_claim = _identity(self.path)
+            for _ in range(100):
+                staging = self.path.with_name(f".{self.path.name}.staging-{_host()}-{os.getpid()}-"
+                                              f"{secrets.token_hex(4)}")
+                try:
+                    staging.mkdir()
+                    break
+                except FileExistsError:
+                    continue
+            self.staging = staging
+        except BaseException as exc:
+            self._release()
+            if isinstance(exc, OSError) and not isinstance(exc, OutputError):
+                raise _output_error(exc, self.path) from exc
+            raise
+        return staging
 
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
-        if exc_type is not None:
-            shutil.rmtree(self.staging, ignore_errors=True)
+        try:
+            if exc_type is not None:
+                shutil.rmtree(self.staging, ignore_errors=True)
+                if isinstance(exc, OSError) and not isinstance(exc, OutputError) and exc.filename is not None \
+                        and str(exc.filename).startswith(str(self.staging)):
+                    raise _output_error(exc, self.path) from exc  # writing the outputs failed (a full disk, ...)
+                return
+            try:
+                self._publish()
+            except OSError as err:
+                if isinstance(err, OutputError):
+                    raise
+                raise _output_error(err, self.path) from err
+        finally:
+            self._release()
+
+    def _publish(self) -> None:
+        assert self.staging is not None
+        p = self.path
+        if _identity(p) != self._identity_at_claim:
+            self._set_aside("was created or replaced by someone else while this run was writing")
+        if self._identity_at_claim is not None and p.is_dir() and any(p.iterdir()):
+            if not self.force:
+                self._set_aside("was filled by someone else while this run was writing")
+            st = os.stat(self.staging)
+            old = p.with_name(f".{p.name}.old-{st.st_dev}-{st.st_ino}")
+            shutil.rmtree(old, ignore_errors=True)
+            os.rename(p, old)
+            os.rename(self.staging, p)
+            shutil.rmtree(old, ignore_errors=True)
             return
-        if self.path.exists():
-            old = self.path.with_name(f".{self.path.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            os.replace(self.path, old)
-            os.replace(self.staging, self.path)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(self.staging, self.path)
+        try:
+            os.rename(self.staging, p)  # onto nothing, or onto an empty folder
+        except OSError as exc:
+            if exc.errno in (errno.EEXIST, errno.ENOTEMPTY):
+                self._set_aside("was filled by someone else while this run was writing")
+            raise
+
+    def _set_aside(self, why: str) -> None:
+        """Leave the output folder alone: move the run's outputs to OUT.new-TOKEN and say so."""
+        assert self.staging is not None
+        aside = self.path.with_name(f"{self.path.name}.new-{secrets.token_hex(4)}")
+        os.rename(self.staging, aside)
+        raise OutputExistsError(errno.EEXIST, f"output folder {str(self.path)!r} {why}: it is left untouched; this "
+                                              f"run's outputs are in {aside}", str(self.path))
