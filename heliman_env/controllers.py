@@ -34,7 +34,14 @@ from typing import Any
 
 import numpy as np
 
+from .errors import HeliManInputError
+
 ENTRY_POINT_GROUP = "heliman.controllers"
+
+
+class ControllerError(HeliManInputError):
+    """A controller cannot be made or set up: an unknown name or option, a missing or bad file (a config, a
+    run folder), a controller that does not fit the task. The message names the controller."""
 
 
 class Controller:
@@ -78,9 +85,9 @@ class RandomController(Controller):
 
     def __init__(self, seed: int = 0, hold: int = 10) -> None:
         if isinstance(hold, bool) or not isinstance(hold, int) or hold < 1:
-            raise ValueError(f"random controller option hold={hold!r}: must be a positive integer")
+            raise ControllerError(f"random controller option hold={hold!r}: must be a positive integer")
         if isinstance(seed, bool) or not isinstance(seed, int):
-            raise ValueError(f"random controller option seed={seed!r}: must be an integer")
+            raise ControllerError(f"random controller option seed={seed!r}: must be an integer")
         self.seed = int(seed)
         self.hold = hold
         self.rng = np.random.default_rng(self.seed)
@@ -124,13 +131,13 @@ def controller_names() -> list[str]:
 def _factory(name: str) -> Any:
     entry = registered().get(name)
     if entry is None:
-        raise ValueError(f"unknown controller {name!r}: use one of {controller_names()} (or, on the command line, "
+        raise ControllerError(f"unknown controller {name!r}: use one of {controller_names()} (or, on the command line, "
                          "path/to/file.py:Class)")
     if isinstance(entry, metadata.EntryPoint):
         try:
             return entry.load()
         except ImportError as exc:
-            raise ValueError(f"controller {name!r} ({entry.value}) cannot be loaded: {exc}; install the project's "
+            raise ControllerError(f"controller {name!r} ({entry.value}) cannot be loaded: {exc}; install the project's "
                              "extra that provides it ([rl] for ppo, [control] for lqr)") from None
     return entry
 
@@ -140,17 +147,21 @@ def load_controller_file(spec: str) -> type[Controller]:
     path_text, _, cls_name = spec.rpartition(":")
     path = Path(path_text).expanduser()
     if not path.is_file():
-        raise ValueError(f"controller file {path_text!r} does not exist (given as {spec!r})")
+        raise ControllerError(f"controller file {path_text!r} does not exist (given as {spec!r})")
     module_name = f"heliman_user_controller_{abs(hash(path.resolve()))}"
     module_spec = importlib.util.spec_from_file_location(module_name, path)
     if module_spec is None or module_spec.loader is None:
-        raise ValueError(f"controller file {path_text!r} cannot be loaded as Python")
+        raise ControllerError(f"controller file {path_text!r} cannot be loaded as Python")
     module = importlib.util.module_from_spec(module_spec)
     sys.modules[module_name] = module
-    module_spec.loader.exec_module(module)
+    try:
+        module_spec.loader.exec_module(module)
+    except SyntaxError as exc:
+        sys.modules.pop(module_name, None)
+        raise ControllerError(f"controller file {path_text!r}: not valid Python: {exc}") from None
     cls = getattr(module, cls_name, None)
     if not (inspect.isclass(cls) and issubclass(cls, Controller)):
-        raise ValueError(f"controller {spec!r}: {cls_name!r} in {path_text} is not a subclass of "
+        raise ControllerError(f"controller {spec!r}: {cls_name!r} in {path_text} is not a subclass of "
                          "heliman_env.controllers.Controller")
     return cls
 
@@ -166,11 +177,38 @@ def _instantiate(factory: Any, label: str, options: dict[str, Any], args: tuple[
             allowed = allowed[len(args):]
             unknown = sorted(set(options) - set(allowed))
             if unknown:
-                raise ValueError(f"controller {label!r}: unknown option {unknown[0]!r}; allowed: {allowed or 'none'}")
+                raise ControllerError(f"controller {label!r}: unknown option {unknown[0]!r}; allowed: "
+                                      f"{allowed or 'none'}")
     try:
         return factory(*args, **options)
+    except HeliManInputError:
+        raise
     except TypeError as exc:
-        raise ValueError(f"controller {label!r}: bad options {options}: {exc}") from None
+        raise ControllerError(f"controller {label!r}: bad options {options}: {exc}") from None
+    except (ValueError, OSError) as exc:  # a bad option value, config file or run folder (see setup_controller)
+        raise ControllerError(f"controller {label!r}: {_reason(exc)}") from exc
+
+
+def _reason(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.strerror:
+        return f"{exc.strerror}: {exc.filename!r}" if exc.filename else exc.strerror
+    return str(exc) or type(exc).__name__
+
+
+def setup_controller(controller: Any, env: Any, label: str) -> None:
+    """Call the controller's setup(env), if it has one. A ValueError or OSError it raises is taken as the
+    controller not fitting the env or a bad file of it (another task's or observation space's policy, a
+    config the task lacks) and becomes a ControllerError naming it; anything else is a bug and propagates."""
+    if not hasattr(controller, "setup"):
+        return
+    try:
+        controller.setup(env)
+    except HeliManInputError:
+        raise
+    except (ValueError, OSError) as exc:
+        task = getattr(getattr(getattr(env, "unwrapped", env), "core", None), "task", None)
+        on = f" on {task.env_id}" if task is not None else ""
+        raise ControllerError(f"controller {label!r} cannot run{on}: {_reason(exc)}") from exc
 
 
 def make_controller(spec: str | type | Any, options: dict[str, Any] | None = None, *,
@@ -182,31 +220,31 @@ def make_controller(spec: str | type | Any, options: dict[str, Any] | None = Non
     options = dict(options or {})
     if isinstance(spec, Controller):
         if options:
-            raise ValueError("options cannot be applied to a controller instance")
+            raise ControllerError("options cannot be applied to a controller instance")
         return spec
     if inspect.isclass(spec):
         if not issubclass(spec, Controller):
-            raise ValueError(f"controller class {spec.__name__!r} is not a subclass of Controller")
+            raise ControllerError(f"controller class {spec.__name__!r} is not a subclass of Controller")
         return _instantiate(spec, spec.__name__, options)
     if not isinstance(spec, str):
         if callable(spec):  # a plain function (obs, info) -> actions, from Python code
             if options:
-                raise ValueError("options cannot be applied to a controller function")
+                raise ControllerError("options cannot be applied to a controller function")
             return spec
-        raise ValueError(f"controller {spec!r}: give a registered name, a Controller class or instance")
+        raise ControllerError(f"controller {spec!r}: give a registered name, a Controller class or instance")
     path, sep, _cls = spec.rpartition(":")
     if sep and path.endswith(".py"):
         if not allow_files:
-            raise ValueError(f"controller {spec!r}: a controller file is allowed on the command line only; "
+            raise ControllerError(f"controller {spec!r}: a controller file is allowed on the command line only; "
                              f"registered names: {controller_names()}")
         return _instantiate(load_controller_file(spec), spec, options)
     name, _, argument = spec.partition(":")
     factory = _factory(name)
     takes = bool(getattr(factory, "takes_argument", False))
     if takes and not argument:
-        raise ValueError(f"controller {name!r} needs an argument: {name}:VALUE (for ppo, the run folder)")
+        raise ControllerError(f"controller {name!r} needs an argument: {name}:VALUE (for ppo, the run folder)")
     if argument and not takes:
-        raise ValueError(f"controller {name!r} takes no argument (got {spec!r})")
+        raise ControllerError(f"controller {name!r} takes no argument (got {spec!r})")
     return _instantiate(factory, spec, options, (argument,) if takes else ())
 
 

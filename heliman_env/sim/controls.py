@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..envs.wrappers import JOYSTICK_DEADBAND, joystick_profile
+from ..errors import HeliManInputError
 
 TIME_TOLERANCE = 1e-9  # s: sampling times this close before a table row count as at the row
 FORMS = {
@@ -31,6 +32,11 @@ FORMS = {
     "probe_force": (("probe_fx", "probe_fy"), ()),
 }
 OPTIONAL_BUTTONS = ("tail_probe",)
+MAX_TABLE_BYTES = 256 * 2**20
+"""Largest control table read (256 MiB: 24 h of 0.1 s rows in any form fits many times)."""
+PROBE_FORCE_FACTOR = 10.0
+"""A probe-force table's forces are at most this many times the deck's RSD force limit (250 kN on the frigate,
+about three times the aircraft's weight): beyond it a table is a typing error, not a study."""
 
 
 def joystick_velocity(jx: ArrayLike, jy: ArrayLike, max_speed_x: ArrayLike, max_speed_y: ArrayLike,
@@ -41,7 +47,7 @@ def joystick_velocity(jx: ArrayLike, jy: ArrayLike, max_speed_x: ArrayLike, max_
     return vx * max_speed_x, vy * max_speed_y
 
 
-class ControlTableError(ValueError):
+class ControlTableError(HeliManInputError):
     """A control table is invalid; the message names the file, row, column and value."""
 
 
@@ -66,18 +72,12 @@ class ControlTable:
         self.path = Path(path)
         if not self.path.is_file():
             raise ControlTableError(f"control table {str(self.path)!r} does not exist")
-        # Rows keep their line number in the file (comment lines start with '#'; blank lines are skipped),
-        # so every error names the line a text editor shows.
-        with open(self.path, newline="") as fh:
-            reader = csv.reader(fh)
-            rows, lines = [], []
-            for r in reader:
-                if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
-                    rows.append(r)
-                    lines.append(reader.line_num)
+        rows, lines = self._read_rows()
         if len(rows) < 2:
             raise ControlTableError(f"{self.path}: needs a header row and at least one data row")
         header = [h.strip() for h in rows[0]]
+        if any(len(h) > 64 for h in header):
+            raise ControlTableError(f"{self.path}: row {lines[0]}: a column name of more than 64 characters")
         if header[0] != "t":
             raise ControlTableError(f"{self.path}: the first column must be 't' (s), got {header[0]!r}")
         if len(set(header)) != len(header):
@@ -100,13 +100,13 @@ class ControlTable:
                 raise ControlTableError(f"{self.path}: row {r} has {len(row)} values, the header {len(header)}")
             for c, text in enumerate(row):
                 try:
-                    v = float(text)
+                    v = float(text) if len(text) <= 64 else math.nan
                 except ValueError:
-                    raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text!r} is not a "
+                    raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text[:40]!r} is not a "
                                             "number") from None
                 if not math.isfinite(v):
-                    raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text!r}: values must "
-                                            "be finite")
+                    raise ControlTableError(f"{self.path}: row {r}, column {header[c]!r}: {text[:40]!r}: values must "
+                                            "be finite numbers (at most 64 characters)")
                 data[k, c] = v
         t = data[:, 0]
         bad = np.flatnonzero(np.diff(t) <= 0)
@@ -119,6 +119,46 @@ class ControlTable:
         self.t = t
         self.continuous = continuous
         self.buttons = tuple(b for b in (*buttons, *OPTIONAL_BUTTONS) if b in self.columns)
+
+    def _read_rows(self) -> tuple[list[list[str]], list[int]]:
+        """The non-comment, non-blank rows with their line numbers in the file (comment lines start with '#'),
+        so every error names the line a text editor shows. The file must be UTF-8 (a byte-order mark is
+        allowed), each field at most csv.field_size_limit() characters."""
+        try:
+            size = self.path.stat().st_size
+            if size > MAX_TABLE_BYTES:
+                raise ControlTableError(f"{self.path}: {size} bytes: a control table is at most {MAX_TABLE_BYTES} "
+                                        "bytes")
+            rows, lines = [], []
+            with open(self.path, newline="", encoding="utf-8-sig") as fh:
+                reader = csv.reader(fh)
+                try:
+                    for r in reader:
+                        if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#"):
+                            rows.append(r)
+                            lines.append(reader.line_num)
+                except csv.Error as exc:
+                    raise ControlTableError(f"{self.path}: row {reader.line_num + 1}: not a CSV row: {exc} (a field is "
+                                            f"at most {csv.field_size_limit()} characters, no NUL bytes)") from None
+        except UnicodeDecodeError as exc:
+            raise ControlTableError(f"{self.path}: not UTF-8 text (byte {exc.start}): control tables must be UTF-8 "
+                                    "CSV") from None
+        except OSError as exc:
+            raise ControlTableError(f"{self.path}: cannot read the control table: {exc.strerror or exc}") from None
+        return rows, lines
+
+    def check_force_limit(self, rsd_max_force: float) -> None:
+        """A probe-force table's forces must stay within PROBE_FORCE_FACTOR times the RSD force limit, N."""
+        if self.form != "probe_force":
+            return
+        limit = PROBE_FORCE_FACTOR * rsd_max_force
+        for name in ("probe_fx", "probe_fy"):
+            values = self.columns[name]
+            k = int(np.argmax(np.abs(values)))
+            if abs(values[k]) > limit:
+                raise ControlTableError(f"{self.path}: column {name!r}: {float(values[k])!r} N at t = "
+                                        f"{float(self.t[k])!r} s is beyond {limit:g} N ({PROBE_FORCE_FACTOR:g} times "
+                                        "the deck's RSD force limit)")
 
     @property
     def end_time(self) -> float:

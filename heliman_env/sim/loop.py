@@ -154,8 +154,14 @@ class TaskStepper:
         return True
 
 
+class StopRun(Exception):
+    """Raised by a hook to end the run after the current control period (the end hooks still run): the
+    recorder raises it when the run goes non-finite."""
+
+
 class Hook:
-    """Called by `run_loop` at the start, after every control period k and at the end (no-ops by default)."""
+    """Called by `run_loop` at the start, after every control period k and at the end (no-ops by default);
+    `start` or `after_step` may raise StopRun to end the run there."""
 
     def start(self, stepper: Stepper) -> None: ...
 
@@ -165,37 +171,49 @@ class Hook:
 
 
 def run_loop(stepper: Stepper, n_steps: int, hooks: Sequence[Hook] = ()) -> int:
-    """Run up to n_steps control periods; returns the number run (fewer when the stepper stops)."""
+    """Run up to n_steps control periods; returns the number run (fewer when the stepper stops or a hook
+    raises StopRun)."""
     stepper.start()
-    for h in hooks:
-        h.start(stepper)
     done = 0
-    for k in range(n_steps):
-        if not stepper.advance(k):
-            break
-        done = k + 1
+    try:
         for h in hooks:
-            h.after_step(stepper, k)
-        if stepper.stopped:
-            break
+            h.start(stepper)
+        for k in range(n_steps):
+            if not stepper.advance(k):
+                break
+            done = k + 1
+            for h in hooks:
+                h.after_step(stepper, k)
+            if stepper.stopped:
+                break
+    except StopRun:
+        pass
     for h in hooks:
         h.end(stepper)
     return done
 
 
 class RecorderHook(Hook):
-    """Samples the plant's history row at the start, every `every` control periods and when a task ends."""
+    """Samples the plant's history row at the start, every `every` control periods and when a task ends.
+    Checks the state every control period: a run that goes non-finite stops there (StopRun), its history
+    holding the rows up to the last finite one and the recorder saying where (`recorder.nonfinite`). Put it
+    first among the hooks, so that no other hook sees the non-finite step."""
 
     def __init__(self, recorder: HistoryRecorder, every: int) -> None:
         self.recorder = recorder
         self.every = int(every)
 
     def start(self, stepper: Stepper) -> None:
-        self.recorder.sample()
+        if not self.recorder.sample():
+            raise StopRun
 
     def after_step(self, stepper: Stepper, k: int) -> None:
-        if (k + 1) % self.every == 0 or stepper.terminated:
-            self.recorder.sample()
+        rec = self.recorder
+        if not rec.state_is_finite():
+            rec.note_nonfinite("the integrated state")
+            raise StopRun
+        if ((k + 1) % self.every == 0 or stepper.terminated) and not rec.sample():
+            raise StopRun
 
 
 class ProgressHook(Hook):

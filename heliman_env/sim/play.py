@@ -11,6 +11,7 @@ form: `heliman simulate SCENARIO --controls OUT/inputs.csv` replays the same tra
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import time
 from collections.abc import Iterable
@@ -19,12 +20,14 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import NonFiniteError
 from ..io import RunFolder
+from ..model.params import ParameterError
 from .controls import ControlCommand, joystick_velocity, write_joystick_table
 from .loop import Hook, PlantStepper, RecorderHook, run_loop
 from .recorder import HistoryRecorder
-from .scenario import load_scenario
-from .simulate import build_plant, print_summary, write_outputs
+from .scenario import check_duration, load_scenario
+from .simulate import build_plant, command_line_record, nonfinite_message, print_summary, write_outputs
 
 
 @dataclass
@@ -126,35 +129,43 @@ class WindowHook(Hook):
 
 def run_play(scenario_name: str, out: str, force: bool = False, duration: float | None = None,
              speed: float = 1.0, scripted_events: Iterable[tuple[float, object]] | None = None,
-             headless: bool = False) -> int:
+             headless: bool = False, command_line: dict[str, Any] | None = None) -> int:
     """Run the interactive session; `scripted_events` (time, pygame event) replace the operator (tests)."""
+    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not (math.isfinite(speed) and speed > 0):
+        raise ParameterError(f"--speed {speed}: must be a positive finite number")
+    scenario = load_scenario(scenario_name)
+    if duration is not None:
+        check_duration(duration, scenario.control_period, "--duration")
     if headless:
         os.environ["SDL_VIDEODRIVER"] = "dummy"
     import pygame
 
     from ..view.render import TopDownRenderer
 
-    if not speed > 0:
-        raise ValueError(f"--speed {speed}: must be positive")
-    scenario = load_scenario(scenario_name)
     with RunFolder(out, force=force) as folder:
         plant = build_plant(scenario)
         renderer = TopDownRenderer(plant.aircraft, plant.deck, render_mode="human", follow=False)
         pygame.init()
         source = JoystickSource(pygame, scenario.initial.tail_probe, sorted(scripted_events or [], key=lambda e: e[0]))
-        rec = HistoryRecorder(plant)
-        n_steps = round((duration if duration is not None else scenario.duration) / scenario.control_period)
+        rec = HistoryRecorder(plant, path=folder / "history.csv")
+        n_steps = max(1, round((duration if duration is not None else scenario.duration) / scenario.control_period))
         window = WindowHook(renderer, source, speed, headless)
         stepper = PlantStepper(plant, source, scenario.control_period)
-        run_loop(stepper, n_steps, [RecorderHook(rec, round(scenario.output_interval / scenario.control_period)),
-                                    window])
+        try:
+            run_loop(stepper, n_steps, [RecorderHook(rec, round(scenario.output_interval / scenario.control_period)),
+                                        window])
+        finally:
+            rec.close()
         renderer.close()
         wall = time.perf_counter() - window.t_wall0
         log = source.log
         write_joystick_table(folder / "inputs.csv", log["t"], log["jx"], log["jy"], log["float_button"],
                              log["steer_button"])
-        h = write_outputs(folder, scenario, plant, rec, wall, plot=True, source_name="play (joystick)")
-    print_summary(scenario, h, wall, out)
+        write_outputs(folder, scenario, plant, rec, wall, plot=True, source_name="play (joystick)",
+                      duration=duration, command_line=command_line)
+    print_summary(scenario, rec, wall, out)
+    if rec.nonfinite is not None:
+        raise NonFiniteError(f"{scenario.source}: {nonfinite_message(rec, f'{out}/history.csv')}")
     # The replay runs the scenario's duration unless told otherwise: give it the session's own length when
     # the session ended early (ESC) or ran for --duration.
     length = len(log["t"]) * scenario.control_period
@@ -165,4 +176,5 @@ def run_play(scenario_name: str, out: str, force: bool = False, duration: float 
 
 
 def run_play_cli(args: argparse.Namespace) -> int:
-    return run_play(args.scenario, args.out, args.force, args.duration, args.speed, headless=args.headless)
+    return run_play(args.scenario, args.out, args.force, args.duration, args.speed, headless=args.headless,
+                    command_line=command_line_record(args))

@@ -7,15 +7,27 @@ for every key). Errors name the file, the field, the value and what is allowed.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from ..envs.registry import task_names
-from ..model.params import ParameterError, check_value, tomllib
+from ..model import DT_RANGE
+from ..model.params import MAX_WIND_SPEED, ParameterError, check_value, read_toml, short_repr
+from ..model.params.schema import key_text
 
 CONTROL_TYPES = ("constant", "table", "controller")
+CONTROL_KEYS = {"constant": ("rsd_velocity", "float"), "table": ("table",), "controller": ("controller", "task")}
+"""The [control] keys each control type uses (besides `type`); any other key would be ignored, so it is an error."""
+CONTROLLER_IGNORES = ("claw_offset", "tire_deflections", "tail_probe")
+"""[initial] keys a controller run cannot honour (the task env starts at rest, claw under the probe, tail
+probe out): an error with control.type = "controller" or `--controller`."""
+MAX_DURATION = 86400.0
+"""s: the longest run (24 h of simulated time); history.csv is streamed to disk, so memory does not grow
+with it, but a run of days is a mistake more often than a study."""
+MAX_ANGLE_DEG = 360.0
 
 
 @dataclass(frozen=True)
@@ -81,7 +93,7 @@ _TOP = {
     "dt": "positive",
     "control_period": "positive",
     "output_interval": "positive",
-    "seed": "nonnegative",
+    "seed": "count",
 }
 _INITIAL = {"x": "float", "y": "float", "heading_deg": "float", "castor_deg": "float", "castor_mode": "str",
             "claw_offset": "vec2", "tire_deflections": "list", "tail_probe": "bool"}
@@ -91,11 +103,22 @@ _CONTROL = {"type": "str", "rsd_velocity": "vec2", "float": "bool", "table": "st
 
 def _table(source: str, name: str, data: Any, schema: dict[str, str]) -> dict[str, Any]:
     if not isinstance(data, dict):
-        raise ParameterError(f"{source}: [{name}] must be a table")
+        raise ParameterError(f"{source}: [{name}] must be a table, got {short_repr(data)}")
     for key in data:
         if key not in schema:
-            raise ParameterError(f"{source}: unknown key {name}.{key}; allowed keys: {', '.join(schema)}")
+            raise ParameterError(f"{source}: unknown key {name}.{key_text(key)}; allowed keys: {', '.join(schema)}")
     return {k: check_value(source, f"{name}.{k}", v, schema[k]) for k, v in data.items()}
+
+
+def check_duration(value: Any, control_period: float, name: str) -> float:
+    """A run duration (`name` says where it came from, for the message): finite, at least one control
+    period and at most MAX_DURATION."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(f"{name} = {short_repr(value)} is invalid: a finite number of seconds")
+    if not control_period <= value <= MAX_DURATION:
+        raise ParameterError(f"{name} = {value!r} is invalid: must lie between one control period ({control_period} s) "
+                             f"and {MAX_DURATION:g} s (24 h of simulated time)")
+    return float(value)
 
 
 def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: Path = Path(".")) -> Scenario:
@@ -109,42 +132,64 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
     wind = _table(source, "wind", data.get("wind", {}), {"velocity": "vec2"})
     ctrl = _table(source, "control", data.get("control", {}), _CONTROL)
     mode_name = init.get("castor_mode", "free")
+    lock = re.fullmatch(r"lock([1-9][0-9]{0,2})?", mode_name)
     if mode_name == "free":
         mode = 0
+    elif lock is not None:
+        mode = int(lock.group(1) or "1")
     elif mode_name.startswith("lock"):
-        try:
-            mode = int(mode_name[4:] or "1")
-        except ValueError:
-            mode = -1
-        if mode < 1:
-            raise ParameterError(f"{source}: initial.castor_mode = {mode_name!r} is invalid: allowed 'free', "
-                                 "'lock1', 'lock2', ... (lock angle k of the aircraft file)")
+        raise ParameterError(f"{source}: initial.castor_mode = {short_repr(mode_name)} is invalid: allowed 'free', "
+                             "'lock1', 'lock2', ... (lock angle k of the aircraft file)")
     else:
-        raise ParameterError(f"{source}: initial.castor_mode = {mode_name!r} is invalid: allowed 'free' or 'lockK'")
+        raise ParameterError(f"{source}: initial.castor_mode = {short_repr(mode_name)} is invalid: allowed 'free' or "
+                             "'lockK'")
+    for key in ("heading_deg", "castor_deg"):
+        if abs(init.get(key, 0.0)) > MAX_ANGLE_DEG:
+            raise ParameterError(f"{source}: initial.{key} = {init[key]!r} is invalid: must lie in "
+                                 f"[-{MAX_ANGLE_DEG:g}, {MAX_ANGLE_DEG:g}]")
+    velocity = wind.get("velocity", (0.0, 0.0))
+    if math.hypot(*velocity) > MAX_WIND_SPEED:
+        raise ParameterError(f"{source}: wind.velocity = {list(velocity)} is invalid: the wind speed must be at most "
+                             f"{MAX_WIND_SPEED:g} m/s")
     ctype = ctrl.get("type", "constant")
     if ctype not in CONTROL_TYPES:
-        raise ParameterError(f"{source}: control.type = {ctype!r} is invalid: allowed {list(CONTROL_TYPES)}")
+        raise ParameterError(f"{source}: control.type = {short_repr(ctype)} is invalid: allowed {list(CONTROL_TYPES)}")
+    ignored = sorted(set(ctrl) - {"type", *CONTROL_KEYS[ctype]})
+    if ignored:
+        raise ParameterError(f"{source}: control.{ignored[0]} is not used with control.type = {ctype!r} (it takes "
+                             f"{', '.join('control.' + k for k in CONTROL_KEYS[ctype])}): remove it or change the type")
+    if ctype == "controller":
+        unused = [k for k in CONTROLLER_IGNORES if k in init]
+        if unused:
+            raise ParameterError(f"{source}: initial.{unused[0]} cannot be honoured with control.type = 'controller' "
+                                 "(the task env starts at rest with the claw under the probe and the tail probe out): "
+                                 "remove it, or drive the scenario with a table or constant commands")
     if ctype == "table" and not ctrl.get("table"):
         raise ParameterError(f"{source}: control.type = 'table' needs control.table = 'FILE.csv'")
     if ctype == "controller" and not ctrl.get("controller"):
         raise ParameterError(f"{source}: control.type = 'controller' needs control.controller = 'NAME'")
     task = ctrl.get("task", "stow")
     if task not in task_names():
-        raise ParameterError(f"{source}: control.task = {task!r} is invalid: allowed {task_names()}")
+        raise ParameterError(f"{source}: control.task = {short_repr(task)} is invalid: allowed {task_names()}")
     dt = top.get("dt", 0.01)
+    if not DT_RANGE[0] <= dt <= DT_RANGE[1]:
+        raise ParameterError(f"{source}: dt = {dt!r} is invalid: the RK4 step must lie in "
+                             f"[{DT_RANGE[0]}, {DT_RANGE[1]}] s")
     period = top.get("control_period", 0.1)
     interval = top.get("output_interval", period)
     for name, value, base, base_name in (("control_period", period, dt, "dt"),
                                          ("output_interval", interval, period, "control_period")):
         ratio = value / base
-        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ParameterError(f"{source}: {name} = {value} must be a whole multiple of {base_name} = {base}")
+    duration = top.get("duration", 60.0)
+    check_duration(duration, period, f"{source}: duration")
     return Scenario(
         name=top.get("name", Path(source).stem),
         description=top.get("description", ""),
         aircraft=top.get("aircraft", "sh60b"),
         deck=top.get("deck", "frigate"),
-        duration=top.get("duration", 60.0),
+        duration=duration,
         dt=dt,
         control_period=period,
         output_interval=interval,
@@ -154,7 +199,7 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
             math.radians(init.get("castor_deg", 0.0)), mode, init.get("claw_offset"),
             tuple(init.get("tire_deflections", ())), init.get("tail_probe", False),
         ),
-        wind=wind.get("velocity", (0.0, 0.0)),
+        wind=velocity,
         control=ControlSpec(ctype, ctrl.get("rsd_velocity", (0.0, 0.0)), ctrl.get("float", False),
                             ctrl.get("table", ""), ctrl.get("controller", ""), task),
         source=source,
@@ -164,20 +209,8 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
 
 def load_scenario(name_or_path: str | Path = "default") -> Scenario:
     """A scenario from a packaged name ("default") or a .toml path."""
-    path = Path(name_or_path)
-    if path.suffix != ".toml":
-        folder = resources.files("heliman_env") / "data" / "scenarios"
-        packaged = folder / f"{name_or_path}.toml"
-        if not packaged.is_file():
-            names = sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
-            raise ParameterError(f"scenario {str(name_or_path)!r} not found: give a .toml path or one of {names}")
+    data, source = read_toml("scenarios", name_or_path)
+    if Path(name_or_path).suffix != ".toml":
         # Paths inside a packaged scenario (control tables) are relative to the packaged folder.
-        return parse_scenario(tomllib.loads(packaged.read_text()), f"scenarios/{name_or_path}.toml",
-                              Path(str(folder)))
-    if not path.is_file():
-        raise ParameterError(f"scenario file {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{path}: not valid TOML: {exc}") from None
-    return parse_scenario(data, str(path), path.parent)
+        return parse_scenario(data, source, Path(str(resources.files("heliman_env") / "data" / "scenarios")))
+    return parse_scenario(data, source, Path(name_or_path).parent)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import math
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -21,14 +22,15 @@ from typing import Any
 import numpy as np
 
 from .._version import __version__
+from ..errors import NonFiniteError
 from ..io import RunFolder, write_json
 from ..model import Plant, load_aircraft, load_deck
-from ..model.params import Aircraft, Deck
+from ..model.params import Aircraft, Deck, ParameterError
 from ..view.plots import plot_history
 from .controls import ControlCommand, ControlTable
 from .loop import ControlSource, Hook, OutcomeHook, PlantStepper, ProgressHook, RecorderHook, TaskStepper, run_loop
 from .recorder import HistoryRecorder
-from .scenario import Scenario, load_scenario
+from .scenario import CONTROLLER_IGNORES, Scenario, check_duration, load_scenario
 
 
 class ConstantSource:
@@ -58,37 +60,74 @@ class TableSource:
 
 def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck | None = None) -> Plant:
     """A one-env plant set to the scenario's initial state and wind (aircraft, deck: override the
-    scenario's files, e.g. a deck with the axle friction of Eq 42 switched on)."""
+    scenario's files, e.g. a deck with the axle friction of Eq 42 switched on). The initial state is checked
+    against the aircraft and deck first: lock angles, one deflection per tire (each within the tire's width),
+    the c.m. on the deck and the claw inside the RSD's travel."""
     aircraft = aircraft or load_aircraft(scenario.resolve(scenario.aircraft))
     deck = deck or load_deck(scenario.resolve(scenario.deck))
     plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)
     s = scenario.initial
+    src = scenario.source
     n_locks = len(aircraft.lock_angles)
     if s.castor_mode > n_locks:
-        raise ValueError(f"{scenario.source}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft "
-                         f"{aircraft.name!r} has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
+        raise ParameterError(f"{src}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft {aircraft.name!r} "
+                             f"has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
     if s.tire_deflections and len(s.tire_deflections) != plant.num_tires:
-        raise ValueError(f"{scenario.source}: initial.tire_deflections has {len(s.tire_deflections)} values, the "
-                         f"aircraft has {plant.num_tires} tires {list(plant.tire_names)} (one value each, m)")
+        raise ParameterError(f"{src}: initial.tire_deflections has {len(s.tire_deflections)} values, the aircraft "
+                             f"has {plant.num_tires} tires {list(plant.tire_names)} (one value each, m)")
+    for tire, d in zip(aircraft.tires, s.tire_deflections):
+        if abs(d) > tire.tire.width:
+            raise ParameterError(f"{src}: initial.tire_deflections: {d!r} m for tire {tire.name!r} is invalid: at most "
+                                 f"the tire's width, {tire.tire.width} m, either way")
+    check_pose_on_deck(src, "initial", s.x, s.y, deck)
     plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode,
                 claw_offset=s.claw_offset, tire_deflections=np.array(s.tire_deflections) if s.tire_deflections else 0.0)
+    claw = plant.claw_position[0]
+    (x0, x1), (y0, y1) = deck.rsd_travel_x, deck.rsd_travel_y
+    if not (x0 <= claw[0] <= x1 and y0 <= claw[1] <= y1):
+        where = "with initial.claw_offset " if s.claw_offset is not None else "under the probe "
+        raise ParameterError(f"{src}: the RSD claw starts {where}at ({claw[0]:.3f}, {claw[1]:.3f}) m, outside its "
+                             f"travel x in [{x0}, {x1}], y in [{y0}, {y1}] of the deck {deck.name!r}: move the initial "
+                             "pose or the claw offset")
     plant.set_wind(*scenario.wind)
     plant.set_tail_probe(s.tail_probe)
     return plant
 
 
-def source_for(scenario: Scenario, controls: str | Path | None = None) -> ControlSource:
-    """The scenario's own control source, or a table file given on the command line."""
+def check_pose_on_deck(source: str, section: str, x: float, y: float, deck: Deck) -> None:
+    """The c.m. (x, y) must lie in the deck's free region (Deck.contains, model/free_region.py)."""
+    if not deck.contains(x, y):
+        raise ParameterError(f"{source}: {section}.x, {section}.y = ({x}, {y}) m is invalid: the c.m. must lie in the "
+                             f"free region of the deck {deck.name!r} ({deck.region_text()})")
+
+
+def check_controller_run(scenario: Scenario, label: str) -> None:
+    """A controller run (`label`: where the controller came from) cannot honour some [initial] keys: refuse a
+    scenario that sets them, rather than ignore them."""
+    s = scenario.initial
+    given = {"claw_offset": s.claw_offset is not None, "tire_deflections": bool(s.tire_deflections),
+             "tail_probe": s.tail_probe}
+    unused = [k for k in CONTROLLER_IGNORES if given[k]]
+    if unused:
+        raise ParameterError(f"{scenario.source}: initial.{unused[0]} cannot be honoured by {label} (the task env "
+                             "starts at rest with the claw under the probe and the tail probe out): remove it from the "
+                             "scenario, or run it with its table or constant commands")
+
+
+def source_for(scenario: Scenario, controls: str | Path | None = None, plant: Plant | None = None) -> ControlSource:
+    """The scenario's own control source, or a table file given on the command line (checked against the
+    plant's RSD, when given: a probe-force table's forces at most PROBE_FORCE_FACTOR times its force limit)."""
     tail = scenario.initial.tail_probe
-    if controls is not None:
-        return TableSource(ControlTable(controls), tail)
     c = scenario.control
-    if c.type == "table":
-        return TableSource(ControlTable(scenario.resolve_path(c.table)), tail)
+    if controls is not None or c.type == "table":
+        table = ControlTable(controls if controls is not None else scenario.resolve_path(c.table))
+        if plant is not None:
+            table.check_force_limit(float(plant.rsd_max_force[0]))
+        return TableSource(table, tail)
     if c.type == "constant":
         return ConstantSource(scenario)
-    raise ValueError(f"{scenario.source}: control.type = {c.type!r} needs a controller: run it with "
-                     "`heliman simulate SCENARIO --controller NAME`")
+    raise ParameterError(f"{scenario.source}: control.type = {c.type!r} needs a controller: run it with "
+                         "`heliman simulate SCENARIO --controller NAME`")
 
 
 class VideoHook(Hook):
@@ -99,8 +138,8 @@ class VideoHook(Hook):
         # Checked before the run, so a missing package costs no simulation time.
         missing = [m for m in ("pygame", "imageio") if importlib.util.find_spec(m) is None]
         if missing:
-            raise ValueError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
-                             "project's [render] extra)")
+            raise ParameterError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
+                                 "project's [render] extra)")
         from ..view.render import TopDownRenderer
 
         self.renderer = TopDownRenderer(plant.aircraft, plant.deck, width=size[0], height=size[1])
@@ -138,31 +177,41 @@ class VideoHook(Hook):
 
 
 def _n_steps(scenario: Scenario, duration: float | None) -> int:
-    return round((duration if duration is not None else scenario.duration) / scenario.control_period)
+    return max(1, round((duration if duration is not None else scenario.duration) / scenario.control_period))
+
+
+def effective_duration(scenario: Scenario, duration: float | None) -> float:
+    """The simulated time a run asks for, s: whole control periods of the duration (--duration or the scenario's)."""
+    return _n_steps(scenario, duration) * scenario.control_period
 
 
 def run_scenario(scenario: Scenario, source: ControlSource | None = None, duration: float | None = None,
                  progress: bool = True, plant: Plant | None = None, video: VideoHook | None = None,
-                 extra_hooks: tuple[Hook, ...] = ()) -> tuple[Plant, HistoryRecorder]:
-    """Run a scenario to its end; returns the plant and the history recorded every output_interval."""
+                 extra_hooks: tuple[Hook, ...] = (), history: Path | None = None) -> tuple[Plant, HistoryRecorder]:
+    """Run a scenario to its end; returns the plant and the history recorded every output_interval (streamed
+    to the file `history` if given). A run that goes non-finite stops there (`recorder.nonfinite` says where)."""
     plant = plant or build_plant(scenario)
-    stepper = PlantStepper(plant, source or source_for(scenario), scenario.control_period)
-    rec = HistoryRecorder(plant)
+    stepper = PlantStepper(plant, source or source_for(scenario, plant=plant), scenario.control_period)
+    rec = HistoryRecorder(plant, path=history)
     n_steps = _n_steps(scenario, duration)
     hooks: list[Hook] = [RecorderHook(rec, round(scenario.output_interval / scenario.control_period))]
     if video is not None:
         hooks.append(video)
     if progress:
         hooks.append(ProgressHook(n_steps, scenario.name))
-    run_loop(stepper, n_steps, [*hooks, *extra_hooks])
+    try:
+        run_loop(stepper, n_steps, [*hooks, *extra_hooks])
+    finally:
+        rec.close()
     return plant, rec
 
 
 def run_controller(scenario: Scenario, controller: str | Any, duration: float | None = None, video: bool = False,
-                   options: dict | None = None, allow_files: bool = False,
+                   options: dict | None = None, allow_files: bool = False, history: Path | None = None,
                    ) -> tuple[Plant, HistoryRecorder, dict[str, Any], VideoHook | None]:
-    """Run the scenario with a controller on the task `scenario.control.task`; returns the plant, its history,
-    the task outcome and the video."""
+    """Run the scenario with a controller on the task `scenario.control.task`; returns the plant, its history
+    (streamed to the file `history` if given), the task outcome and the video."""
+    check_controller_run(scenario, f"the controller {controller!r}")
     s = scenario.initial
     reset_options = {"x": s.x, "y": s.y, "heading_deg": float(np.degrees(s.heading)),
                      "castor_deg": float(np.degrees(s.castor_angle)), "castor_mode": s.castor_mode,
@@ -172,24 +221,47 @@ def run_controller(scenario: Scenario, controller: str | Any, duration: float | 
                           deck=load_deck(scenario.resolve(scenario.deck)), control_period=scenario.control_period,
                           physics_dt=scenario.dt, seed=scenario.seed, reset_options=reset_options,
                           options=options, allow_files=allow_files)
-    rec = HistoryRecorder(stepper.plant)
+    rec = HistoryRecorder(stepper.plant, path=history)
     outcome = OutcomeHook(scenario.control.task, str(controller))
     writer = VideoHook(stepper.plant, f"{scenario.name}: {controller}") if video else None
     hooks: list[Hook] = [RecorderHook(rec, round(scenario.output_interval / scenario.control_period)), outcome]
     if writer is not None:
         hooks.append(writer)
-    run_loop(stepper, _n_steps(scenario, duration), hooks)
+    try:
+        run_loop(stepper, _n_steps(scenario, duration), hooks)
+    finally:
+        rec.close()
     return stepper.plant, rec, outcome.outcome, writer
 
 
+def nonfinite_message(rec: HistoryRecorder, where: str) -> str:
+    """The one-line report of a run that went non-finite (rec.nonfinite is set)."""
+    nf = rec.nonfinite or {}
+    last = nf.get("last_finite_row_t")
+    kept = "no row was finite" if last is None else f"{where} holds the rows up to t = {last:.6g} s"
+    return (f"the run went non-finite at t = {nf.get('t', math.nan):.6g} s ({nf.get('what')} is NaN or infinite): the "
+            f"inputs are outside what the model can integrate; {kept}")
+
+
 def write_outputs(out: Path, scenario: Scenario, plant: Plant, rec: HistoryRecorder, wall: float, plot: bool,
-                  source_name: str, extra_meta: dict | None = None) -> dict[str, np.ndarray]:
-    rec.write_csv(out / "history.csv")
+                  source_name: str, extra_meta: dict | None = None, duration: float | None = None,
+                  command_line: dict[str, Any] | None = None) -> dict[str, np.ndarray]:
+    """history.csv (unless it was streamed there), meta.json and history.png into the folder `out`; returns the
+    history's columns (read back, at most recorder.PLOT_ROWS rows, for a streamed one). `duration`: the
+    --duration override (None: the scenario's); `command_line`: the options the run was started with."""
+    if rec.path is None:
+        rec.write_csv(out / "history.csv")
+    else:
+        rec.close()
     h = rec.to_arrays()
     meta = {
         "heliman_version": __version__,
         "scenario": {k: v for k, v in asdict(scenario).items() if k != "base_dir"},
         "control_source": source_name,
+        "duration": effective_duration(scenario, duration),
+        "duration_from": "--duration" if duration is not None else "scenario",
+        "simulated_time_s": None if rec.last is None else rec.last[0],
+        "rows": rec.count,
         "dt": scenario.dt,
         "control_period": scenario.control_period,
         "output_interval": scenario.output_interval,
@@ -198,46 +270,71 @@ def write_outputs(out: Path, scenario: Scenario, plant: Plant, rec: HistoryRecor
         "deck": plant.deck.source,
         "wall_time_s": wall,
         "columns": rec.columns,
+        "complete": rec.nonfinite is None,
+        **({"command_line": command_line} if command_line is not None else {}),
         **(extra_meta or {}),
     }
+    if rec.nonfinite is not None:
+        meta["stopped"] = {**rec.nonfinite, "reason": "non-finite", "message": nonfinite_message(rec, "history.csv")}
     write_json(out / "meta.json", meta)
-    if plot:
+    if plot and rec.count:
         plot_history(h, plant.tire_names, out / "history.png", title=f"{scenario.name}: {scenario.description}")
     return h
 
 
-def print_summary(scenario: Scenario, h: dict[str, np.ndarray], wall: float, out: str | Path) -> None:
-    peak = np.max(np.hypot(h["probe_fx"], h["probe_fy"])) / 1e3
-    print(f"scenario {scenario.name!r}: {h['t'][-1]:.1f} s simulated in {wall:.2f} s wall -> {out}")
-    print(f"  final pose x = {h['x'][-1]:.3f} m, y = {h['y'][-1]:.3f} m, "
-          f"heading = {np.degrees(h['psi'][-1]):.2f} deg, "
-          f"castor = {np.degrees((h['castor'][-1] + np.pi) % (2 * np.pi) - np.pi):.2f} deg")
-    print(f"  probe force (helicopter frame) at the end: x = {h['probe_fx_h'][-1] / 1e3:.3f} kN, "
-          f"y = {h['probe_fy_h'][-1] / 1e3:.3f} kN; peak |F| = {peak:.2f} kN")
+def print_summary(scenario: Scenario, rec: HistoryRecorder, wall: float, out: str | Path) -> None:
+    """The run's last row and peak probe force (exact, whatever the duration) on stdout."""
+    if rec.last is None:
+        print(f"scenario {scenario.name!r}: no finite row recorded -> {out}")
+        return
+    last = dict(zip(rec.columns, rec.last))
+    print(f"scenario {scenario.name!r}: {last['t']:.1f} s simulated in {wall:.2f} s wall -> {out}")
+    print(f"  final pose x = {last['x']:.3f} m, y = {last['y']:.3f} m, "
+          f"heading = {np.degrees(last['psi']):.2f} deg, "
+          f"castor = {np.degrees((last['castor'] + np.pi) % (2 * np.pi) - np.pi):.2f} deg")
+    print(f"  probe force (helicopter frame) at the end: x = {last['probe_fx_h'] / 1e3:.3f} kN, "
+          f"y = {last['probe_fy_h'] / 1e3:.3f} kN; peak |F| = {rec.peak_probe_force / 1e3:.2f} kN")
+
+
+def command_line_record(args: argparse.Namespace) -> dict[str, Any]:
+    """The parsed command line as meta.json records it (every option, defaults included)."""
+    return {k: v for k, v in sorted(vars(args).items()) if k != "func"}
 
 
 def run_simulate_cli(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
-    if args.duration is not None and not args.duration > 0:
-        raise ValueError(f"--duration {args.duration}: must be positive")
+    if args.duration is not None:
+        check_duration(args.duration, scenario.control_period, "--duration")
     controller = args.controller or (scenario.control.controller if scenario.control.type == "controller" else None)
+    if controller is not None:
+        check_controller_run(scenario, f"--controller {controller}" if args.controller else "a controller")
+    if args.video:
+        missing = [m for m in ("pygame", "imageio") if importlib.util.find_spec(m) is None]
+        if missing:
+            raise ParameterError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
+                                 "project's [render] extra)")
     t0 = time.perf_counter()
     with RunFolder(args.out, force=args.force) as out:
+        history = out / "history.csv"
         if controller is not None:
             plant, rec, outcome, video = run_controller(scenario, controller, args.duration, video=args.video,
-                                                        allow_files=args.controller is not None)
+                                                        allow_files=args.controller is not None, history=history)
             source_name, extra = f"controller:{controller}", {"outcome": outcome}
         else:
             plant = build_plant(scenario)
+            source = source_for(scenario, args.controls, plant=plant)
             video = VideoHook(plant, scenario.name) if args.video else None
-            plant, rec = run_scenario(scenario, source_for(scenario, args.controls), args.duration, plant=plant,
-                                      video=video)
+            plant, rec = run_scenario(scenario, source, args.duration, plant=plant, video=video, history=history)
             source_name, extra = (f"table:{args.controls}" if args.controls else scenario.control.type), None
         wall = time.perf_counter() - t0
-        h = write_outputs(out, scenario, plant, rec, wall, not args.no_plot, source_name, extra_meta=extra)
-        if video is not None:
+        write_outputs(out, scenario, plant, rec, wall, not args.no_plot, source_name, extra_meta=extra,
+                      duration=args.duration, command_line=command_line_record(args))
+        if video is not None and video.frames:
             video.write(out / "animation")
-    print_summary(scenario, h, wall, args.out)
+    print_summary(scenario, rec, wall, args.out)
+    if rec.nonfinite is not None:
+        raise NonFiniteError(f"{scenario.source}: {nonfinite_message(rec, f'{args.out}/history.csv')} (meta.json "
+                             "says so too)")
     if controller is not None:
         result = "success" if outcome["is_success"] else (outcome["failure"] or "not finished")
         print(f"  {outcome['task']} with {controller}: {result} after {outcome['time_s']:.1f} s; peak probe force "

@@ -15,10 +15,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ...errors import NonFiniteError
 from ...model import load_aircraft, load_deck
-from ...model.params import Deck
+from ...model.params import Deck, ParameterError
 from ..scenario import ControlSpec, Scenario, load_scenario
-from ..simulate import build_plant, run_scenario
+from ..simulate import build_plant, nonfinite_message, run_scenario
 
 if TYPE_CHECKING:
     from .checks import Check
@@ -52,7 +53,7 @@ def validation_folder() -> Path:
 def load_case(n: int) -> Scenario:
     """The scenario of validation case n."""
     if n not in CASES:
-        raise ValueError(f"validation case {n}: allowed {list(CASES)}")
+        raise ParameterError(f"validation case {n}: allowed {list(CASES)}")
     return load_scenario(validation_folder() / f"case{n}.toml")
 
 
@@ -89,6 +90,8 @@ def _run(scenario: Scenario, duration: float | None = None, deck: Deck | None = 
     """The history of a scenario run (for `duration` s if given), on `deck` instead of its own if given."""
     plant = build_plant(scenario, deck=deck)
     _, rec = run_scenario(scenario, duration=duration, progress=False, plant=plant)
+    if rec.nonfinite is not None:
+        raise NonFiniteError(f"{scenario.source}: {nonfinite_message(rec, 'its history')}")
     return rec.to_arrays()
 
 

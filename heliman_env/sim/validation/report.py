@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..._version import __version__
 from ...io import atomic_file, write_columns_csv, write_json
+from ...model.params import ParameterError
 from ...view.plots import plot_paper_figures
 from .cases import AXLE_FRICTION_MU, CASES, TITLES, CaseResult, History
 from .discussion import discussion_values
@@ -92,26 +93,29 @@ def write_summary(folder: Path, results: list[CaseResult], rows: list[Verificati
 
 # ------------------------------------------------------------------------------------------------ page
 def template_folder() -> Path:
-    """The folder of the page templates; ValueError naming what is missing when it is incomplete."""
+    """The folder of the page templates; ParameterError naming what is missing when it is incomplete."""
     folder = TEMPLATE_DIR
     if not folder.is_dir():
-        raise ValueError(f"--docs needs the page templates, and their folder {folder} does not exist (they "
+        raise ParameterError(f"--docs needs the page templates, and their folder {folder} does not exist (they "
                          "are in the source repository's docs/templates/validation, not in an installed "
                          "package); without --docs the runs still go to --out")
     missing = [name for name in TEMPLATES if not (folder / name).is_file()]
     if missing:
-        raise ValueError(f"--docs: page templates missing in {folder}: {', '.join(missing)}")
+        raise ParameterError(f"--docs: page templates missing in {folder}: {', '.join(missing)}")
     return folder
 
 
 def render(name: str, values: dict[str, object]) -> str:
     """Template `name` with its placeholders filled (the file's final newline dropped)."""
     path = template_folder() / name
-    text = path.read_text().removesuffix("\n")
+    try:
+        text = path.read_text(encoding="utf-8").removesuffix("\n")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"template {path}: cannot be read as UTF-8 text: {exc}") from None
     try:
         return text.format_map(values)
-    except KeyError as exc:
-        raise ValueError(f"template {path}: no value for the placeholder {exc}") from None
+    except (KeyError, ValueError, IndexError) as exc:
+        raise ParameterError(f"template {path}: no value or a bad format for the placeholder {exc}") from None
 
 
 def _cell(text: str) -> str:
