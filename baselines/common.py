@@ -9,7 +9,6 @@ dict (SI)."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -17,11 +16,8 @@ from typing import Any
 import numpy as np
 
 from heliman_env.controllers import Controller
-
-try:
-    import tomllib
-except ModuleNotFoundError:  # Python 3.10
-    import tomli as tomllib  # type: ignore[no-redef]
+from heliman_env.model.params import ParameterError, finite_number, short_repr
+from heliman_env.model.params.schema import read_toml_file
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
@@ -146,23 +142,37 @@ def load_config(path: str | Path | None, default_name: str, section: str | None 
         p = CONFIG_DIR / f"{p.name}.toml"
     if not p.exists():
         raise FileNotFoundError(f"controller config {str(path)!r} not found")
-    with open(p, "rb") as fh:
-        data = tomllib.load(fh)
+    data = read_toml_file(p, "controller config")  # ParameterError naming the file: bad TOML, not UTF-8, ...
     if section is not None:
         data = data.get(section, {})
+        if not isinstance(data, dict):
+            raise ParameterError(f"{p}: [{section}] must be a table, got {short_repr(data)}")
     return data
 
 
 def build_dataclass(cls: type, values: dict[str, Any], where: str) -> Any:
+    """cls(**values), each value of the kind of its field's default (a finite number for a number, a bool for a
+    bool, a string for a string); ParameterError naming `where` and the key otherwise."""
+    if not isinstance(values, dict):
+        raise ParameterError(f"{where}: expected a table of settings, got {short_repr(values)}")
     names = {f.name for f in fields(cls)}
-    unknown = sorted(set(values) - names)
+    unknown = sorted(set(values) - names, key=str)
     if unknown:
-        raise ValueError(f"{where}: unknown key {unknown[0]!r}; allowed: {sorted(names)}")
+        raise ParameterError(f"{where}: unknown key {short_repr(unknown[0])}; allowed: {sorted(names)}")
     out = cls(**values)
     for f in fields(cls):
-        v = getattr(out, f.name)
-        if isinstance(v, float) and not math.isfinite(v):
-            raise ValueError(f"{where}: {f.name}={v!r} must be finite")
+        v, default = getattr(out, f.name), f.default
+        if isinstance(default, bool):
+            ok = isinstance(v, bool)
+        elif isinstance(default, (int, float)):
+            ok = finite_number(v) is not None
+        elif isinstance(default, str):
+            ok = isinstance(v, str)
+        else:
+            ok = True
+        if not ok:
+            raise ParameterError(f"{where}: {f.name}={short_repr(v)} must be {type(default).__name__}"
+                                 + (" (a finite number)" if isinstance(default, (int, float)) else ""))
     return out
 
 

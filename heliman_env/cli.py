@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+
+from .errors import HeliManInputError
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -89,14 +92,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+TRACEBACK_VARIABLE = "HELIMAN_TRACEBACK"
+"""Set to 1 to get the traceback of an input error too (debugging)."""
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run one subcommand. The project's input errors (HeliManInputError: a bad file, option, value or output
+    folder, a run gone non-finite) are one line on stderr and exit status 2; anything else is a bug and keeps
+    its traceback. Ctrl-C is exit status 130."""
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, FileExistsError) as exc:
-        print(f"heliman {args.command}: error: {exc}", file=sys.stderr)
+    except HeliManInputError as exc:
+        if os.environ.get(TRACEBACK_VARIABLE, "") not in ("", "0"):
+            raise
+        message = " ".join(str(exc).split()) or type(exc).__name__
+        print(f"heliman {args.command}: error: {message}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"heliman {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -101,8 +101,13 @@ def check_output_file(path: str | Path) -> Path:
     p = Path(path)
     if p.is_dir():
         raise OutputError(errno.EISDIR, f"cannot write {str(p)!r}: it is a folder; give a file name", str(p))
-    with atomic_file(p) as tmp:
-        tmp.unlink()
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, name = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
+    except OSError as exc:
+        raise _output_error(exc, p) from exc
+    os.close(fd)
+    os.unlink(name)
     return p
 
 

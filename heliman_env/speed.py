@@ -448,6 +448,10 @@ def add_speed_arguments(p: argparse.ArgumentParser) -> None:
 
 def run_speed_cli(args: argparse.Namespace) -> int:
     """`heliman speed [--quick] [--json FILE]`."""
+    if args.json:
+        from .io import check_output_file
+
+        check_output_file(args.json)  # before the benchmark, not after it
     try:
         figures = run_speed(quick=bool(args.quick))
     except RuntimeError as exc:

@@ -9,11 +9,23 @@ from typing import Any
 
 from ..controllers import controller_names
 from ..envs.registry import task_names
-from ..io import RunFolder
+from ..errors import NonFiniteError
+from ..io import RunFolder, write_json
+from ..model.params import ParameterError, short_repr
 from ..model.params.schema import tomllib
-from .report import summary_markdown, write_outputs
+from .report import summary_markdown, write_episodes_csv, write_outputs
 from .runner import run_bench
-from .suite import DEFAULT_VERSION
+from .suite import DEFAULT_VERSION, load_suite
+
+
+def write_partial_outputs(folder: Path, exc: NonFiniteError, command_line: dict[str, Any]) -> None:
+    """episodes.csv of the episodes finished before a run went non-finite, and summary.json saying why it
+    stopped (no summary statistics: they would not be the suite's)."""
+    episodes = getattr(exc, "episodes", [])
+    write_episodes_csv(folder / "episodes.csv", episodes)
+    write_json(folder / "summary.json", {"complete": False, "stopped": {"reason": "non-finite", "message": str(exc),
+                                                                        **getattr(exc, "where", {})},
+                                         "episodes_finished": len(episodes), "command_line": command_line})
 
 
 def parse_options(pairs: list[str] | None) -> dict[str, Any]:
@@ -22,13 +34,15 @@ def parse_options(pairs: list[str] | None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in pairs or []:
         if "=" not in item:
-            raise ValueError(f"controller option {item!r}: expected key=value")
+            raise ParameterError(f"--option {short_repr(item)}: expected key=value")
         key, raw = (s.strip() for s in item.split("=", 1))
         if not key.isidentifier():
-            raise ValueError(f"controller option {item!r}: {key!r} is not a valid option name")
+            raise ParameterError(f"--option {short_repr(item)}: {short_repr(key)} is not a valid option name")
+        if key in out:
+            raise ParameterError(f"--option {key}: given twice")
         try:
             value = tomllib.loads(f"v = {raw}")["v"]
-        except tomllib.TOMLDecodeError:
+        except (tomllib.TOMLDecodeError, RecursionError):
             value = raw
         out[key] = value
     return out
@@ -57,17 +71,31 @@ def run_bench_cli(args: argparse.Namespace) -> int:
     options = parse_options(args.option)
     if args.config is not None:
         if not Path(args.config).exists():
-            raise FileNotFoundError(f"--config {args.config!r}: no such file")
+            raise ParameterError(f"--config {args.config!r}: no such file")
         options["config"] = args.config
     if args.episodes < 1:
-        raise ValueError(f"--episodes {args.episodes}: must be at least 1")
+        raise ParameterError(f"--episodes {args.episodes}: must be at least 1")
+    if args.batch_size < 1:
+        raise ParameterError(f"--batch-size {args.batch_size}: must be at least 1")
+    load_suite(args.task, args.suite, args.suite_version).seeds(args.episodes)  # a bad suite fails before the claim
     safe = args.controller.replace(":", "_").replace("/", "_")
     out = Path(args.out or f"runs/bench/{safe}-{args.task}-{args.suite}")
+    command_line = {k: v for k, v in sorted(vars(args).items()) if k != "func"}
     with RunFolder(out, force=args.force) as staging:
-        result = run_bench(args.controller, args.task, args.suite, episodes=args.episodes,
-                           version=args.suite_version, batch_size=args.batch_size, options=options,
-                           record_traces=not args.no_plot, progress=not args.no_progress, allow_files=True)
-        write_outputs(staging, result, plots=not args.no_plot)
+        try:
+            result = run_bench(args.controller, args.task, args.suite, episodes=args.episodes,
+                               version=args.suite_version, batch_size=args.batch_size, options=options,
+                               record_traces=not args.no_plot, progress=not args.no_progress, allow_files=True)
+        except NonFiniteError as exc:
+            # Keep what was scored up to the non-finite step, and say why the run stopped.
+            stopped = exc
+            write_partial_outputs(staging, exc, command_line)
+        else:
+            stopped = None
+            result.summary["command_line"] = command_line
+            write_outputs(staging, result, plots=not args.no_plot)
+    if stopped is not None:
+        raise stopped
     print(summary_markdown(result.summary))
     print(f"wrote {out}/episodes.csv, summary.json, summary.md" + ("" if args.no_plot else
           ", distributions.png, worst_episode.png"))

@@ -16,12 +16,16 @@ import gymnasium as gym
 import numpy as np
 
 from .._version import __version__
-from ..controllers import controller_name, make_controller
+from ..controllers import ControllerError, controller_name, make_controller, setup_controller
+from ..envs.kernels import FAIL_NUMERICAL, FAILURE_REASONS
 from ..envs.wrappers import JoystickVectorActions
+from ..errors import HeliManInputError, NonFiniteError
+from ..model.params import ParameterError, integer, short_repr
 from .metrics import TRACE_FIELDS, EpisodeAccumulator, summarise, worst_episode
 from .suite import DEFAULT_VERSION, Suite, load_suite
 
 DEFAULT_BATCH = 100
+NUMERICAL = FAILURE_REASONS[FAIL_NUMERICAL]
 
 
 @dataclass
@@ -59,6 +63,31 @@ def _merge_final_info(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
     return merged
 
 
+def _act(ctrl: Any, obs: np.ndarray, info: dict[str, Any], name: str, first: bool) -> np.ndarray:
+    """The controller's actions. A ValueError from its very first call is the controller not fitting the
+    env (a policy of another observation space, ...) and becomes a ControllerError naming it; later ones are
+    bugs and propagate."""
+    if not first:
+        return np.asarray(ctrl(obs, info), dtype=np.float32)
+    try:
+        return np.asarray(ctrl(obs, info), dtype=np.float32)
+    except HeliManInputError:
+        raise
+    except ValueError as exc:
+        raise ControllerError(f"controller {name!r} fails on its first observations of shape {obs.shape}: "
+                              f"{exc}") from exc
+
+
+def _nonfinite(episodes: list[dict[str, Any]], spec: Suite, episode: int, seed: int, t: float) -> NonFiniteError:
+    """The error of a bench run whose plant went non-finite, carrying the episodes finished before it."""
+    exc = NonFiniteError(f"bench {spec.name}: episode {episode} (seed {seed}) went non-finite at t = {t:.6g} s (the "
+                         "plant's state is NaN or infinite): the env's parameters are outside what the model can "
+                         f"integrate; stopped, {len(episodes)} episodes finished before it are kept")
+    exc.episodes = episodes
+    exc.where = {"episode": episode, "seed": seed, "t": t}
+    return exc
+
+
 def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int | None = None,
               version: str = DEFAULT_VERSION, batch_size: int = DEFAULT_BATCH, options: dict | None = None,
               record_traces: bool = True, progress: bool = False, env_kwargs: dict | None = None,
@@ -70,12 +99,15 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
     `seed_offset` shifts the suite's base seed: scenarios outside the benchmark, for tuning (recorded in
     the summary; benchmark numbers use 0)."""
     spec = load_suite(task, suite, version)
+    if integer(seed_offset) is None or spec.base_seed + seed_offset < 0:
+        raise ParameterError(f"seed_offset={short_repr(seed_offset)}: an integer (the suite's base seed "
+                             f"{spec.base_seed} plus it must stay >= 0)")
     if seed_offset:
         spec = replace(spec, base_seed=spec.base_seed + int(seed_offset))
     seeds = spec.seeds(episodes)
     n_total = len(seeds)
-    if not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"batch_size={batch_size!r}: must be a positive integer")
+    if integer(batch_size) is None or batch_size < 1:
+        raise ParameterError(f"batch_size={short_repr(batch_size)}: must be a positive integer")
     ctrl = make_controller(controller, options, allow_files=allow_files)
     name = controller_name(ctrl, controller)
     kw = spec.env_kwargs()
@@ -88,8 +120,7 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
     core = env.unwrapped.core
     force_max = float(core.deck.rsd_max_force)
     t0 = time.perf_counter()
-    if hasattr(ctrl, "setup"):
-        ctrl.setup(env)
+    setup_controller(ctrl, env, name)
     all_episodes: list[dict[str, Any]] = []
     traces: dict[int, dict[str, np.ndarray]] = {}
     bar = None
@@ -100,6 +131,7 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
         bar = tqdm(total=n_batches * core.max_episode_steps, unit="step", desc=f"{name} {spec.name}",
                    leave=False)
         done_count = 0
+    first_batch = True
     try:
         for first in range(0, n_total, n_envs):
             batch_seeds = seeds[first : first + n_envs]
@@ -116,11 +148,19 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
             plant = core.plant
             steps = 0
             while live.any():
-                actions = np.asarray(ctrl(obs, info), dtype=np.float32)
+                actions = _act(ctrl, obs, info, name, first=steps == 0 and first_batch)
                 obs, rewards, terminated, truncated, info = env.step(actions)
                 steps += 1
                 done = terminated | truncated
                 step_info = _merge_final_info(info, done)
+                # An env whose plant went non-finite ends with failure "numerical" (the readout's `finite`
+                # column) and is reset in the same step, so its info is the final info: never score it.
+                broken = live & (np.asarray(step_info["failure"]) == NUMERICAL)
+                if broken.any():
+                    i = int(np.flatnonzero(broken)[0])
+                    finished = acc.episodes(batch_seeds + pad, first, mask=np.arange(n_envs) < real)
+                    raise _nonfinite(all_episodes + finished, spec, first + i, (batch_seeds + pad)[i],
+                                     float(np.asarray(step_info["time"])[i]))
                 # the plant's force-limit flag of the step is valid for envs that were not reset
                 acc.update(step_info, actions, rewards, live, np.where(done, False, plant.force_limited))
                 ended = done & live
@@ -139,6 +179,7 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
                 bar.update(max(0, core.max_episode_steps - steps))
             eps = acc.episodes(batch_seeds + pad, first, mask=np.arange(n_envs) < real)
             all_episodes.extend(eps)
+            first_batch = False
             if record_traces and acc.traces is not None:
                 for i in range(real):
                     rows = acc.traces[:, i]

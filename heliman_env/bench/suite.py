@@ -13,7 +13,8 @@ from typing import Any
 
 from ..envs.conditions import get_condition, load_conditions
 from ..envs.registry import TASKS, get_task
-from ..model.params.schema import tomllib
+from ..model.params import ParameterError, integer, short_repr
+from ..model.params.schema import parse_toml_text, read_toml_file
 
 DEFAULT_VERSION = "v2"
 
@@ -34,11 +35,11 @@ class Suite:
     def seeds(self, episodes: int | None = None) -> list[int]:
         """Seeds of scenarios 0 .. episodes-1 (all of the suite's by default)."""
         n = self.episodes if episodes is None else episodes
-        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-            raise ValueError(f"episodes={n!r}: must be a positive integer")
+        if integer(n) is None or n < 1:
+            raise ParameterError(f"episodes={short_repr(n)}: must be a positive integer")
         if n > self.episodes:
-            raise ValueError(f"episodes={n}: suite {self.version}/{self.task}/{self.condition} has only "
-                             f"{self.episodes} scenarios")
+            raise ParameterError(f"episodes={n}: suite {self.version}/{self.task}/{self.condition} has only "
+                                 f"{self.episodes} scenarios")
         return [self.base_seed + k for k in range(n)]
 
     def env_kwargs(self) -> dict[str, Any]:
@@ -55,16 +56,36 @@ def available_versions() -> list[str]:
 
 
 def read_suite_file(version_or_path: str | Path = DEFAULT_VERSION) -> dict[str, Any]:
+    """A suite file (packaged version or .toml path), checked: version (str), episodes and task_version
+    (integers >= 1 and >= 0), [conditions.NAME] tables with an integer seed_offset >= 0."""
     p = Path(version_or_path)
     if p.suffix == ".toml":
-        if not p.is_file():
-            raise FileNotFoundError(f"suite file {str(p)!r} does not exist")
-        return tomllib.loads(p.read_text())
-    packaged = resources.files("heliman_env") / "data" / "suites" / f"{version_or_path}.toml"
-    if not packaged.is_file():
-        raise ValueError(f"suite version {str(version_or_path)!r} not found: use one of {available_versions()} "
-                         "or a .toml path")
-    return tomllib.loads(packaged.read_text())
+        data, source = read_toml_file(p, "suite file"), str(p)
+    else:
+        packaged = resources.files("heliman_env") / "data" / "suites" / f"{version_or_path}.toml"
+        if not str(version_or_path).replace("_", "").isalnum() or not packaged.is_file():
+            raise ParameterError(f"suite version {short_repr(str(version_or_path))} not found: use one of "
+                                 f"{available_versions()} or a .toml path")
+        source = f"suites/{version_or_path}.toml"
+        data = parse_toml_text(packaged.read_text(encoding="utf-8"), source)
+    unknown = sorted(set(data) - {"version", "episodes", "task_version", "conditions"})
+    if unknown:
+        raise ParameterError(f"{source}: unknown key {short_repr(unknown[0])}; allowed: version, episodes, "
+                             "task_version, conditions")
+    if not isinstance(data.get("version", ""), str):
+        raise ParameterError(f"{source}: version = {short_repr(data['version'])} is invalid: a string")
+    for key, low in (("episodes", 1), ("task_version", 0)):
+        if key in data and (integer(data[key]) is None or data[key] < low):
+            raise ParameterError(f"{source}: {key} = {short_repr(data[key])} is invalid: an integer >= {low}")
+    conds = data.get("conditions", {})
+    if not isinstance(conds, dict) or not conds:
+        raise ParameterError(f"{source}: [conditions] must hold at least one [conditions.NAME] table")
+    for name, c in conds.items():
+        if not isinstance(c, dict) or set(c) != {"seed_offset"} or integer(c["seed_offset"]) is None \
+                or c["seed_offset"] < 0:
+            raise ParameterError(f"{source}: [conditions.{name}] = {short_repr(c)} is invalid: a table with one "
+                                 "key, seed_offset, an integer >= 0")
+    return data
 
 
 def conditions(version: str | Path = DEFAULT_VERSION) -> list[str]:
@@ -84,13 +105,13 @@ def load_suite(task: str, condition: str, version: str | Path = DEFAULT_VERSION)
     task_version = int(data.get("task_version", 0))
     names = tasks(version)
     if not names:
-        raise ValueError(f"suite {data.get('version', version)} scores the tasks of version {task_version}, which this "
-                         f"release does not register (it has {list(TASKS)}): use suite {DEFAULT_VERSION}")
+        raise ParameterError(f"suite {data.get('version', version)} scores the tasks of version {task_version}, which "
+                             f"this release does not register (it has {list(TASKS)}): use suite {DEFAULT_VERSION}")
     if task not in names:
-        raise ValueError(f"task {task!r}: the suite {data.get('version', version)} scores {names}")
+        raise ParameterError(f"task {task!r}: the suite {data.get('version', version)} scores {names}")
     conds = data.get("conditions", {})
     if condition not in conds:
-        raise ValueError(f"suite {condition!r}: allowed {list(conds)}")
+        raise ParameterError(f"suite {condition!r}: allowed {list(conds)}")
     spec = get_task(f"HeliMan/{get_task(task).title}-v{task_version}")
     defined = load_conditions()
     c = get_condition(condition, defined)

@@ -15,6 +15,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..model.params import ParameterError, short_repr
 from .observation import FEATURE_NAMES, feature
 
 Range = tuple[float, float]
@@ -122,9 +123,9 @@ def get_task(name_or_id: str | Task) -> Task:
     """A task by env id ("HeliMan/Traverse-v0") or short name ("traverse": its latest registered version)."""
     if isinstance(name_or_id, Task):
         return name_or_id
-    if name_or_id in TASKS:
+    if isinstance(name_or_id, str) and name_or_id in TASKS:
         return TASKS[name_or_id]
     versions = [t for t in TASKS.values() if t.name == name_or_id]
     if not versions:
-        raise ValueError(f"task {name_or_id!r}: allowed {task_names()} or an id of {list(TASKS)}")
+        raise ParameterError(f"task {short_repr(name_or_id)}: allowed {task_names()} or an id of {list(TASKS)}")
     return max(versions, key=lambda t: t.version)

@@ -19,9 +19,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..controllers import make_controller
+from ..controllers import ControllerError, controller_name, make_controller, setup_controller
 from ..envs import get_task
 from ..envs.wrappers import JoystickActions
+from ..errors import HeliManInputError
 from ..model import Plant
 from .controls import ControlCommand
 from .recorder import HistoryRecorder
@@ -122,6 +123,7 @@ class TaskStepper:
                  physics_dt: float, seed: int, reset_options: dict[str, Any], options: dict | None = None,
                  allow_files: bool = False) -> None:
         self.controller = make_controller(controller, options, allow_files=allow_files)
+        self.label = controller_name(self.controller, controller)
         self.task = get_task(task)
         from ..envs.registry import ENV_CLASSES
 
@@ -141,13 +143,21 @@ class TaskStepper:
     def start(self) -> None:
         self.obs, self.info = self.env.reset(seed=self.seed, options=self.reset_options)
         c = self.controller
-        if hasattr(c, "setup"):
-            c.setup(_SingleAsVector(self.env))
+        setup_controller(c, _SingleAsVector(self.env), self.label)
         if hasattr(c, "reset"):
             c.reset(np.ones(1, dtype=bool))
 
     def advance(self, k: int) -> bool:
-        action = np.asarray(self.controller(self.obs[None, :], _batched(self.info)))[0]
+        if k == 0:  # a controller that does not fit the env (another observation space) fails here
+            try:
+                action = np.asarray(self.controller(self.obs[None, :], _batched(self.info)))[0]
+            except HeliManInputError:
+                raise
+            except ValueError as exc:
+                raise ControllerError(f"controller {self.label!r} fails on its first observation of shape "
+                                      f"{self.obs.shape}: {exc}") from exc
+        else:
+            action = np.asarray(self.controller(self.obs[None, :], _batched(self.info)))[0]
         self.obs, _, terminated, truncated, self.info = self.env.step(action)
         self.terminated = bool(terminated)
         self.stopped = bool(terminated or truncated)
