@@ -138,7 +138,7 @@ class ControlTable:
                             rows.append(r)
                             lines.append(reader.line_num)
                 except csv.Error as exc:
-                    raise ControlTableError(f"{self.path}: row {reader.line_num + 1}: not a CSV row: {exc} (a field is "
+                    raise ControlTableError(f"{self.path}: row {reader.line_num}: not a CSV row: {exc} (a field is "
                                             f"at most {csv.field_size_limit()} characters, no NUL bytes)") from None
         except UnicodeDecodeError as exc:
             raise ControlTableError(f"{self.path}: not UTF-8 text (byte {exc.start}): control tables must be UTF-8 "

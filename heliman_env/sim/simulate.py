@@ -58,20 +58,33 @@ class TableSource:
         return self.table.command(t, (float(limits[0]), float(limits[1])), self.tail_probe)
 
 
+def scenario_aircraft(scenario: Scenario) -> Aircraft:
+    """The scenario's aircraft; an error in finding or reading it also names the scenario file."""
+    try:
+        return load_aircraft(scenario.resolve(scenario.aircraft))
+    except ParameterError as exc:
+        raise ParameterError(f"{scenario.source}: aircraft = {scenario.aircraft!r}: {exc}") from None
+
+
+def scenario_deck(scenario: Scenario) -> Deck:
+    """The scenario's deck; an error in finding or reading it also names the scenario file."""
+    try:
+        return load_deck(scenario.resolve(scenario.deck))
+    except ParameterError as exc:
+        raise ParameterError(f"{scenario.source}: deck = {scenario.deck!r}: {exc}") from None
+
+
 def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck | None = None) -> Plant:
     """A one-env plant set to the scenario's initial state and wind (aircraft, deck: override the
     scenario's files, e.g. a deck with the axle friction of Eq 42 switched on). The initial state is checked
     against the aircraft and deck first: lock angles, one deflection per tire (each within the tire's width),
     the c.m. on the deck and the claw inside the RSD's travel."""
-    aircraft = aircraft or load_aircraft(scenario.resolve(scenario.aircraft))
-    deck = deck or load_deck(scenario.resolve(scenario.deck))
+    aircraft = aircraft or scenario_aircraft(scenario)
+    deck = deck or scenario_deck(scenario)
     plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)
     s = scenario.initial
     src = scenario.source
-    n_locks = len(aircraft.lock_angles)
-    if s.castor_mode > n_locks:
-        raise ParameterError(f"{src}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft {aircraft.name!r} "
-                             f"has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
+    check_initial_pose(scenario, aircraft, deck)
     if s.tire_deflections and len(s.tire_deflections) != plant.num_tires:
         raise ParameterError(f"{src}: initial.tire_deflections has {len(s.tire_deflections)} values, the aircraft "
                              f"has {plant.num_tires} tires {list(plant.tire_names)} (one value each, m)")
@@ -79,7 +92,6 @@ def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck
         if abs(d) > tire.tire.width:
             raise ParameterError(f"{src}: initial.tire_deflections: {d!r} m for tire {tire.name!r} is invalid: at most "
                                  f"the tire's width, {tire.tire.width} m, either way")
-    check_pose_on_deck(src, "initial", s.x, s.y, deck)
     plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode,
                 claw_offset=s.claw_offset, tire_deflections=np.array(s.tire_deflections) if s.tire_deflections else 0.0)
     claw = plant.claw_position[0]
@@ -94,10 +106,16 @@ def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck
     return plant
 
 
-def check_pose_on_deck(source: str, section: str, x: float, y: float, deck: Deck) -> None:
-    """The c.m. (x, y) must lie in the deck's free region (Deck.contains, model/free_region.py)."""
-    if not deck.contains(x, y):
-        raise ParameterError(f"{source}: {section}.x, {section}.y = ({x}, {y}) m is invalid: the c.m. must lie in the "
+def check_initial_pose(scenario: Scenario, aircraft: Aircraft, deck: Deck) -> None:
+    """The scenario's initial castor mode against the aircraft's lock angles, and its c.m. in the deck's free
+    region (Deck.contains, model/free_region.py)."""
+    s, src = scenario.initial, scenario.source
+    n_locks = len(aircraft.lock_angles)
+    if s.castor_mode > n_locks:
+        raise ParameterError(f"{src}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft {aircraft.name!r} "
+                             f"has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
+    if not deck.contains(s.x, s.y):
+        raise ParameterError(f"{src}: initial.x, initial.y = ({s.x}, {s.y}) m is invalid: the c.m. must lie in the "
                              f"free region of the deck {deck.name!r} ({deck.region_text()})")
 
 
@@ -216,9 +234,10 @@ def run_controller(scenario: Scenario, controller: str | Any, duration: float | 
     reset_options = {"x": s.x, "y": s.y, "heading_deg": float(np.degrees(s.heading)),
                      "castor_deg": float(np.degrees(s.castor_angle)), "castor_mode": s.castor_mode,
                      "wind": tuple(scenario.wind)}
-    aircraft = load_aircraft(scenario.resolve(scenario.aircraft))
-    stepper = TaskStepper(scenario.control.task, controller, aircraft=aircraft,
-                          deck=load_deck(scenario.resolve(scenario.deck)), control_period=scenario.control_period,
+    aircraft, deck = scenario_aircraft(scenario), scenario_deck(scenario)
+    check_initial_pose(scenario, aircraft, deck)
+    stepper = TaskStepper(scenario.control.task, controller, aircraft=aircraft, deck=deck,
+                          control_period=scenario.control_period,
                           physics_dt=scenario.dt, seed=scenario.seed, reset_options=reset_options,
                           options=options, allow_files=allow_files)
     rec = HistoryRecorder(stepper.plant, path=history)

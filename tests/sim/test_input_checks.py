@@ -254,3 +254,29 @@ def test_a_controller_run_that_goes_non_finite_stops_too(tmp_path: Path, capsys,
 
 def test_input_errors_of_the_simulator_are_the_projects_input_errors() -> None:
     assert issubclass(ControlTableError, HeliManInputError)
+
+
+def test_a_valid_aircraft_the_integrator_cannot_follow_stops_with_a_named_error(tmp_path: Path, capsys) -> None:
+    """Found by the fuzz suite: a kingpin radius of 1 m (20 times the SH-60B's) passes every file check, but
+    its castor friction is too stiff for RK4 at 0.01 s once the castor swings: the run stops at the first
+    non-finite step, with finite rows only and a non-zero exit."""
+    import re
+
+    text = (Path(__file__).resolve().parents[2] / "heliman_env/data/aircraft/sh60b.toml").read_text()
+    (tmp_path / "wide.toml").write_text(re.sub(r"kingpin_radius = [0-9.]+", "kingpin_radius = 1.0", text))
+    path = scenario(tmp_path, """
+        aircraft = "wide.toml"
+        duration = 5.0
+        [initial]
+        heading_deg = 10.0
+        castor_deg = 30.0
+        [control]
+        rsd_velocity = [0.2, 0.05]
+    """)
+    out = tmp_path / "run"
+    assert main(["simulate", str(path), "--out", str(out), "--no-plot"]) == 2
+    assert "went non-finite" in capsys.readouterr().err
+    text_rows = rows(out / "history.csv")
+    assert 1 < len(text_rows) < 52 and all(math.isfinite(float(v)) for r in text_rows[1:] for v in r)
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["complete"] is False and meta["rows"] == len(text_rows) - 1
