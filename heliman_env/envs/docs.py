@@ -87,7 +87,11 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
 - `parallel` (False): share the plant step among numba's threads (worth it for large N on an idle
   machine; results are the same bit for bit, each aircraft being computed independently).
 - Reset options: `x`, `y` (m), `heading_deg`, `castor_deg`, `castor_mode` pin the start; `wind` = (wx, wy)
-  sets a steady mean wind (deck frame, m/s) in place of the condition's."""
+  sets a steady mean wind (deck frame, m/s) in place of the condition's. Seeds are integers >= 0 or None.
+- Every argument, option, seed and action is checked where it enters (docs/security.md): a bad one raises
+  `heliman_env.errors.HeliManInputError` (a ValueError) naming it, its value and what is allowed; the
+  randomisation ranges are checked over their whole box when the env is built (the aircraft and deck at
+  every corner must pass the files' own checks); stepping before the first reset raises `ResetNeededError`."""
 
 
 def env_docstring(task: Task) -> str:
