@@ -62,9 +62,10 @@ def test_free_region_is_one_definition_for_the_deck_file_and_the_kernels(deck):
                                                            deck.hangar_width / 2) == deck.contains(x, y)
 
 
-@pytest.mark.parametrize("field", ["friction", "friction_wet", "gravity", "rsd_max_force"])
-def test_deck_values_the_model_divides_by_must_be_positive(deck, field):
-    with pytest.raises(ParameterError, match=rf"{field} = 0\.0 is invalid: must be positive"):
+@pytest.mark.parametrize(("field", "key"), [("friction", "surface.friction"), ("friction_wet", "surface.friction_wet"),
+                                            ("gravity", "air.gravity"), ("rsd_max_force", "rsd.max_force")])
+def test_deck_values_the_model_divides_by_must_be_positive(deck, field, key):
+    with pytest.raises(ParameterError, match=rf"{key} = 0\.0 is invalid: must be positive"):
         validate_deck(replace(deck, **{field: 0.0}))
 
 

@@ -167,7 +167,7 @@ def test_negative_deck_values(tmp_path):
     msg = deck_error(tmp_path, "rolling_resistance = 0.025", "rolling_resistance = -0.025")
     assert "surface.rolling_resistance" in msg and "-0.025" in msg
     msg = deck_error(tmp_path, "travel_y = [-1.5, 1.5]", "travel_y = [1.5, -1.5]")
-    assert "rsd_travel_y" in msg and "1.5" in msg
+    assert "rsd.travel_y" in msg and "1.5" in msg
 
 
 def test_soft_probe_stiffer_than_the_stiff_branch(tmp_path):

@@ -280,3 +280,15 @@ def test_a_valid_aircraft_the_integrator_cannot_follow_stops_with_a_named_error(
     assert 1 < len(text_rows) < 52 and all(math.isfinite(float(v)) for r in text_rows[1:] for v in r)
     meta = json.loads((out / "meta.json").read_text())
     assert meta["complete"] is False and meta["rows"] == len(text_rows) - 1
+
+
+def test_controls_on_the_command_line_replace_a_controller_scenario(tmp_path: Path) -> None:
+    """Found by the campaign: `--controls` on the default (controller) scenario was silently ignored."""
+    table = tmp_path / "t.csv"
+    table.write_text("t,rsd_vx,rsd_vy\n0,0.1,0\n2,0.1,0\n")
+    out = tmp_path / "run"
+    assert main(["simulate", "default", "--controls", str(table), "--duration", "2", "--out", str(out),
+                 "--no-plot"]) == 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["control_source"] == f"table:{table}" and "outcome" not in meta
+    assert main(["simulate", "default", "--controls", str(tmp_path / "none.csv"), "--out", str(tmp_path / "x")]) == 2

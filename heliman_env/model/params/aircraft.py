@@ -333,7 +333,7 @@ def validate_aircraft(a: Aircraft, gravity: float = 9.81) -> None:
     for name in ("helicopter_mass", "helicopter_yaw_inertia", "castor_mass", "castor_yaw_inertia"):
         v = getattr(a, name)
         if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"{src}: {name} = {v!r} is invalid: must be positive")
+            raise ParameterError(f"{src}: mass.{name} = {v!r} is invalid: must be positive")
     seen = [t.name for t in a.tires]
     duplicates = sorted({n for n in seen if seen.count(n) > 1})
     if duplicates:
@@ -348,7 +348,8 @@ def validate_aircraft(a: Aircraft, gravity: float = 9.81) -> None:
     for name in ("probe_soft_stiffness", "probe_stiffness", "probe_damping", "probe_clearance"):
         v = getattr(a, name)
         if any(not (math.isfinite(c) and c > 0) for c in v):
-            raise ParameterError(f"{src}: {name} = {v!r} is invalid: both components must be positive")
+            raise ParameterError(f"{src}: probe.{name.removeprefix('probe_')} = {v!r} is invalid: both components must "
+                                 "be positive")
     if any(s < k for s, k in zip(a.probe_stiffness, a.probe_soft_stiffness)):
         raise ParameterError(f"{src}: probe.stiffness = {a.probe_stiffness} must not be below "
                              f"probe.soft_stiffness = {a.probe_soft_stiffness} (bilinear spring, Eq 32)")

@@ -170,6 +170,16 @@ def parse_deck(data: dict[str, Any], source: str = "<deck>") -> Deck:
     return deck
 
 
+FILE_KEYS = {
+    "rsd_travel_x": "rsd.travel_x", "rsd_travel_y": "rsd.travel_y", "deck_x": "geometry.deck_x",
+    "deck_y": "geometry.deck_y", "friction": "surface.friction", "friction_wet": "surface.friction_wet",
+    "rolling_resistance": "surface.rolling_resistance", "rolling_smoothing": "surface.rolling_smoothing",
+    "axle_friction": "surface.axle_friction", "axle_radius": "surface.axle_radius", "air_density": "air.density",
+    "gravity": "air.gravity", "rsd_max_force": "rsd.max_force", "float_time_constant": "rsd.float_time_constant",
+}
+"""A Deck field -> the key of the deck file that sets it, for the checks' messages."""
+
+
 def validate_deck(d: Deck) -> None:
     """Physical checks beyond the types: ordered ranges, the RSD home on its track, a hangar that fits the
     deck, positive friction (the tire side-force ratio divides by it), the stow pose inside the free region."""
@@ -177,7 +187,8 @@ def validate_deck(d: Deck) -> None:
     for name in ("rsd_travel_x", "rsd_travel_y", "deck_x", "deck_y"):
         lo, hi = getattr(d, name)
         if not lo < hi:
-            raise ParameterError(f"{src}: {name} = [{lo}, {hi}] is invalid: the first value must be below the second")
+            raise ParameterError(f"{src}: {FILE_KEYS[name]} = [{lo}, {hi}] is invalid: the first value must be below "
+                                 "the second")
     if not d.rsd_travel_y[0] <= 0.0 <= d.rsd_travel_y[1] or not d.rsd_travel_x[0] <= 0.0 <= d.rsd_travel_x[1]:
         raise ParameterError(f"{src}: the RSD travel must contain its home position (0, 0)")
     if d.hangar_back_x <= d.hangar_door_x:
@@ -196,11 +207,12 @@ def validate_deck(d: Deck) -> None:
                  "float_time_constant", "gravity"):
         v = getattr(d, name)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ParameterError(f"{src}: {name} = {v!r} is invalid: must be positive (the model divides by it)")
+            raise ParameterError(f"{src}: {FILE_KEYS[name]} = {v!r} is invalid: must be positive (the model divides by "
+                                 "it)")
     for name in ("rolling_resistance", "axle_friction", "air_density"):
         v = getattr(d, name)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-            raise ParameterError(f"{src}: {name} = {v!r} is invalid: must be zero or positive")
+            raise ParameterError(f"{src}: {FILE_KEYS[name]} = {v!r} is invalid: must be zero or positive")
     if not math.hypot(*d.ship_velocity) <= MAX_WIND_SPEED:
         raise ParameterError(f"{src}: ship.velocity = {list(d.ship_velocity)} is invalid: at most {MAX_WIND_SPEED} m/s")
     for name in ("roll_amplitude", "pitch_amplitude"):
