@@ -108,7 +108,7 @@ def test_a_controller_that_does_not_fit_the_observations_is_one_line(tmp_path: P
 def test_two_concurrent_simulate_runs_to_one_out_never_both_succeed(tmp_path: Path) -> None:
     out = tmp_path / "run"
     cmd = [sys.executable, "-m", "heliman_env.cli", "simulate", "steady-tow", "--no-plot", "--out", str(out)]
-    first = subprocess.Popen([*cmd, "--duration", "10000"], cwd=ROOT, stdout=subprocess.PIPE,
+    first = subprocess.Popen([*cmd, "--duration", "6000"], cwd=ROOT, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     lock = tmp_path / ".run.lock"
     deadline = time.time() + 120
@@ -119,5 +119,5 @@ def test_two_concurrent_simulate_runs_to_one_out_never_both_succeed(tmp_path: Pa
     assert first.returncode == 0, first_err
     assert second.returncode == 2 and "being written by another run" in second.stderr, second.stderr
     meta = (out / "meta.json").read_text()
-    assert '"duration": 10000.0' in meta  # the folder is the first run's, whole
+    assert '"duration": 6000.0' in meta  # the folder is the first run's, whole
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]

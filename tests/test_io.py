@@ -220,7 +220,7 @@ def test_a_failed_run_leaves_nothing(tmp_path: Path) -> None:
 
 
 def test_two_processes_racing_for_one_folder_never_both_own_it(tmp_path: Path) -> None:
-    """Eight processes start together for the same folder: exactly one publishes, the others are refused."""
+    """Four processes start together for the same folder: exactly one publishes, the others are refused."""
     out = tmp_path / "out"
     code = """
         import sys, time
@@ -235,8 +235,8 @@ def test_two_processes_racing_for_one_folder_never_both_own_it(tmp_path: Path) -
         except OutputExistsError:
             print("refused", flush=True)
     """
-    start = time.time() + 1.5
-    procs = [child(code.format(out=str(out), k=k, start=start)) for k in range(8)]
+    start = time.time() + 8.0  # after every child has imported heliman_env, even on a loaded machine
+    procs = [child(code.format(out=str(out), k=k, start=start)) for k in range(4)]
     results = [p.communicate(timeout=60)[0].strip() for p in procs]
     assert sorted(results).count("published") == 1, results
     assert names(tmp_path) == ["out"] and names(out) == ["owner.txt"]

@@ -78,11 +78,26 @@ def _act(ctrl: Any, obs: np.ndarray, info: dict[str, Any], name: str, first: boo
                               f"{exc}") from exc
 
 
+SCORED = ("x", "y", "heading", "castor_angle", "probe_force_magnitude", "tire_side_force_ratio", "lock_side_load",
+          "hangar_clearance", "time")
+"""The info quantities the metrics are made of: each must be finite for every scored env."""
+
+
+def _finite_rows(info: dict[str, Any]) -> np.ndarray:
+    """(N,) True where every scored quantity of the env is finite."""
+    ok = None
+    for key in SCORED:
+        a = np.isfinite(np.asarray(info[key], dtype=float))
+        a = a.reshape(a.shape[0], -1).all(axis=1)
+        ok = a if ok is None else ok & a
+    return ok
+
+
 def _nonfinite(episodes: list[dict[str, Any]], spec: Suite, episode: int, seed: int, t: float) -> NonFiniteError:
     """The error of a bench run whose plant went non-finite, carrying the episodes finished before it."""
     exc = NonFiniteError(f"bench {spec.name}: episode {episode} (seed {seed}) went non-finite at t = {t:.6g} s (the "
-                         "plant's state is NaN or infinite): the env's parameters are outside what the model can "
-                         f"integrate; stopped, {len(episodes)} episodes finished before it are kept")
+                         "plant's state or a scored quantity is NaN or infinite): the env's parameters are outside "
+                         f"what the model can integrate; stopped, {len(episodes)} episodes finished before it are kept")
     exc.episodes = episodes
     exc.where = {"episode": episode, "seed": seed, "t": t}
     return exc
@@ -155,7 +170,7 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
                 step_info = _merge_final_info(info, done)
                 # An env whose plant went non-finite ends with failure "numerical" (the readout's `finite`
                 # column) and is reset in the same step, so its info is the final info: never score it.
-                broken = live & (np.asarray(step_info["failure"]) == NUMERICAL)
+                broken = live & ((np.asarray(step_info["failure"]) == NUMERICAL) | ~_finite_rows(step_info))
                 if broken.any():
                     i = int(np.flatnonzero(broken)[0])
                     finished = acc.episodes(batch_seeds + pad, first, mask=np.arange(n_envs) < real)
