@@ -243,7 +243,8 @@ class ProgressHook(Hook):
         self.bar.update()
 
     def end(self, stepper: Stepper) -> None:
-        self.bar.close()
+        if self.bar is not None:  # None when an earlier hook stopped the run at its start
+            self.bar.close()
 
 
 class OutcomeHook(Hook):

@@ -292,3 +292,16 @@ def test_controls_on_the_command_line_replace_a_controller_scenario(tmp_path: Pa
     meta = json.loads((out / "meta.json").read_text())
     assert meta["control_source"] == f"table:{table}" and "outcome" not in meta
     assert main(["simulate", "default", "--controls", str(tmp_path / "none.csv"), "--out", str(tmp_path / "x")]) == 2
+
+
+def test_a_run_non_finite_from_its_first_row_records_nothing_and_says_so(tmp_path: Path) -> None:
+    from heliman_env.sim.controls import ControlCommand
+
+    class NaNForce:
+        def command(self, t: float, plant: Plant) -> ControlCommand:
+            return ControlCommand("probe_force", fx=math.nan, fy=0.0)
+
+    s = load_scenario("steady-tow")
+    _, rec = run_scenario(s, NaNForce(), duration=1.0, progress=True, history=tmp_path / "history.csv")
+    assert rec.count == 0 and rec.nonfinite is not None and rec.nonfinite["last_finite_row_t"] is None
+    assert rows(tmp_path / "history.csv") == [rec.columns]
