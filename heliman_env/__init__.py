@@ -5,5 +5,6 @@ HeliMan/Straighten-v0, HeliMan/Traverse-v0 and HeliMan/Stow-v0."""
 
 from . import envs  # noqa: F401  (registers the tasks)
 from ._version import __version__
+from .errors import HeliManInputError
 
-__all__ = ["__version__"]
+__all__ = ["HeliManInputError", "__version__"]
