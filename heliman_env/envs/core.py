@@ -32,6 +32,7 @@ from gymnasium.utils import seeding
 from ..errors import ResetNeededError
 from ..model import DEFAULT_DT, DT_RANGE, Plant, load_aircraft, load_deck
 from ..model.params import MAX_WIND_SPEED, Aircraft, Deck, ParameterError, finite_number, integer, short_repr
+from ..model.params.deck import SIDE_LOAD_ROLLING
 from . import kernels as K
 from . import quantities as Q
 from .conditions import (
@@ -94,7 +95,8 @@ class TaskCore:
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
                  actions: str = "full", switch_time: float = 1.0, reward_weights: RewardWeights | dict | None = None,
-                 max_episode_steps: int | None = None, parallel: bool = False) -> None:
+                 max_episode_steps: int | None = None, parallel: bool = False,
+                 side_load_rolling: str | None = None) -> None:
         if not isinstance(actions, str) or actions not in ACTION_SETS:
             raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
@@ -120,12 +122,17 @@ class TaskCore:
             raise ParameterError(f"conditions={short_repr(conditions)}: give a .toml path or None")
         if not isinstance(disturbance, (str, Condition)):
             raise ParameterError(f"disturbance={short_repr(disturbance)}: give a condition name or a Condition")
+        if side_load_rolling is not None and side_load_rolling not in SIDE_LOAD_ROLLING:
+            raise ParameterError(f"side_load_rolling={short_repr(side_load_rolling)}: allowed None (the deck file's) "
+                                 f"or one of {list(SIDE_LOAD_ROLLING)}")
         self.task = task
         self.num_envs = int(num_envs)
         self.control_period = float(control_period)
         self.substeps = round(ratio)
         self.aircraft = aircraft if isinstance(aircraft, Aircraft) else load_aircraft(aircraft)
         self.deck = deck if isinstance(deck, Deck) else load_deck(deck)
+        if side_load_rolling is not None:  # rolling resistance growing with side load (model/tire.py)
+            self.deck = self.deck.replace(side_load_rolling=side_load_rolling)
         table = load_conditions(conditions) if conditions is not None else None
         self.condition = get_condition(disturbance, table)
         self.disturbance = self.condition.name

@@ -16,6 +16,7 @@ from typing import Any
 from ..envs.registry import task_names
 from ..model import DT_RANGE
 from ..model.params import MAX_WIND_SPEED, ParameterError, check_value, read_toml, short_repr
+from ..model.params.deck import SIDE_LOAD_ROLLING
 from ..model.params.schema import key_text
 
 CONTROL_TYPES = ("constant", "table", "controller")
@@ -69,6 +70,7 @@ class Scenario:
     initial: InitialState
     wind: tuple[float, float]
     control: ControlSpec
+    side_load_rolling: str | None = None  # rolling resistance growing with side load; None: the deck file's
     source: str = field(default="", compare=False)
     base_dir: Path = field(default=Path("."), compare=False)
 
@@ -94,6 +96,7 @@ _TOP = {
     "control_period": "positive",
     "output_interval": "positive",
     "seed": "count",
+    "side_load_rolling": "str",
 }
 _INITIAL = {"x": "float", "y": "float", "heading_deg": "float", "castor_deg": "float", "castor_mode": "str",
             "claw_offset": "vec2", "tire_deflections": "list", "tail_probe": "bool"}
@@ -143,6 +146,10 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
     else:
         raise ParameterError(f"{source}: initial.castor_mode = {short_repr(mode_name)} is invalid: allowed 'free' or "
                              "'lockK'")
+    side_load = top.get("side_load_rolling")
+    if side_load is not None and side_load not in SIDE_LOAD_ROLLING:
+        raise ParameterError(f"{source}: side_load_rolling = {short_repr(side_load)} is invalid: allowed "
+                             f"{list(SIDE_LOAD_ROLLING)} (with the deck file's coefficients)")
     for key in ("heading_deg", "castor_deg"):
         if abs(init.get(key, 0.0)) > MAX_ANGLE_DEG:
             raise ParameterError(f"{source}: initial.{key} = {init[key]!r} is invalid: must lie in "
@@ -202,6 +209,7 @@ def parse_scenario(data: dict[str, Any], source: str = "<scenario>", base_dir: P
         wind=velocity,
         control=ControlSpec(ctype, ctrl.get("rsd_velocity", (0.0, 0.0)), ctrl.get("float", False),
                             ctrl.get("table", ""), ctrl.get("controller", ""), task),
+        side_load_rolling=side_load,
         source=source,
         base_dir=base_dir,
     )

@@ -67,18 +67,22 @@ def scenario_aircraft(scenario: Scenario) -> Aircraft:
 
 
 def scenario_deck(scenario: Scenario) -> Deck:
-    """The scenario's deck; an error in finding or reading it also names the scenario file."""
+    """The scenario's deck file, with its side-load rolling-resistance model when the scenario selects one; an
+    error in finding or reading it also names the scenario file."""
     try:
-        return load_deck(scenario.resolve(scenario.deck))
+        deck = load_deck(scenario.resolve(scenario.deck))
     except ParameterError as exc:
         raise ParameterError(f"{scenario.source}: deck = {scenario.deck!r}: {exc}") from None
+    if scenario.side_load_rolling is not None:
+        deck = deck.replace(side_load_rolling=scenario.side_load_rolling)
+    return deck
 
 
 def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck | None = None) -> Plant:
     """A one-env plant set to the scenario's initial state and wind (aircraft, deck: override the
-    scenario's files, e.g. a deck with the axle friction of Eq 42 switched on). The initial state is checked
-    against the aircraft and deck first: lock angles, one deflection per tire (each within the tire's width),
-    the c.m. on the deck and the claw inside the RSD's travel."""
+    scenario's files; the scenario's side_load_rolling, when given, overrides the deck's). The initial state is
+    checked against the aircraft and deck first: lock angles, one deflection per tire (each within the tire's
+    width), the c.m. on the deck and the claw inside the RSD's travel."""
     aircraft = aircraft or scenario_aircraft(scenario)
     deck = deck or scenario_deck(scenario)
     plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)

@@ -24,9 +24,12 @@ class Deck:
     friction: float  # mu, tire-deck
     friction_wet: float
     rolling_resistance: float  # mu_rr
-    rolling_smoothing: float  # beta_t, s/m
-    axle_friction: float  # mu_a (0: option 42 off)
+    rolling_breakaway: float  # x_b, m: pre-rolling distance of the rolling resistance (tire.py)
+    rolling_damping_time: float  # tau_b, s: pre-rolling damper sigma_1 = tau_b sigma_0 (on the rolling speed)
+    side_load_rolling: str  # rolling resistance growing with side load: "none", "axle" (Eq 42), "quadratic"
+    axle_friction: float  # mu_a of Eq 42 (used with side_load_rolling = "axle")
     axle_radius: float  # r_a, m
+    side_load_coefficient: float  # c_q of the quadratic form (used with side_load_rolling = "quadratic")
     air_density: float
     gravity: float
     rsd_max_force: float
@@ -73,9 +76,12 @@ _SURFACE = {
     "friction": ("positive", REQUIRED),
     "friction_wet": ("positive", 0.6),
     "rolling_resistance": ("nonnegative", REQUIRED),
-    "rolling_smoothing": ("positive", 20.0),
-    "axle_friction": ("nonnegative", 0.0),
+    "rolling_breakaway": ("positive", 0.01),
+    "rolling_damping_time": ("nonnegative", 0.2),
+    "side_load_rolling": ("str", "none"),
+    "axle_friction": ("nonnegative", 0.3),
     "axle_radius": ("positive", 0.04),
+    "side_load_coefficient": ("nonnegative", 0.25),
 }
 _AIR = {"density": ("nonnegative", 1.225), "gravity": ("positive", 9.81)}
 _RSD = {
@@ -138,9 +144,12 @@ def parse_deck(data: dict[str, Any], source: str = "<deck>") -> Deck:
         friction=surface["friction"],
         friction_wet=surface["friction_wet"],
         rolling_resistance=surface["rolling_resistance"],
-        rolling_smoothing=surface["rolling_smoothing"],
+        rolling_breakaway=surface["rolling_breakaway"],
+        rolling_damping_time=surface["rolling_damping_time"],
+        side_load_rolling=surface["side_load_rolling"],
         axle_friction=surface["axle_friction"],
         axle_radius=surface["axle_radius"],
+        side_load_coefficient=surface["side_load_coefficient"],
         air_density=air["density"],
         gravity=air["gravity"],
         rsd_max_force=rsd["max_force"],
@@ -170,10 +179,14 @@ def parse_deck(data: dict[str, Any], source: str = "<deck>") -> Deck:
     return deck
 
 
+SIDE_LOAD_ROLLING = ("none", "axle", "quadratic")
+"""The side-load rolling-resistance models (layout.SIDE_LOAD_MODELS, in the same order)."""
+
 FILE_KEYS = {
     "rsd_travel_x": "rsd.travel_x", "rsd_travel_y": "rsd.travel_y", "deck_x": "geometry.deck_x",
     "deck_y": "geometry.deck_y", "friction": "surface.friction", "friction_wet": "surface.friction_wet",
-    "rolling_resistance": "surface.rolling_resistance", "rolling_smoothing": "surface.rolling_smoothing",
+    "rolling_resistance": "surface.rolling_resistance", "rolling_breakaway": "surface.rolling_breakaway",
+    "rolling_damping_time": "surface.rolling_damping_time", "side_load_coefficient": "surface.side_load_coefficient",
     "axle_friction": "surface.axle_friction", "axle_radius": "surface.axle_radius", "air_density": "air.density",
     "gravity": "air.gravity", "rsd_max_force": "rsd.max_force", "float_time_constant": "rsd.float_time_constant",
 }
@@ -184,6 +197,9 @@ def validate_deck(d: Deck) -> None:
     """Physical checks beyond the types: ordered ranges, the RSD home on its track, a hangar that fits the
     deck, positive friction (the tire side-force ratio divides by it), the stow pose inside the free region."""
     src = d.source or "<deck>"
+    if d.side_load_rolling not in SIDE_LOAD_ROLLING:
+        raise ParameterError(f"{src}: surface.side_load_rolling = {d.side_load_rolling!r} is invalid: allowed "
+                             f"{list(SIDE_LOAD_ROLLING)}")
     for name in ("rsd_travel_x", "rsd_travel_y", "deck_x", "deck_y"):
         lo, hi = getattr(d, name)
         if not lo < hi:
@@ -203,13 +219,13 @@ def validate_deck(d: Deck) -> None:
     if d.hangar_door_width > d.hangar_width:
         raise ParameterError(f"{src}: geometry.hangar_door_width = {d.hangar_door_width} is invalid: at most "
                              f"hangar_width = {d.hangar_width}")
-    for name in ("friction", "friction_wet", "rolling_smoothing", "axle_radius", "rsd_max_force",
+    for name in ("friction", "friction_wet", "rolling_breakaway", "axle_radius", "rsd_max_force",
                  "float_time_constant", "gravity"):
         v = getattr(d, name)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
             raise ParameterError(f"{src}: {FILE_KEYS[name]} = {v!r} is invalid: must be positive (the model divides by "
                                  "it)")
-    for name in ("rolling_resistance", "axle_friction", "air_density"):
+    for name in ("rolling_resistance", "rolling_damping_time", "axle_friction", "side_load_coefficient", "air_density"):
         v = getattr(d, name)
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
             raise ParameterError(f"{src}: {FILE_KEYS[name]} = {v!r} is invalid: must be zero or positive")
