@@ -327,7 +327,9 @@ def main(argv: list[str] | None = None) -> int:
 
         seconds = 0.0
         saved_best = -float("inf")
-        clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self.clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
 
         def _on_training_start(self) -> None:
             super()._on_training_start()

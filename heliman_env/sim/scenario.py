@@ -85,6 +85,17 @@ class Scenario:
         p = Path(name)
         return str(p if p.is_absolute() else self.base_dir / p)
 
+    def resolve_controller(self, spec: str) -> str:
+        """The scenario's controller "NAME" or "NAME:ARG" with ARG, when it is a relative path to something
+        beside the scenario file (a policy folder, a config), made relative to the scenario file's folder, so
+        a shared scenario finds the folder shared with it from any working directory. An ARG found there is
+        passed as written (a shipped policy "pretrained/NAME", an absolute path)."""
+        name, sep, argument = spec.partition(":")
+        if not sep or not argument or Path(argument).is_absolute():
+            return spec
+        beside = self.base_dir / argument
+        return f"{name}:{beside}" if beside.exists() else spec
+
 
 _TOP = {
     "name": "str",

@@ -330,7 +330,8 @@ def run_simulate_cli(args: argparse.Namespace) -> int:
         check_duration(args.duration, scenario.control_period, "--duration")
     # --controls replaces the scenario's control, a controller too; --controller replaces any (argparse keeps
     # the two apart)
-    own = scenario.control.controller if scenario.control.type == "controller" and args.controls is None else None
+    own = (scenario.resolve_controller(scenario.control.controller)
+           if scenario.control.type == "controller" and args.controls is None else None)
     controller = args.controller or own
     if controller is not None:
         check_controller_run(scenario, f"--controller {controller}" if args.controller else "a controller")
