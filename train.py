@@ -260,6 +260,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"train.py: error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out)
+    from heliman_env.errors import OutputError
+    from heliman_env.io import resolve_output_folder
+
+    try:
+        resolve_output_folder(out)  # refuses the current folder (or one holding it) and a filesystem root
+    except OutputError as exc:
+        print(f"train.py: error: {exc.strerror}", file=sys.stderr)
+        return 2
+    if out.exists() and not out.is_dir():
+        print(f"train.py: error: --out {str(out)!r} is a file, not a run folder", file=sys.stderr)
+        return 2
     resume_from = None
     if args.resume:
         norm_cfg = cfg["normalize"]
@@ -274,7 +285,11 @@ def main(argv: list[str] | None = None) -> int:
                   "it, --resume to continue it, or another --out", file=sys.stderr)
             return 2
         shutil.rmtree(out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"train.py: error: --out {str(out)!r}: cannot create the run folder ({exc.strerror})", file=sys.stderr)
+        return 2
 
     import torch
 

@@ -81,7 +81,12 @@ def load_run_config(run: str | Path, task: str) -> dict[str, Any]:
     path = Path(run) / "config.json"
     if not path.is_file():
         raise ConfigError(f"--resume: {str(path)!r} does not exist: give --config")
-    data = json.loads(path.read_text())
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"--resume: {str(path)!r} is not valid JSON ({exc}): give --config") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"--resume: {str(path)!r} holds no JSON object: give --config")
     if data.get("task", task) != task:
         raise ConfigError(f"--task {task!r}: the run in {str(run)!r} was trained for task {data['task']!r}")
     cfg = resolve_config({k: v for k, v in data.items() if k in _KINDS}, str(path))

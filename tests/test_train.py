@@ -173,3 +173,25 @@ def test_bad_config_and_resume_without_checkpoint(tmp_path: Path, capsys) -> Non
     assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "empty"),
                        "--resume"]) == 2
     assert "no valid checkpoint" in capsys.readouterr().err
+
+
+def test_out_a_file_the_current_folder_or_a_garbage_run_config_are_errors(
+        tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Issue 12: `--out FILE`, `--out .` (with --force it would have removed the current folder) and a
+    config.json that is not JSON end in one line and exit 2, before anything is built."""
+    base = ["--task", "traverse", "--total-timesteps", "10"]
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    assert train.main([*base, "--out", str(blocker)]) == 2
+    assert "is a file, not a run folder" in capsys.readouterr().err
+    assert train.main([*base, "--out", str(blocker / "run")]) == 2
+    assert "cannot create the run folder" in capsys.readouterr().err
+    monkeypatch.chdir(tmp_path)
+    assert train.main([*base, "--out", ".", "--force"]) == 2
+    assert "the current folder" in capsys.readouterr().err and blocker.is_file()
+    run = tmp_path / "r"
+    run.mkdir()
+    (run / "config.json").write_bytes(b"{garbage\xff")
+    assert train.main([*base, "--out", str(run), "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "config.json" in err and "not valid JSON" in err
