@@ -299,7 +299,7 @@ def main(argv: list[str] | None = None) -> int:
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.checkpoint import Normalization, restore_training, save_model
+    from agents.checkpoint import Normalization, PolicyFileError, restore_training, save_model
     from agents.config import policy_kwargs_data
     from agents.residual import AgentStructure, ResidualVectorEnv
     from heliman_env.envs.registry import get_task
@@ -392,7 +392,11 @@ def main(argv: list[str] | None = None) -> int:
                 **ppo_kwargs(cfg, args.n_envs))
     done_steps = 0
     if resume_from is not None:
-        done_steps = restore_training(model, env, resume_from)
+        try:
+            done_steps = restore_training(model, env, resume_from)
+        except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
+            print(f"train.py: error: --resume: {exc}", file=sys.stderr)
+            return 2
         print(f"resuming {out} from {resume_from.name} ({done_steps} steps)")
     run_config = {**cfg, "task": args.task, "n_envs": args.n_envs, "seed": args.seed,
                   "total_timesteps": args.total_timesteps, "eval_seed": EVAL_SEED,

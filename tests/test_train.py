@@ -195,3 +195,15 @@ def test_out_a_file_the_current_folder_or_a_garbage_run_config_are_errors(
     assert train.main([*base, "--out", str(run), "--resume"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "config.json" in err and "not valid JSON" in err
+
+
+def test_resume_with_a_config_of_another_architecture_is_an_error(run: Path, tmp_path: Path, capsys) -> None:
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(run, out)
+    other = tmp_path / "wide.toml"
+    other.write_text(SMOKE_CONFIG.replace("net_arch = [32, 32]", "net_arch = [48, 48]"))
+    assert smoke(out, other, "--resume", "--no-final-eval", steps=4096) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("train.py: error: --resume: ") and "policy.pt: does not fit" in err and err.count("\n") == 1
