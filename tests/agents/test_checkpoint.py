@@ -79,3 +79,20 @@ def test_pickles_are_refused_and_the_trusted_conversion_acts_the_same(sb3_model,
     expected, _ = model.predict(venv.normalize_obs(obs), deterministic=True)
     np.testing.assert_allclose(policy(obs, {}), np.clip(expected, -1, 1), rtol=1e-6, atol=1e-7)
     assert (dst / "config.json").is_file() and not list(dst.glob("*.pkl")) and not list(dst.glob("*.zip"))
+
+
+def test_a_garbage_config_or_normalization_names_the_file(sb3_model, tmp_path):
+    """Issue 12: a garbage config.json or normalisation file of a policy is an error naming it, no traceback
+    from json or numpy; the normalisation is read without pickles."""
+    model, venv, _ = sb3_model
+    out = tmp_path / "data"
+    save_model(model, out, algorithm="ppo", policy_kwargs={"net_arch": [16, 16], "activation": "tanh"},
+               normalization=Normalization.of(venv))
+    (out / "config.json").write_bytes(b"{garbage\xff")
+    with pytest.raises(PolicyFileError, match=r"config.json: not valid JSON"):
+        load_policy(out)
+    (out / "config.json").unlink()
+    pickled = tmp_path / "normalization.npz"
+    np.savez(pickled, obs_mean=np.array([{"a": 1}], dtype=object))  # an object array: stored as a pickle
+    with pytest.raises(PolicyFileError, match=r"normalization.npz: not a readable normalization file"):
+        Normalization.load(pickled)
