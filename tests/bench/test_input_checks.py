@@ -15,10 +15,13 @@ import heliman_env  # noqa: F401 (registers the envs)
 from heliman_env.bench import load_suite, run_bench
 from heliman_env.bench.suite import read_suite_file
 from heliman_env.cli import main
+from heliman_env.envs.core import DEFAULT_CONTROL_PERIOD
+from heliman_env.envs.registry import get_task
 from heliman_env.errors import NonFiniteError
 from heliman_env.model import ParameterError, Plant
 
-HORIZON = 1200  # Straighten-v1: 120 s at the default control period of 0.1 s (docs/environments.md)
+PERIOD = DEFAULT_CONTROL_PERIOD  # s, the suites' control period
+HORIZON = round(get_task("straighten").episode_time / PERIOD)  # Straighten-v1: 120 s (docs/environments.md)
 
 
 def inject_nan(monkeypatch: pytest.MonkeyPatch, call: int, env: int) -> None:
@@ -39,7 +42,8 @@ def test_a_non_finite_episode_stops_the_bench_instead_of_being_scored(monkeypatc
     """Batches of 2: the zero controller times out both episodes of the first batch at the horizon; in the
     second, episode 2 goes NaN at its 5th step: the error names it, the two finished episodes are kept."""
     inject_nan(monkeypatch, HORIZON + 5, env=0)
-    with pytest.raises(NonFiniteError, match=r"episode 2 \(seed \d+\) went non-finite at t = 0.5 s") as info:
+    at = f"{5 * PERIOD:g}".replace(".", r"\.")
+    with pytest.raises(NonFiniteError, match=rf"episode 2 \(seed \d+\) went non-finite at t = {at} s") as info:
         run_bench("zero", "straighten", "calm", episodes=3, batch_size=2, record_traces=False)
     assert [e["episode"] for e in info.value.episodes] == [0, 1]
     assert all(e["failure"] == "timeout" for e in info.value.episodes)

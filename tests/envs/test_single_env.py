@@ -166,7 +166,7 @@ def test_side_load_rolling_is_an_env_argument_default_off():
     env = gym.make("HeliMan/Traverse-v1", side_load_rolling="axle", **RANDOM_KW)
     env.reset(seed=3)
     assert env.unwrapped.core.plant.params[0, L.P_SIDE_LOAD_MODEL] == 1.0
-    with pytest.raises(ValueError, match=r"side_load_rolling = 'Eq42'.*'none', 'axle', 'quadratic'"):
+    with pytest.raises(ValueError, match=r"side_load_rolling='Eq42'.*'none', 'axle', 'quadratic'"):
         gym.make("HeliMan/Traverse-v1", side_load_rolling="Eq42")
 
 
