@@ -247,6 +247,10 @@ def curriculum_callback(cfg: dict[str, Any], out: Path) -> Any:
 
 
 def main(argv: list[str] | None = None) -> int:
+    from agents import sweep
+
+    if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):  # --seeds/--grid/--ray: docs/distributed.md
+        return sweep.train_main(argv, trainer=[str(Path(__file__).resolve())], parse_train_args=parse_args)
     args = parse_args(argv)
     from agents.config import ConfigError, load_config, load_run_config, ppo_kwargs
 
@@ -342,13 +346,14 @@ def main(argv: list[str] | None = None) -> int:
 
         seconds = 0.0
         saved_best = -float("inf")
-        def __init__(self, *args: Any, **kwargs: Any) -> None:
-            super().__init__(*args, **kwargs)
-            self.clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
-
         def _on_training_start(self) -> None:
             super()._on_training_start()
             self.segment_start = time.perf_counter()
+            # (env steps, wall s of this segment, eval s so far); a resumed run keeps its earlier rows
+            self.clock: list[tuple[float, ...]] = []
+            if (out / "eval" / "clock.csv").is_file():
+                with open(out / "eval" / "clock.csv") as fh:
+                    self.clock = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
