@@ -32,6 +32,7 @@ A campaign file (TOML; every key optional but one of `controllers` or `[[run]]`)
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import tempfile
@@ -44,6 +45,7 @@ from typing import Any
 from .._version import __version__
 from ..controllers import make_controller
 from ..envs.registry import get_task
+from ..errors import OutputExistsError
 from ..io import RunFolder, atomic_file, write_json
 from ..model.params import ParameterError
 from ..model.params.schema import tomllib
@@ -343,8 +345,8 @@ def run_campaign(jobs: Sequence[BenchJob], out: str | Path, *, source: str = "co
     elif resume:
         raise ParameterError(f"--resume: {str(out)!r} has no {CAMPAIGN_FILE} to resume")
     elif out.exists() and any(out.iterdir()) and not force:
-        raise FileExistsError(f"campaign folder {str(out)!r} exists and is not empty: use --resume to finish it, "
-                              "--force to run it again, or another --out")
+        raise OutputExistsError(errno.EEXIST, f"campaign folder {str(out)!r} exists and is not empty: use --resume to "
+                                "finish it, --force to run it again, or another --out", str(out))
     records = []
     for job in jobs:
         old = previous.get(job.name)
