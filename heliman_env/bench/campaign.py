@@ -48,7 +48,7 @@ from ..envs.registry import get_task
 from ..errors import OutputExistsError
 from ..io import RunFolder, atomic_file, write_json
 from ..model.params import ParameterError
-from ..model.params.schema import tomllib
+from ..model.params.schema import read_toml_file
 from .report import fmt, write_outputs
 from .runner import DEFAULT_BATCH, BatchResult, assemble, batch_plan, bench_suite, run_batch
 from .suite import DEFAULT_VERSION, conditions, tasks
@@ -123,10 +123,7 @@ def load_campaign(path: str | Path) -> tuple[list[BenchJob], dict[str, Any]]:
     if not path.is_file():
         raise ParameterError(f"--campaign {str(path)!r}: no such file")
     src = str(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError(f"{src}: not valid TOML: {exc}") from None
+    data = read_toml_file(path, "campaign file")  # UTF-8, size, nesting and syntax errors name the file
     unknown = sorted(set(data) - set(FILE_KEYS))
     if unknown:
         raise ParameterError(f"{src}: unknown key {unknown[0]!r}; allowed: {', '.join(FILE_KEYS)}")

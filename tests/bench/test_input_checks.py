@@ -100,3 +100,17 @@ def test_a_bad_suite_fails_before_the_output_folder_is_claimed(tmp_path: Path, c
     assert "suite 'stormy'" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
     assert load_suite("straighten", "calm").episodes == 100
+
+
+@pytest.mark.parametrize(("raw", "expected"), [
+    (b"controllers = [\"pid\"]\xff\n", "not UTF-8 text"),
+    (b"x = " + b"[" * 50_000 + b"]" * 50_000 + b"\n", "nested too deeply"),
+    (b"controllers = \"pid\"\n", "controllers = 'pid': expected a list of names"),
+])  # fmt: skip
+def test_a_bad_campaign_file_is_one_line_naming_it(tmp_path: Path, capsys, raw: bytes, expected: str) -> None:
+    path = tmp_path / "c.toml"
+    path.write_bytes(raw)
+    assert main(["bench", "--campaign", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("heliman bench: error: ") and err.count("\n") == 1 and str(path) in err and expected in err
+    assert not (tmp_path / "out").exists()
