@@ -264,6 +264,17 @@ def main(argv: list[str] | None = None) -> int:
         print(f"train.py: error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out)
+    from heliman_env.errors import OutputError
+    from heliman_env.io import resolve_output_folder
+
+    try:
+        resolve_output_folder(out)  # refuses the current folder (or one holding it) and a filesystem root
+    except OutputError as exc:
+        print(f"train.py: error: {exc.strerror}", file=sys.stderr)
+        return 2
+    if out.exists() and not out.is_dir():
+        print(f"train.py: error: --out {str(out)!r} is a file, not a run folder", file=sys.stderr)
+        return 2
     resume_from = None
     if args.resume:
         norm_cfg = cfg["normalize"]
@@ -278,7 +289,11 @@ def main(argv: list[str] | None = None) -> int:
                   "it, --resume to continue it, or another --out", file=sys.stderr)
             return 2
         shutil.rmtree(out)
-    out.mkdir(parents=True, exist_ok=True)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"train.py: error: --out {str(out)!r}: cannot create the run folder ({exc.strerror})", file=sys.stderr)
+        return 2
 
     import torch
 
@@ -288,7 +303,7 @@ def main(argv: list[str] | None = None) -> int:
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.checkpoint import Normalization, restore_training, save_model
+    from agents.checkpoint import Normalization, PolicyFileError, restore_training, save_model
     from agents.config import policy_kwargs_data
     from agents.residual import AgentStructure, ResidualVectorEnv
     from heliman_env.envs.registry import get_task
@@ -382,7 +397,11 @@ def main(argv: list[str] | None = None) -> int:
                 **ppo_kwargs(cfg, args.n_envs))
     done_steps = 0
     if resume_from is not None:
-        done_steps = restore_training(model, env, resume_from)
+        try:
+            done_steps = restore_training(model, env, resume_from)
+        except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
+            print(f"train.py: error: --resume: {exc}", file=sys.stderr)
+            return 2
         print(f"resuming {out} from {resume_from.name} ({done_steps} steps)")
     run_config = {**cfg, "task": args.task, "n_envs": args.n_envs, "seed": args.seed,
                   "total_timesteps": args.total_timesteps, "eval_seed": EVAL_SEED,

@@ -32,6 +32,7 @@ A campaign file (TOML; every key optional but one of `controllers` or `[[run]]`)
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import tempfile
@@ -44,8 +45,10 @@ from typing import Any
 from .._version import __version__
 from ..controllers import make_controller
 from ..envs.registry import get_task
+from ..errors import OutputExistsError
 from ..io import RunFolder, atomic_file, write_json
-from ..model.params.schema import tomllib
+from ..model.params import ParameterError
+from ..model.params.schema import read_toml_file
 from .report import fmt, write_outputs
 from .runner import DEFAULT_BATCH, BatchResult, assemble, batch_plan, bench_suite, run_batch
 from .suite import DEFAULT_VERSION, conditions, tasks
@@ -97,7 +100,7 @@ class BenchJob:
 def _strings(data: dict[str, Any], key: str, src: str, default: list[str]) -> list[str]:
     value = data.get(key, default)
     if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
-        raise ValueError(f"{src}: {key} = {value!r}: expected a list of names")
+        raise ParameterError(f"{src}: {key} = {value!r}: expected a list of names")
     return list(value)
 
 
@@ -118,29 +121,26 @@ def load_campaign(path: str | Path) -> tuple[list[BenchJob], dict[str, Any]]:
     the file, the key and what is allowed; controller files (path/to/file.py:Class) are refused."""
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(f"--campaign {str(path)!r}: no such file")
+        raise ParameterError(f"--campaign {str(path)!r}: no such file")
     src = str(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{src}: not valid TOML: {exc}") from None
+    data = read_toml_file(path, "campaign file")  # UTF-8, size, nesting and syntax errors name the file
     unknown = sorted(set(data) - set(FILE_KEYS))
     if unknown:
-        raise ValueError(f"{src}: unknown key {unknown[0]!r}; allowed: {', '.join(FILE_KEYS)}")
+        raise ParameterError(f"{src}: unknown key {unknown[0]!r}; allowed: {', '.join(FILE_KEYS)}")
     version = data.get("version", DEFAULT_VERSION)
     if not isinstance(version, str):
-        raise ValueError(f"{src}: version = {version!r}: expected a suite version name or a .toml path")
+        raise ParameterError(f"{src}: version = {version!r}: expected a suite version name or a .toml path")
     episodes = data.get("episodes")
     batch_size = data.get("batch_size", DEFAULT_BATCH)
     for key, value in (("episodes", episodes), ("batch_size", batch_size)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
-            raise ValueError(f"{src}: {key} = {value!r}: expected a positive integer")
+            raise ParameterError(f"{src}: {key} = {value!r}: expected a positive integer")
     plots = data.get("plots", True)
     if not isinstance(plots, bool):
-        raise ValueError(f"{src}: plots = {plots!r}: expected true or false")
+        raise ParameterError(f"{src}: plots = {plots!r}: expected true or false")
     options = data.get("options", {})
     if not isinstance(options, dict) or not all(isinstance(v, dict) for v in options.values()):
-        raise ValueError(f"{src}: [options.NAME] must be tables of controller options")
+        raise ParameterError(f"{src}: [options.NAME] must be tables of controller options")
     jobs: list[BenchJob] = []
     if "controllers" in data:
         controllers = _strings(data, "controllers", src, [])
@@ -148,21 +148,21 @@ def load_campaign(path: str | Path) -> tuple[list[BenchJob], dict[str, Any]]:
                                   _strings(data, "suites", src, conditions(version)), episodes=episodes,
                                   version=version, batch_size=batch_size, options=options)
     elif "tasks" in data or "suites" in data:
-        raise ValueError(f"{src}: tasks and suites need a list of controllers")
+        raise ParameterError(f"{src}: tasks and suites need a list of controllers")
     runs = data.get("run", [])
     if not isinstance(runs, list) or not all(isinstance(r, dict) for r in runs):
-        raise ValueError(f"{src}: run must be an array of tables ([[run]])")
+        raise ParameterError(f"{src}: run must be an array of tables ([[run]])")
     for k, r in enumerate(runs):
         bad = sorted(set(r) - set(RUN_KEYS))
         if bad:
-            raise ValueError(f"{src}: [[run]] {k + 1}: unknown key {bad[0]!r}; allowed: {', '.join(RUN_KEYS)}")
+            raise ParameterError(f"{src}: [[run]] {k + 1}: unknown key {bad[0]!r}; allowed: {', '.join(RUN_KEYS)}")
         missing = [key for key in ("controller", "task", "suite") if not isinstance(r.get(key), str)]
         if missing:
-            raise ValueError(f"{src}: [[run]] {k + 1}: {missing[0]} must be given (a name)")
+            raise ParameterError(f"{src}: [[run]] {k + 1}: {missing[0]} must be given (a name)")
         jobs.append(BenchJob(r["controller"], r["task"], r["suite"], r.get("episodes", episodes), version, batch_size,
                              dict(r.get("options", options.get(r["controller"], {})))))
     if not jobs:
-        raise ValueError(f"{src}: no runs: give controllers = [...] or [[run]] tables")
+        raise ParameterError(f"{src}: no runs: give controllers = [...] or [[run]] tables")
     return jobs, {"plots": plots, "source": src}
 
 
@@ -172,12 +172,12 @@ def check_jobs(jobs: Sequence[BenchJob]) -> None:
     names: dict[str, BenchJob] = {}
     for job in jobs:
         if job.name in names:
-            raise ValueError(f"campaign: the run {job.name} is given twice")
+            raise ParameterError(f"campaign: the run {job.name} is given twice")
         names[job.name] = job
         job.batches()  # the suite exists and has the episodes
         if job.controller.rpartition(":")[0].endswith(".py") and not job.allow_files:
-            raise ValueError(f"campaign: controller {job.controller!r}: a controller file is allowed on the command "
-                             "line only (--controller), not in a campaign file")
+            raise ParameterError(f"campaign: controller {job.controller!r}: a controller file is allowed on the "
+                                 "command line only (--controller), not in a campaign file")
     made: set[tuple[str, str]] = set()
     for job in jobs:
         key = (job.controller, json.dumps(job.options, sort_keys=True, default=str))
@@ -224,7 +224,7 @@ def run_jobs(jobs: Sequence[BenchJob], outs: Sequence[Path], *, plots: bool = Tr
     without force), serially in this process or, with ray_address ("local" or a cluster address), as Ray
     tasks. on_done(k, summary) is called as each job's folder is in place. Returns the summaries in order."""
     if len(jobs) != len(outs):
-        raise ValueError("run_jobs: one output folder per job")
+        raise RuntimeError("run_jobs: one output folder per job")
     for out in outs:
         RunFolder(out, force=force)  # an existing output is an error before any work
     summaries: list[dict[str, Any] | None] = [None] * len(jobs)
@@ -293,7 +293,7 @@ def read_campaign(folder: str | Path) -> dict[str, Any]:
     """campaign.json of a campaign folder."""
     path = Path(folder) / CAMPAIGN_FILE
     if not path.is_file():
-        raise FileNotFoundError(f"{str(folder)!r} is not a campaign folder (no {CAMPAIGN_FILE})")
+        raise ParameterError(f"{str(folder)!r} is not a campaign folder (no {CAMPAIGN_FILE})")
     return json.loads(path.read_text())
 
 
@@ -335,15 +335,15 @@ def run_campaign(jobs: Sequence[BenchJob], out: str | Path, *, source: str = "co
     check_jobs(jobs)
     out = Path(out)
     if resume and force:
-        raise ValueError("--resume and --force exclude each other")
+        raise ParameterError("--resume and --force exclude each other")
     previous: dict[str, dict[str, Any]] = {}
     if (out / CAMPAIGN_FILE).is_file() and resume:
         previous = {j["name"]: j for j in read_campaign(out)["jobs"]}
     elif resume:
-        raise FileNotFoundError(f"--resume: {str(out)!r} has no {CAMPAIGN_FILE} to resume")
+        raise ParameterError(f"--resume: {str(out)!r} has no {CAMPAIGN_FILE} to resume")
     elif out.exists() and any(out.iterdir()) and not force:
-        raise FileExistsError(f"campaign folder {str(out)!r} exists and is not empty: use --resume to finish it, "
-                              "--force to run it again, or another --out")
+        raise OutputExistsError(errno.EEXIST, f"campaign folder {str(out)!r} exists and is not empty: use --resume to "
+                                "finish it, --force to run it again, or another --out", str(out))
     records = []
     for job in jobs:
         old = previous.get(job.name)

@@ -12,12 +12,24 @@ from pathlib import Path
 from typing import Any
 
 from ..controllers import controller_names
-from ..io import RunFolder
+from ..errors import NonFiniteError
+from ..io import RunFolder, write_json
+from ..model.params import ParameterError, short_repr
 from ..model.params.schema import tomllib
 from .distributed import LOCAL
-from .report import summary_markdown, write_outputs
+from .report import summary_markdown, write_episodes_csv, write_outputs
 from .runner import DEFAULT_BATCH, run_bench
-from .suite import DEFAULT_VERSION
+from .suite import DEFAULT_VERSION, load_suite
+
+
+def write_partial_outputs(folder: Path, exc: NonFiniteError, command_line: dict[str, Any]) -> None:
+    """episodes.csv of the episodes finished before a run went non-finite, and summary.json saying why it
+    stopped (no summary statistics: they would not be the suite's)."""
+    episodes = getattr(exc, "episodes", [])
+    write_episodes_csv(folder / "episodes.csv", episodes)
+    write_json(folder / "summary.json", {"complete": False, "stopped": {"reason": "non-finite", "message": str(exc),
+                                                                        **getattr(exc, "where", {})},
+                                         "episodes_finished": len(episodes), "command_line": command_line})
 
 
 def parse_options(pairs: list[str] | None) -> dict[str, Any]:
@@ -26,13 +38,15 @@ def parse_options(pairs: list[str] | None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for item in pairs or []:
         if "=" not in item:
-            raise ValueError(f"controller option {item!r}: expected key=value")
+            raise ParameterError(f"--option {short_repr(item)}: expected key=value")
         key, raw = (s.strip() for s in item.split("=", 1))
         if not key.isidentifier():
-            raise ValueError(f"controller option {item!r}: {key!r} is not a valid option name")
+            raise ParameterError(f"--option {short_repr(item)}: {short_repr(key)} is not a valid option name")
+        if key in out:
+            raise ParameterError(f"--option {key}: given twice")
         try:
             value = tomllib.loads(f"v = {raw}")["v"]
-        except tomllib.TOMLDecodeError:
+        except (tomllib.TOMLDecodeError, RecursionError):
             value = raw
         out[key] = value
     return out
@@ -75,7 +89,7 @@ def _names(text: str | None, default: str | None) -> list[str] | None:
         return None if default is None else [default]
     names = [v.strip() for v in text.split(",") if v.strip()]
     if not names:
-        raise ValueError(f"{text!r}: no names given")
+        raise ParameterError(f"{text!r}: no names given")
     return names
 
 
@@ -83,26 +97,26 @@ def run_bench_cli(args: argparse.Namespace) -> int:
     options = parse_options(args.option)
     if args.config is not None:
         if not Path(args.config).exists():
-            raise FileNotFoundError(f"--config {args.config!r}: no such file")
+            raise ParameterError(f"--config {args.config!r}: no such file")
         options["config"] = args.config
     if args.episodes is not None and args.episodes < 1:
-        raise ValueError(f"--episodes {args.episodes}: must be at least 1")
+        raise ParameterError(f"--episodes {args.episodes}: must be at least 1")
     if args.batch_size is not None and args.batch_size < 1:
-        raise ValueError(f"--batch-size {args.batch_size}: must be at least 1")
+        raise ParameterError(f"--batch-size {args.batch_size}: must be at least 1")
     if args.ray_cpus is not None and args.ray is None:
-        raise ValueError("--ray-cpus: only with --ray")
+        raise ParameterError("--ray-cpus: only with --ray")
     if args.campaign is not None:
         given = [f"--{k.replace('_', '-')}" for k in ("task", "controller", "suite", "episodes", "config", "batch_size")
                  if getattr(args, k) is not None] + (["--option"] if args.option else [])
         if given:
-            raise ValueError(f"--campaign: {given[0]} is set in the campaign file, not on the command line")
+            raise ParameterError(f"--campaign: {given[0]} is set in the campaign file, not on the command line")
         from .campaign import load_campaign
 
         jobs, settings = load_campaign(args.campaign)
         out = Path(args.out or Path("runs") / "campaign" / Path(args.campaign).stem)
         return _campaign(args, jobs, out, settings["source"], settings["plots"] and not args.no_plot)
     if args.task is None:
-        raise ValueError("--task: required (or give --campaign FILE)")
+        raise ParameterError("--task: required (or give --campaign FILE)")
     controllers = _names(args.controller, "pid")
     task_names = _names(args.task, None)
     suites = _names(args.suite, "calm")
@@ -116,7 +130,7 @@ def run_bench_cli(args: argparse.Namespace) -> int:
         out = Path(args.out or Path("runs") / "campaign")
         return _campaign(args, jobs, out, "command line", not args.no_plot)
     if args.resume:
-        raise ValueError("--resume: finishes a campaign (--campaign FILE or lists of controllers, tasks or suites)")
+        raise ParameterError("--resume: finishes a campaign (--campaign FILE or lists of controllers, tasks or suites)")
     controller, task, suite = controllers[0], task_names[0], suites[0]
     out = Path(args.out or Path("runs") / "bench" / f"{controller.replace(':', '_').replace('/', '_')}-{task}-{suite}")
     if args.ray is not None:
@@ -128,11 +142,23 @@ def run_bench_cli(args: argparse.Namespace) -> int:
         (summary,) = run_jobs([job], [out], plots=not args.no_plot, force=args.force, ray_address=args.ray,
                               ray_cpus=args.ray_cpus)
     else:
+        load_suite(task, suite, args.suite_version).seeds(args.episodes)  # a bad suite fails before the claim
+        command_line = {k: v for k, v in sorted(vars(args).items()) if k != "func"}
         with RunFolder(out, force=args.force) as staging:
-            result = run_bench(controller, task, suite, episodes=args.episodes, version=args.suite_version,
-                               batch_size=batch_size, options=options, record_traces=not args.no_plot,
-                               progress=not args.no_progress, allow_files=True)
-            write_outputs(staging, result, plots=not args.no_plot)
+            try:
+                result = run_bench(controller, task, suite, episodes=args.episodes, version=args.suite_version,
+                                   batch_size=batch_size, options=options, record_traces=not args.no_plot,
+                                   progress=not args.no_progress, allow_files=True)
+            except NonFiniteError as exc:
+                # Keep what was scored up to the non-finite step, and say why the run stopped.
+                stopped = exc
+                write_partial_outputs(staging, exc, command_line)
+            else:
+                stopped = None
+                result.summary["command_line"] = command_line
+                write_outputs(staging, result, plots=not args.no_plot)
+        if stopped is not None:
+            raise stopped
         summary = result.summary
     print(summary_markdown(summary))
     print(f"wrote {out}/episodes.csv, summary.json, summary.md" + ("" if args.no_plot else

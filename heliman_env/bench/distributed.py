@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..model.params import ParameterError
+
 LOCAL = "local"  # the --ray value without an address: a new local instance
 EXTRA_HINT = "install the extra: pip install 'heliman-gym[ray]' (or [all])"
 
@@ -19,7 +21,7 @@ def require_ray() -> Any:
     try:
         import ray
     except ImportError:
-        raise ValueError(f"--ray: Ray is not installed; {EXTRA_HINT}") from None
+        raise ParameterError(f"--ray: Ray is not installed; {EXTRA_HINT}") from None
     return ray
 
 
@@ -30,17 +32,17 @@ def connect(address: str = LOCAL, num_cpus: int | None = None) -> tuple[Any, boo
     if ray.is_initialized():
         return ray, False
     if num_cpus is not None and (isinstance(num_cpus, bool) or not isinstance(num_cpus, int) or num_cpus < 1):
-        raise ValueError(f"--ray-cpus {num_cpus!r}: must be a positive integer")
+        raise ParameterError(f"--ray-cpus {num_cpus!r}: must be a positive integer")
     if address == LOCAL:
         ray.init(num_cpus=num_cpus, include_dashboard=False)
     else:
         if num_cpus is not None:
-            raise ValueError("--ray-cpus sizes a local Ray instance: a cluster has the CPUs its nodes were started "
+            raise ParameterError("--ray-cpus sizes a local Ray instance: a cluster has the CPUs its nodes were started "
                              "with (ray start --num-cpus)")
         try:
             ray.init(address=address)
         except ConnectionError as exc:
-            raise ValueError(f"--ray {address!r}: cannot connect to a Ray cluster there ({exc})") from None
+            raise ParameterError(f"--ray {address!r}: cannot connect to a Ray cluster there ({exc})") from None
     return ray, True
 
 

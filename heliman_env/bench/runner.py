@@ -21,12 +21,16 @@ import gymnasium as gym
 import numpy as np
 
 from .._version import __version__
-from ..controllers import controller_name, make_controller
+from ..controllers import ControllerError, controller_name, make_controller, setup_controller
+from ..envs.kernels import FAIL_NUMERICAL, FAILURE_REASONS
 from ..envs.wrappers import JoystickVectorActions
+from ..errors import HeliManInputError, NonFiniteError
+from ..model.params import ParameterError, integer, short_repr
 from .metrics import TRACE_FIELDS, EpisodeAccumulator, summarise, worst_episode
 from .suite import DEFAULT_VERSION, Suite, load_suite
 
 DEFAULT_BATCH = 100
+NUMERICAL = FAILURE_REASONS[FAIL_NUMERICAL]
 
 
 @dataclass
@@ -62,6 +66,46 @@ def _merge_final_info(info: dict[str, Any], done: np.ndarray) -> dict[str, Any]:
         else:
             merged[k] = v
     return merged
+
+
+def _act(ctrl: Any, obs: np.ndarray, info: dict[str, Any], name: str, first: bool) -> np.ndarray:
+    """The controller's actions. A ValueError from its very first call is the controller not fitting the
+    env (a policy of another observation space, ...) and becomes a ControllerError naming it; later ones are
+    bugs and propagate."""
+    if not first:
+        return np.asarray(ctrl(obs, info), dtype=np.float32)
+    try:
+        return np.asarray(ctrl(obs, info), dtype=np.float32)
+    except HeliManInputError:
+        raise
+    except ValueError as exc:
+        raise ControllerError(f"controller {name!r} fails on its first observations of shape {obs.shape}: "
+                              f"{exc}") from exc
+
+
+SCORED = ("x", "y", "heading", "castor_angle", "probe_force_magnitude", "tire_side_force_ratio", "lock_side_load",
+          "hangar_clearance", "time")
+"""The info quantities the metrics are made of: each must be finite for every scored env."""
+
+
+def _finite_rows(info: dict[str, Any]) -> np.ndarray:
+    """(N,) True where every scored quantity of the env is finite."""
+    ok = None
+    for key in SCORED:
+        a = np.isfinite(np.asarray(info[key], dtype=float))
+        a = a.reshape(a.shape[0], -1).all(axis=1)
+        ok = a if ok is None else ok & a
+    return ok
+
+
+def _nonfinite(episodes: list[dict[str, Any]], spec: Suite, episode: int, seed: int, t: float) -> NonFiniteError:
+    """The error of a bench run whose plant went non-finite, carrying the episodes finished before it."""
+    exc = NonFiniteError(f"bench {spec.name}: episode {episode} (seed {seed}) went non-finite at t = {t:.6g} s (the "
+                         "plant's state or a scored quantity is NaN or infinite): the env's parameters are outside "
+                         f"what the model can integrate; stopped, {len(episodes)} episodes finished before it are kept")
+    exc.episodes = episodes
+    exc.where = {"episode": episode, "seed": seed, "t": t}
+    return exc
 
 
 class Progress:
@@ -112,8 +156,8 @@ class BatchResult:
 
 def batch_plan(n_total: int, batch_size: int) -> tuple[int, list[int]]:
     """(envs per batch, first episode index of each batch) for n_total episodes in batches of batch_size."""
-    if isinstance(batch_size, bool) or not isinstance(batch_size, int) or batch_size < 1:
-        raise ValueError(f"batch_size={batch_size!r}: must be a positive integer")
+    if integer(batch_size) is None or batch_size < 1:
+        raise ParameterError(f"batch_size={short_repr(batch_size)}: must be a positive integer")
     n_envs = min(batch_size, n_total)
     return n_envs, list(range(0, n_total, n_envs))
 
@@ -141,8 +185,7 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
     t0 = time.perf_counter()
     traces: dict[int, dict[str, np.ndarray]] = {}
     try:
-        if hasattr(ctrl, "setup"):
-            ctrl.setup(env)
+        setup_controller(ctrl, env, name)
         pad = [seeds[-1] + 1 + k for k in range(n_envs - real)]
         obs, info = env.reset(seed=list(seeds) + pad)
         if hasattr(ctrl, "reset"):
@@ -155,11 +198,19 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
         plant = core.plant
         steps = 0
         while live.any():
-            actions = np.asarray(ctrl(obs, info), dtype=np.float32)
+            actions = _act(ctrl, obs, info, name, first=steps == 0)  # a fresh controller each batch
             obs, rewards, terminated, truncated, info = env.step(actions)
             steps += 1
             done = terminated | truncated
             step_info = _merge_final_info(info, done)
+            # An env whose plant went non-finite ends with failure "numerical" (the readout's `finite`
+            # column) and is reset in the same step, so its info is the final info: never score it.
+            broken = live & ((np.asarray(step_info["failure"]) == NUMERICAL) | ~_finite_rows(step_info))
+            if broken.any():
+                i = int(np.flatnonzero(broken)[0])
+                finished = acc.episodes(list(seeds) + pad, first, mask=np.arange(n_envs) < real)
+                raise _nonfinite(finished, spec, first + i, (list(seeds) + pad)[i],
+                                 float(np.asarray(step_info["time"])[i]))
             # the plant's force-limit flag of the step is valid for envs that were not reset
             acc.update(step_info, actions, rewards, live, np.where(done, False, plant.force_limited))
             ended = done & live
@@ -210,6 +261,9 @@ def assemble(spec: Suite, task: str, suite: str, batches: list[BatchResult], see
 def bench_suite(task: str, suite: str, version: str | Any = DEFAULT_VERSION, seed_offset: int = 0) -> Suite:
     """The suite of a run, its base seed shifted by seed_offset."""
     spec = load_suite(task, suite, version)
+    if integer(seed_offset) is None or spec.base_seed + seed_offset < 0:
+        raise ParameterError(f"seed_offset={short_repr(seed_offset)}: an integer (the suite's base seed "
+                             f"{spec.base_seed} plus it must stay >= 0)")
     if seed_offset:
         spec = replace(spec, base_seed=spec.base_seed + int(seed_offset))
     return spec
@@ -232,10 +286,16 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
     n_envs, firsts = batch_plan(n_total, batch_size)
     bar = Progress(len(firsts), n_total, f"{controller if isinstance(controller, str) else 'controller'} "
                    f"{spec.name}") if progress else None
+    batches: list[BatchResult] = []
     try:
-        batches = [run_batch(controller, spec, seeds[first : first + n_envs], first, n_envs, options=options,
-                             record_traces=record_traces, env_kwargs=env_kwargs, allow_files=allow_files, bar=bar)
-                   for first in firsts]
+        for first in firsts:
+            try:
+                batches.append(run_batch(controller, spec, seeds[first : first + n_envs], first, n_envs,
+                                         options=options, record_traces=record_traces, env_kwargs=env_kwargs,
+                                         allow_files=allow_files, bar=bar))
+            except NonFiniteError as exc:  # the episodes of the batches before it are kept too
+                earlier = [e for b in batches for e in b.episodes]
+                raise _nonfinite(earlier + exc.episodes, spec, **exc.where) from None
     finally:
         if bar is not None:
             bar.close()

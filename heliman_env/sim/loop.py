@@ -19,9 +19,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from ..controllers import make_controller
+from ..controllers import ControllerError, controller_name, make_controller, setup_controller
 from ..envs import get_task
 from ..envs.wrappers import JoystickActions
+from ..errors import HeliManInputError
 from ..model import Plant
 from .controls import ControlCommand
 from .recorder import HistoryRecorder
@@ -122,6 +123,7 @@ class TaskStepper:
                  physics_dt: float, seed: int, reset_options: dict[str, Any], options: dict | None = None,
                  allow_files: bool = False) -> None:
         self.controller = make_controller(controller, options, allow_files=allow_files)
+        self.label = controller_name(self.controller, controller)
         self.task = get_task(task)
         from ..envs.registry import ENV_CLASSES
 
@@ -141,21 +143,35 @@ class TaskStepper:
     def start(self) -> None:
         self.obs, self.info = self.env.reset(seed=self.seed, options=self.reset_options)
         c = self.controller
-        if hasattr(c, "setup"):
-            c.setup(_SingleAsVector(self.env))
+        setup_controller(c, _SingleAsVector(self.env), self.label)
         if hasattr(c, "reset"):
             c.reset(np.ones(1, dtype=bool))
 
     def advance(self, k: int) -> bool:
-        action = np.asarray(self.controller(self.obs[None, :], _batched(self.info)))[0]
+        if k == 0:  # a controller that does not fit the env (another observation space) fails here
+            try:
+                action = np.asarray(self.controller(self.obs[None, :], _batched(self.info)))[0]
+            except HeliManInputError:
+                raise
+            except ValueError as exc:
+                raise ControllerError(f"controller {self.label!r} fails on its first observation of shape "
+                                      f"{self.obs.shape}: {exc}") from exc
+        else:
+            action = np.asarray(self.controller(self.obs[None, :], _batched(self.info)))[0]
         self.obs, _, terminated, truncated, self.info = self.env.step(action)
         self.terminated = bool(terminated)
         self.stopped = bool(terminated or truncated)
         return True
 
 
+class StopRun(Exception):
+    """Raised by a hook to end the run after the current control period (the end hooks still run): the
+    recorder raises it when the run goes non-finite."""
+
+
 class Hook:
-    """Called by `run_loop` at the start, after every control period k and at the end (no-ops by default)."""
+    """Called by `run_loop` at the start, after every control period k and at the end (no-ops by default);
+    `start` or `after_step` may raise StopRun to end the run there."""
 
     def start(self, stepper: Stepper) -> None: ...
 
@@ -165,37 +181,49 @@ class Hook:
 
 
 def run_loop(stepper: Stepper, n_steps: int, hooks: Sequence[Hook] = ()) -> int:
-    """Run up to n_steps control periods; returns the number run (fewer when the stepper stops)."""
+    """Run up to n_steps control periods; returns the number run (fewer when the stepper stops or a hook
+    raises StopRun)."""
     stepper.start()
-    for h in hooks:
-        h.start(stepper)
     done = 0
-    for k in range(n_steps):
-        if not stepper.advance(k):
-            break
-        done = k + 1
+    try:
         for h in hooks:
-            h.after_step(stepper, k)
-        if stepper.stopped:
-            break
+            h.start(stepper)
+        for k in range(n_steps):
+            if not stepper.advance(k):
+                break
+            done = k + 1
+            for h in hooks:
+                h.after_step(stepper, k)
+            if stepper.stopped:
+                break
+    except StopRun:
+        pass
     for h in hooks:
         h.end(stepper)
     return done
 
 
 class RecorderHook(Hook):
-    """Samples the plant's history row at the start, every `every` control periods and when a task ends."""
+    """Samples the plant's history row at the start, every `every` control periods and when a task ends.
+    Checks the state every control period: a run that goes non-finite stops there (StopRun), its history
+    holding the rows up to the last finite one and the recorder saying where (`recorder.nonfinite`). Put it
+    first among the hooks, so that no other hook sees the non-finite step."""
 
     def __init__(self, recorder: HistoryRecorder, every: int) -> None:
         self.recorder = recorder
         self.every = int(every)
 
     def start(self, stepper: Stepper) -> None:
-        self.recorder.sample()
+        if not self.recorder.sample():
+            raise StopRun
 
     def after_step(self, stepper: Stepper, k: int) -> None:
-        if (k + 1) % self.every == 0 or stepper.terminated:
-            self.recorder.sample()
+        rec = self.recorder
+        if not rec.state_is_finite():
+            rec.note_nonfinite("the integrated state")
+            raise StopRun
+        if ((k + 1) % self.every == 0 or stepper.terminated) and not rec.sample():
+            raise StopRun
 
 
 class ProgressHook(Hook):
@@ -215,7 +243,8 @@ class ProgressHook(Hook):
         self.bar.update()
 
     def end(self, stepper: Stepper) -> None:
-        self.bar.close()
+        if self.bar is not None:  # None when an earlier hook stopped the run at its start
+            self.bar.close()
 
 
 class OutcomeHook(Hook):
