@@ -1,7 +1,7 @@
 """LQR baseline: the plant linearised about straight towing, discrete LQR designed with python-control,
 gain-scheduled over the towing speed.
 
-Linearisation (`linearise`). The operating point (heliman_env.model.linear.trim) is found by simulation:
+Linearisation (`linearise`). The operating point (heliman_env.steady_tow) is found by simulation:
 one aircraft of the batched plant is towed straight along the track at constant speed V (castor free,
 trailing the motion: 0 deg towing forward, 180 deg towing aft) until steady. About it, the lateral-
 directional state
@@ -9,11 +9,10 @@ directional state
     z = (y, psi, gamma - gamma0, y', psi', gamma', claw_y, d_1 .. d_ntires)
 
 (c.m. lateral position, heading, castor angle, their rates, RSD claw lateral position, tire lateral
-deflections) with input u = lateral claw velocity is linearised by `control.linearize` on a
-`control.nlsys` whose update function is the plant's own state derivative
-(`OperatingPoint.lateral_derivative`), so no force is re-derived here. At psi = 0 the longitudinal motion
-decouples from z by symmetry (checked in the tests, which also compare the model against finite
-differences of the batched plant's RK4 step).
+deflections) with input u = lateral claw velocity is the lateral-directional block of the whole plant's
+linearisation, `heliman_env.linearize` (central differences of the plant's own state derivative, so no
+force is re-derived here). At psi = 0 the longitudinal motion decouples from z by symmetry (checked in the
+tests, which also compare the model against finite differences of the batched plant's RK4 step).
 
 Design (`design`). The model is discretised at the control period (zero-order hold, `control.c2d`) and
 augmented with the previous input, so the LQR acts on the input increment (a rate penalty that respects
@@ -43,34 +42,38 @@ from typing import Any
 import control
 import numpy as np
 
-from heliman_env.model.linear import OperatingPoint, lateral_state_names, trim
+from heliman_env.model import load_aircraft, load_deck
+from heliman_env.model.linear import OperatingPoint, lateral_state_names
+from heliman_env.model.systems import linearize as plant_linearize
+from heliman_env.model.systems import steady_tow
 
 from .common import Measurements, build_dataclass, load_config
 from .pid import PIDController
+
+LATERAL_STATES = ("y", "psi", "gamma", "y_dot", "psi_dot", "gamma_dot", "claw_y")
+"""The lateral-directional states of heliman_env.linearize that the LQR designs on, the tire deflections
+d_<tire> following."""
 
 
 def state_names(n_tires: int) -> list[str]:
     return lateral_state_names(n_tires)
 
 
-def nonlinear_system(op: OperatingPoint) -> control.NonlinearIOSystem:
-    """The lateral dynamics about `op` as a python-control nlsys (states = deviations z, input claw vy)."""
-    names = state_names(op.n_tires)
-
-    def updfcn(t, x, u, params):
-        return op.lateral_derivative(np.asarray(x, dtype=float), float(np.atleast_1d(u)[0]))
-
-    return control.nlsys(updfcn, None, states=names, inputs=["claw_vy"], outputs=names,
-                         name=f"heliman_V{round(op.speed * 1000):+d}mm_s")
-
-
 def linearise(speed: float, aircraft: Any = None, deck: Any = None) -> tuple[control.StateSpace, OperatingPoint]:
-    """Continuous linear model (A, B, C = I) of the lateral dynamics about straight towing at `speed`."""
-    op = trim(speed, aircraft, deck)
-    sys = nonlinear_system(op)
-    n = len(state_names(op.n_tires))
-    lin = control.linearize(sys, np.zeros(n), np.zeros(1))
-    return lin, op
+    """Continuous linear model (A, B, C = I) of the lateral dynamics about straight towing at `speed`: the
+    lateral-directional block of `heliman_env.linearize` (the whole plant's linearisation, castor free),
+    states y, psi, gamma, y_dot, psi_dot, gamma_dot, claw_y, d_<tire> and input claw_vy."""
+    aircraft = aircraft or load_aircraft("sh60b")
+    deck = deck or load_deck("frigate")
+    full = plant_linearize(speed, "free", aircraft, deck)
+    names = list(full.state_labels)
+    lateral = [*LATERAL_STATES, *(n for n in names if n.startswith("d_"))]
+    idx = [names.index(n) for n in lateral]
+    A = np.asarray(full.A)[np.ix_(idx, idx)]
+    B = np.asarray(full.B)[idx][:, [list(full.input_labels).index("claw_vy")]]
+    lin = control.ss(A, B, np.eye(len(idx)), np.zeros((len(idx), 1)), states=lateral, inputs=["claw_vy"],
+                     outputs=lateral, name=f"heliman_lateral_V{round(speed * 1000):+d}mm_s")
+    return lin, steady_tow(speed, "free", aircraft, deck).operating_point
 
 
 @dataclass(frozen=True)
