@@ -296,6 +296,7 @@ class PIDController(BaselineController):
         fl = self.float_logic(m.force_y_h, g.float_on, g.float_off, allowed=self._float_allowed(m, at_rest))
         dw = g.lateral_acceleration * geo.control_period
         w = np.clip(w, self.w_cmd - dw, self.w_cmd + dw)
+        v, w = self._commands(m, v, w, v_ff, direction, active)
         self.w_cmd = w
         self.steps += 1
         a = np.empty((n, 4), dtype=np.float32)
@@ -304,6 +305,13 @@ class PIDController(BaselineController):
         a[:, 2] = np.where(fl, 1.0, -1.0)
         a[:, 3] = steer
         return a[:, :2] if geo.actions == "rsd" else a
+
+    def _commands(self, m: Measurements, v: np.ndarray, w: np.ndarray, v_ff: np.ndarray, direction: np.ndarray,
+                  active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The final fore-aft and lateral claw velocity commands (m/s) from the supervisor's: a hook for
+        controllers that keep these phases and switches but set the RSD velocities themselves (baselines/
+        mpc.py); the PID sends the supervisor's."""
+        return v, w
 
     def _float_allowed(self, m: Measurements, at_rest: np.ndarray) -> np.ndarray:
         return m.locked

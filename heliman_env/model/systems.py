@@ -40,6 +40,8 @@ from typing import Any
 import numpy as np
 
 from . import layout as L
+from .aero import drag_force
+from .deck_motion import gravity_in_deck_frame
 from .dynamics import derivatives
 from .linear import CASTOR_MODES, OperatingPoint, rest_point, trim
 from .params import Aircraft, Deck, load_aircraft, load_deck
@@ -54,6 +56,11 @@ INPUTS = ("claw_vx", "claw_vy", "float", "wind_x", "wind_y")
 PROBE_OUTPUTS = ("probe_x", "probe_y", "probe_fx", "probe_fy", "probe_fx_h", "probe_fy_h", "probe_force")
 CONTROL_INPUTS = ("claw_vx", "claw_vy")
 """The inputs of `linearize` by default: the two RSD claw velocities."""
+DISTURBANCE_INPUTS = ("drag_x", "drag_y", "gravity_x", "gravity_y")
+"""Disturbance inputs `linearize` can add, in which the plant's derivative is linear: the drag force
+components (N, helicopter frame, each acting at its centre of pressure) and the in-plane gravity of a
+tilted deck (m/s^2, deck frame, on both bodies)."""
+DISTURBANCE_UNITS = {"drag_x": "N", "drag_y": "N", "gravity_x": "m/s^2", "gravity_y": "m/s^2"}
 
 
 def _control() -> Any:
@@ -108,6 +115,17 @@ class PlantRows:
         self._mat = np.zeros((6, 8))
         self._dy = np.zeros(L.NY)
         self._out = np.zeros(L.NO)
+
+    def set_attitude(self, roll: float, pitch: float) -> None:
+        """A constant deck roll and pitch, rad (0, 0: level): the in-plane gravity of a tilted deck."""
+        p = self.params
+        tilted = roll != 0.0 or pitch != 0.0
+        p[L.P_DECK_MOTION] = 1.0 if tilted else 0.0
+        for a0, w0, p0, value in ((L.P_ROLL_A0, L.P_ROLL_W0, L.P_ROLL_P0, roll),
+                                  (L.P_PITCH_A0, L.P_PITCH_W0, L.P_PITCH_P0, pitch)):
+            p[a0 : a0 + 3] = (value, 0.0, 0.0)
+            p[w0 : w0 + 3] = 0.0
+            p[p0 : p0 + 3] = (0.5 * math.pi, 0.0, 0.0)  # A sin(0 t + pi/2) = A
 
     def _load(self, x: np.ndarray, u: np.ndarray) -> None:
         self.y[self.index] = x
@@ -205,9 +223,12 @@ def _steady_tow(speed: float, castor: str, a: Aircraft, d: Deck, settle_time: fl
                     dict(zip(rows.outputs_names, y0.tolist())), op)
 
 
-def _jacobians(rows: PlantRows, x0: np.ndarray, u0: np.ndarray, inputs: list[int]) -> tuple[np.ndarray, ...]:
+def _jacobians(rows: PlantRows, x0: np.ndarray, u0: np.ndarray, inputs: list[str]) -> tuple[np.ndarray, ...]:
     """A, B, C, D by central differences of the plant's derivative and outputs (steps scaled to each
-    variable: 1e-6 of its magnitude, at least 1e-7)."""
+    variable: 1e-6 of its magnitude, at least 1e-7). A disturbance input's column is the difference of two
+    evaluations divided by the difference of the disturbance they make (the derivative is linear in it):
+    drag through the wind (the drag from model.aero.drag_force), gravity through a constant deck roll or
+    pitch (from model.deck_motion.gravity_in_deck_frame)."""
     n, m = len(x0), len(inputs)
     f0 = rows.outputs(x0, u0)
     A, B = np.zeros((n, n)), np.zeros((n, m))
@@ -218,12 +239,40 @@ def _jacobians(rows: PlantRows, x0: np.ndarray, u0: np.ndarray, inputs: list[int
         e[j] = h
         A[:, j] = (rows.derivative(x0 + e, u0) - rows.derivative(x0 - e, u0)) / (2 * h)
         C[:, j] = (rows.outputs(x0 + e, u0) - rows.outputs(x0 - e, u0)) / (2 * h)
-    for k, i in enumerate(inputs):
-        h = max(1e-7, 1e-6 * abs(u0[i]))
-        e = np.zeros(len(u0))
-        e[i] = h
-        B[:, k] = (rows.derivative(x0, u0 + e) - rows.derivative(x0, u0 - e)) / (2 * h)
-        D[:, k] = (rows.outputs(x0, u0 + e) - rows.outputs(x0, u0 - e)) / (2 * h)
+    p = rows.params
+    for k, name in enumerate(inputs):
+        if name in INPUTS:
+            i = INPUTS.index(name)
+            h = max(1e-7, 1e-6 * abs(u0[i]))
+            lo, hi = u0.copy(), u0.copy()
+            lo[i] -= h
+            hi[i] += h
+            scale = 2 * h
+        elif name in ("drag_x", "drag_y"):
+            # the relative air along the axis at the tow (psi = 0: helicopter and deck axes agree)
+            axis = 0 if name == "drag_x" else 1
+            air = u0[3 + axis] - p[L.P_SHIP_VX + axis] - x0[rows.states.index("x_dot" if axis == 0 else "y_dot")]
+            area = p[L.P_DRAG_AREA_X + axis]
+            lo, hi = u0.copy(), u0.copy()
+            lo[3 + axis] -= 1.0
+            hi[3 + axis] += 1.0
+            scale = drag_force(air + 1.0, p[L.P_AIR_DENSITY], area) - drag_force(air - 1.0, p[L.P_AIR_DENSITY], area)
+        else:
+            # gravity_x from a pitch, gravity_y from a roll of +-1 mrad
+            lo = hi = u0
+            tilt = 1e-3
+            angles = ((0.0, tilt), (0.0, -tilt)) if name == "gravity_x" else ((tilt, 0.0), (-tilt, 0.0))
+            g = [gravity_in_deck_frame(r, q, p[L.P_GRAVITY])[0 if name == "gravity_x" else 1] for r, q in angles]
+            rows.set_attitude(*angles[0])
+            f_hi, y_hi = rows.derivative(x0, u0), rows.outputs(x0, u0)
+            rows.set_attitude(*angles[1])
+            f_lo, y_lo = rows.derivative(x0, u0), rows.outputs(x0, u0)
+            rows.set_attitude(0.0, 0.0)
+            B[:, k] = (f_hi - f_lo) / (g[0] - g[1])
+            D[:, k] = (y_hi - y_lo) / (g[0] - g[1])
+            continue
+        B[:, k] = (rows.derivative(x0, hi) - rows.derivative(x0, lo)) / scale
+        D[:, k] = (rows.outputs(x0, hi) - rows.outputs(x0, lo)) / scale
     return A, B, C, D
 
 
@@ -238,24 +287,24 @@ def linearize(speed: float | TowPoint, castor: str = "free", aircraft: str | Pat
     named states, inputs and outputs of the module docstring.
 
     The Jacobians are central differences of the plant's own derivative and outputs. `inputs` picks the
-    inputs (default the two claw velocities; the winds too if named; float is a switch and not
-    linearised). With rsd="acceleration" the RSD is a rate-limited actuator: the claw velocities become
-    states claw_vx, claw_vy and the inputs are the claw accelerations claw_ax, claw_ay (m/s^2, deck frame),
-    so that a reduced model keeps the inertial part of the probe force (m a). Towing forward with the castor
-    free the model has the directional instability of the tow, an eigenvalue near V / l (l: main axle
-    ahead of the probe); at rest the tires act as lateral springs and the rolling resistance as a viscous
-    damper (valid while no tire slides)."""
+    inputs (default the two claw velocities; also wind_x, wind_y, and the disturbances DISTURBANCE_INPUTS:
+    drag force and deck gravity; float is a switch and is not linearised). With rsd="acceleration" the RSD
+    is a rate-limited actuator: the claw velocities become states claw_vx, claw_vy and the inputs are the
+    claw accelerations claw_ax, claw_ay (m/s^2, deck frame), so that a reduced model keeps the inertial part
+    of the probe force (m a). Towing forward with the castor free the model has the directional
+    instability of the tow, an eigenvalue near V / l (l: main axle ahead of the probe); at rest the tires
+    act as lateral springs and the rolling resistance as a viscous damper (valid while no tire slides)."""
     control = _control()
     point = speed if isinstance(speed, TowPoint) else steady_tow(speed, castor, aircraft, deck, settle_time)
     a, d = _resolve(aircraft, deck)
     rows = PlantRows(a, d, point.castor)
-    bad = [i for i in inputs if i not in INPUTS or i == "float"]
-    if bad or not inputs:
-        raise ValueError(f"inputs={list(inputs)!r}: choose from {[i for i in INPUTS if i != 'float']}")
+    allowed = [i for i in (*INPUTS, *DISTURBANCE_INPUTS) if i != "float"]
+    bad = [i for i in inputs if i not in allowed]
+    if bad or not inputs or len(set(inputs)) != len(inputs):
+        raise ValueError(f"inputs={list(inputs)!r}: choose (each once) from {allowed}")
     if rsd not in RSD_MODELS:
         raise ValueError(f"rsd={rsd!r}: allowed {list(RSD_MODELS)}")
-    cols = [INPUTS.index(i) for i in inputs]
-    A, B, C, D = _jacobians(rows, point.state_vector(), point.input_vector(), cols)
+    A, B, C, D = _jacobians(rows, point.state_vector(), point.input_vector(), list(inputs))
     v = round(point.speed * 1000)
     name = f"heliman_lin_{point.castor}_{'p' if v >= 0 else 'm'}{abs(v)}mm_s"
     states, outputs = list(rows.states), list(rows.outputs_names)

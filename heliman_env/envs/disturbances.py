@@ -1,0 +1,129 @@
+"""Disturbances a controller must survive, besides wind and deck motion: observation noise and actuation
+delay. Both are off by default; an env gets them from its condition (heliman_env/data/conditions.toml keys
+`observation_noise` and `actuation_delay_s`) or from its arguments, which override the condition's.
+
+Observation noise: Gaussian, zero mean, a standard deviation in SI units per observed task quantity
+(quantities.py: "heading_error" in rad, "probe_lateral" in m, "probe_fy_h" in N ...; a per-tire quantity
+such as "side_force_ratio" noises every tire's column). It is added to a copy of the task quantities that
+the observation is computed from, so the reward, success, costs and `info` (the ground truth) are
+unaffected. Each env draws its noise from its own seeded generator after the step, so a seed reproduces
+the noisy observations bit for bit, in a single env and in any sub-env of a vector env alike.
+
+Actuation delay: the RSD commands and switch positions of a step take effect `actuation_delay` seconds
+later, a whole number of physics steps (not control periods: any delay below the control period is
+allowed, and the delay does not change when the control period does). Within a control period the plant
+then runs the remaining physics steps of the previous effective action, applies the delayed one and runs
+the rest; until an env's first delayed action arrives after a reset its RSD holds still.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..model import readout as R
+from . import quantities as Q
+
+NOISELESS_TRANSFORMS = ("flag",)
+"""Features whose quantity takes no noise: switch and lock states are known exactly."""
+NOISELESS_QUANTITIES = ("elapsed", "hold")
+"""Bookkeeping quantities of the episode: not measurements."""
+
+
+def noisy_quantities(spec: Any) -> dict[str, list[int]]:
+    """The observed task quantities that may take noise (name -> quantity columns; a per-tire quantity
+    maps to one column per tire)."""
+    out: dict[str, list[int]] = {}
+    for f in spec.features:
+        if f.transform in NOISELESS_TRANSFORMS or f.quantity in NOISELESS_QUANTITIES:
+            continue
+        if f.per_tire:
+            out[f.quantity] = [Q.index(f"{f.quantity}_{t}", spec.tire_names) for t in spec.tire_names]
+        else:
+            out.setdefault(f.quantity, [Q.index(f.quantity, spec.tire_names)])
+    return out
+
+
+class ObservationNoise:
+    """Gaussian noise (SI standard deviations per observed quantity) on the quantities an observation is
+    made from (see the module docstring)."""
+
+    def __init__(self, std: dict[str, float], spec: Any, where: str = "observation_noise") -> None:
+        if not isinstance(std, dict):
+            raise ValueError(f"{where}={std!r}: a table of observed quantity = standard deviation (SI)")
+        allowed = noisy_quantities(spec)
+        columns: list[int] = []
+        sigmas: list[float] = []
+        for name, value in std.items():
+            if name not in allowed:
+                raise ValueError(f"{where}: {name!r} is not an observed quantity that takes noise; allowed "
+                                 f"{sorted(allowed)}")
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value)
+                                                                                  and value >= 0):
+                raise ValueError(f"{where}: {name} = {value!r}: a standard deviation >= 0 in SI units")
+            if value > 0:
+                columns += allowed[name]
+                sigmas += [float(value)] * len(allowed[name])
+        self.std = {k: float(v) for k, v in std.items()}
+        self.columns = np.array(columns, dtype=np.int64)
+        self.sigma = np.array(sigmas)
+
+    @property
+    def active(self) -> bool:
+        return self.columns.size > 0
+
+    def apply(self, quantities: np.ndarray, ids: np.ndarray, rngs: list[np.random.Generator]) -> np.ndarray:
+        """A copy of `quantities` with noise on rows ids, each env's draws from its own generator."""
+        noisy = quantities.copy()
+        for i in ids:
+            noisy[i, self.columns] += self.sigma * rngs[i].standard_normal(self.columns.size)
+        return noisy
+
+
+def check_delay(delay: Any, physics_dt: float, where: str = "actuation_delay") -> int:
+    """The delay in physics steps (ValueError unless it is a whole number >= 0 of physics steps, s)."""
+    if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (math.isfinite(delay) and delay >= 0):
+        raise ValueError(f"{where}={delay!r}: a delay >= 0 in seconds")
+    steps = delay / physics_dt
+    if abs(steps - round(steps)) > 1e-6:
+        raise ValueError(f"{where}={delay!r} s: must be a whole number of physics steps of {physics_dt} s "
+                         f"(e.g. {round(steps) * physics_dt:g} s)")
+    return round(steps)
+
+
+_FLAG_COLUMNS = (R.FORCE_LIMITED, R.TRAVEL_LIMIT_HIT, R.LOCK_OVERLOAD)
+
+
+class ActuationDelay:
+    """Actions queued and applied `steps` physics steps after they were given (see the module docstring)."""
+
+    def __init__(self, steps: int, substeps: int, num_envs: int, action_dim: int) -> None:
+        self.steps = int(steps)
+        self.substeps = int(substeps)
+        self.whole, self.split = divmod(self.steps, self.substeps)  # control periods, physics steps
+        self.queue = np.zeros((self.whole + 1, num_envs, action_dim))  # queue[k]: given k periods ago
+
+    @property
+    def seconds_per_step(self) -> int:
+        return self.steps
+
+    def reset(self, env_ids: np.ndarray) -> None:
+        """No command pending for freshly reset envs: their RSD holds still until their first one arrives."""
+        self.queue[:, env_ids] = 0.0
+
+    def step(self, core: Any, actions: np.ndarray) -> None:
+        """One control period of `core` with `actions` given now."""
+        self.queue = np.roll(self.queue, 1, axis=0)
+        self.queue[0] = actions
+        due = self.queue[self.whole].copy()  # given `whole` periods ago: takes effect `split` steps into this one
+        plant = core.plant
+        flags = None
+        if self.split:
+            plant.step(self.split)  # the previous effective action, still set
+            flags = plant.readout[:, _FLAG_COLUMNS].copy()
+        core.apply_actions(due)
+        plant.step(self.substeps - self.split)
+        if flags is not None:  # a limit that acted in the first part of the period counts for the step
+            plant.readout[:, _FLAG_COLUMNS] = np.maximum(plant.readout[:, _FLAG_COLUMNS], flags)
