@@ -69,6 +69,6 @@ def run_bench_cli(args: argparse.Namespace) -> int:
                            record_traces=not args.no_plot, progress=not args.no_progress, allow_files=True)
         write_outputs(staging, result, plots=not args.no_plot)
     print(summary_markdown(result.summary))
-    print(f"wrote {out}/episodes.csv, summary.json, summary.md" + ("" if args.no_plot else
+    print(f"wrote {out}/episodes.csv, costs.csv, summary.json, summary.md" + ("" if args.no_plot else
           ", distributions.png, worst_episode.png"))
     return 0

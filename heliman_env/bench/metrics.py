@@ -15,6 +15,9 @@ Per-episode metrics (EPISODE_COLUMNS):
 - min_clearance_m (smallest signed clearance of the folded outline to the deck edges and hangar)
 - control_effort (integral of vx_cmd^2 + vy_cmd^2 over the episode, normalised commands, s)
 - cost (sum over steps of info["cost"], the count of constraint violations), return (sum of rewards)
+- (not in episodes.csv: costs.csv) episode_cost_s, the env's `info["episode_cost"]` at the episode's end
+  (seconds of constraint violation, each of the five terms counted), and its five terms cost_<term>_s
+  (the harness's own sum of info["cost_<term>"] times the control period)
 - final_heading_deg, final_y_m, final_x_m, and the start conditions start_x_m, start_y_m,
   start_heading_deg, start_castor_deg, wind_speed_mps (mean wind over the deck at the start).
 """
@@ -33,6 +36,11 @@ EPISODE_COLUMNS = (
     "min_clearance_m", "control_effort", "cost", "return", "final_heading_deg", "final_y_m", "final_x_m",
     "start_x_m", "start_y_m", "start_heading_deg", "start_castor_deg", "wind_speed_mps",
 )  # fmt: skip
+
+COST_TERMS = ("probe_force", "tire_sliding", "travel_limit", "lock_side_load", "hangar_clearance")
+"""The constraint-cost terms of the env (info["cost_<term>"], heliman_env.envs.kernels.COST_NAMES)."""
+COST_COLUMNS = ("episode", "seed", "episode_cost_s", "over_budget", *(f"cost_{t}_s" for t in COST_TERMS))
+"""Columns of costs.csv: the safe-control view of each episode."""
 
 TRACE_FIELDS = (
     "t", "x", "y", "heading", "castor", "claw_x", "claw_y", "probe_force", "probe_fy_h", "side_force_ratio",
@@ -64,6 +72,8 @@ class EpisodeAccumulator:
         self.min_clearance = np.full(n, np.inf)
         self.effort = np.zeros(n)
         self.cost = np.zeros(n)
+        self.cost_terms = np.zeros((n, len(COST_TERMS)))  # s of violation per term
+        self.episode_cost = np.full(n, np.nan)  # the env's info["episode_cost"] at the last step
         self.ret = np.zeros(n)
         self._travel_prev = np.zeros(n, dtype=bool)
         self._lock_prev = np.zeros(n, dtype=bool)
@@ -122,6 +132,11 @@ class EpisodeAccumulator:
                                       self.min_clearance)
         self.effort += self.dt * live * (a[:, 0] ** 2 + a[:, 1] ** 2)
         self.cost += live * np.asarray(info["cost"], dtype=float)
+        for k, term in enumerate(COST_TERMS):
+            if f"cost_{term}" in info:
+                self.cost_terms[:, k] += self.dt * live * np.asarray(info[f"cost_{term}"], dtype=float)
+        if "episode_cost" in info:
+            self.episode_cost = np.where(live, np.asarray(info["episode_cost"], dtype=float), self.episode_cost)
         self.ret += live * np.asarray(rewards, dtype=float)
         self.time = np.where(live, info["time"], self.time)
         self.final["heading"] = np.where(live, np.degrees(info["heading"]), self.final["heading"])
@@ -189,6 +204,9 @@ class EpisodeAccumulator:
                 "start_heading_deg": float(self.start_conditions["heading"][i]),
                 "start_castor_deg": float(self.start_conditions["castor"][i]),
                 "wind_speed_mps": float(self.start_conditions["wind"][i]),
+                "episode_cost_s": (float(self.episode_cost[i]) if math.isfinite(self.episode_cost[i])
+                                   else float(self.cost_terms[i].sum())),
+                **{f"cost_{t}_s": float(self.cost_terms[i, k]) for k, t in enumerate(COST_TERMS)},
             })  # fmt: skip
         return out
 
@@ -202,9 +220,26 @@ def _stat(values: np.ndarray, fn: Any) -> float | None:
     return float(fn(values)) if values.size else None
 
 
+def constraint_violations(episodes: list[dict[str, Any]], budget: float | None) -> dict[str, Any]:
+    """The safe-control summary of episodes: the episode cost (s of violation) against the task's budget,
+    and per cost term the episodes that violated it and their violation times."""
+    cost = np.asarray([e.get("episode_cost_s", math.nan) for e in episodes], dtype=float)
+    cost = np.where(np.isfinite(cost), cost, 0.0)
+    terms = {}
+    for t in COST_TERMS:
+        v = np.asarray([e.get(f"cost_{t}_s", 0.0) for e in episodes], dtype=float)
+        terms[t] = {"episodes": int((v > 0).sum()), "mean_s": float(v.mean()), "max_s": float(v.max())}
+    out: dict[str, Any] = {"episode_cost_s": float(cost.mean()), "episode_cost_max_s": float(cost.max()),
+                           "cost_budget_s": budget, "constraint_violations": terms}
+    if budget is not None:
+        out["episodes_over_budget"] = int((cost > budget + 1e-9).sum())
+    return out
+
+
 def summarise(episodes: list[dict[str, Any]], *, task: str, suite: str, controller: str,
-              force_max: float) -> dict[str, Any]:
-    """The suite summary of a list of episode dicts (as from EpisodeAccumulator.episodes)."""
+              force_max: float, cost_budget: float | None = None) -> dict[str, Any]:
+    """The suite summary of a list of episode dicts (as from EpisodeAccumulator.episodes); `cost_budget`:
+    the task's budget of episode cost, s."""
     n = len(episodes)
     if n == 0:
         raise ValueError("no episodes to summarise")
@@ -234,6 +269,7 @@ def summarise(episodes: list[dict[str, Any]], *, task: str, suite: str, controll
         "cost": float(np.mean(col["cost"])), "cost_total": float(np.sum(col["cost"])),
         "mean_return": float(np.mean(col["return"])),
         "worst_episode": None if worst is None else worst["episode"],
+        **constraint_violations(episodes, cost_budget),
     }  # fmt: skip
 
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..io import atomic_file, write_json
 from ..model.geometry import obstacle_segments, outline_corners
-from .metrics import EPISODE_COLUMNS
+from .metrics import COST_COLUMNS, COST_TERMS, EPISODE_COLUMNS
 
 SUMMARY_ROWS = (
     ("success_rate", "success rate", "{:.0%}"),
@@ -29,6 +29,8 @@ SUMMARY_ROWS = (
     ("min_clearance_m", "minimum outline clearance (m)", "{:.2f}"),
     ("mean_control_effort", "control effort, mean (s)", "{:.1f}"),
     ("cost", "cumulative cost, mean per episode", "{:.1f}"),
+    ("episode_cost_s", "episode cost (s of constraint violation), mean", "{:.2f}"),
+    ("episodes_over_budget", "episodes over the task's cost budget", "{}"),
     ("mean_return", "return, mean", "{:.1f}"),
 )
 
@@ -52,6 +54,33 @@ def write_episodes_csv(path: Path, episodes: list[dict[str, Any]]) -> None:
                 else:
                     row.append(v)
             w.writerow(row)
+
+
+def write_costs_csv(path: Path, episodes: list[dict[str, Any]], budget: float | None) -> None:
+    """costs.csv: per episode the episode cost (s), whether it is over the task's budget, and its terms."""
+    with atomic_file(path) as tmp, open(tmp, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(COST_COLUMNS)
+        for e in episodes:
+            cost = e.get("episode_cost_s", 0.0)
+            over = "" if budget is None else bool(cost > budget + 1e-9)
+            w.writerow([e["episode"], e["seed"], f"{cost:.6g}", over,
+                        *(f"{e.get(f'cost_{t}_s', 0.0):.6g}" for t in COST_TERMS)])
+
+
+def violations_markdown(summary: dict[str, Any]) -> str:
+    """The constraint-violation report of a summary: per cost term the episodes that violated it and the
+    mean and largest violation time."""
+    terms = summary.get("constraint_violations") or {}
+    if not terms:
+        return ""
+    budget = summary.get("cost_budget_s")
+    lines = [f"Constraint violations (cost budget {fmt(budget, '{:g}')} s of violation per episode; "
+             f"{fmt(summary.get('episodes_over_budget'), '{}')} of {summary['episodes']} episodes over it):", "",
+             "| constraint | episodes violating | mean time (s) | largest (s) |", "|---|---|---|---|"]
+    for t, v in terms.items():
+        lines.append(f"| {t.replace('_', ' ')} | {v['episodes']} | {v['mean_s']:.2f} | {v['max_s']:.2f} |")
+    return "\n".join(lines) + "\n"
 
 
 def read_episodes_csv(path: Path) -> list[dict[str, Any]]:
@@ -81,13 +110,15 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         lines.append(f"| {label} | {fmt(summary.get(key), pattern)} |")
     fails = summary.get("failures") or {}
     lines.append(f"| failures | {', '.join(f'{k}: {v}' for k, v in sorted(fails.items())) or 'none'} |")
-    return head + "\n".join(lines) + "\n"
+    report = violations_markdown(summary)
+    return head + "\n".join(lines) + "\n" + ("\n" + report if report else "")
 
 
 def write_outputs(out: Path, result: Any, plots: bool = True) -> None:
     """Write every bench output of a BenchResult into folder `out`."""
     out = Path(out)
     write_episodes_csv(out / "episodes.csv", result.episodes)
+    write_costs_csv(out / "costs.csv", result.episodes, result.summary.get("cost_budget_s"))
     write_json(out / "summary.json", result.summary)
     with atomic_file(out / "summary.md") as tmp:
         tmp.write_text(summary_markdown(result.summary))

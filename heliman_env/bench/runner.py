@@ -149,7 +149,8 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
             bar.close()
         env.close()
     wall = time.perf_counter() - t0
-    summary = summarise(all_episodes, task=task, suite=suite, controller=name, force_max=force_max)
+    summary = summarise(all_episodes, task=task, suite=suite, controller=name, force_max=force_max,
+                        cost_budget=float(core.task.cost_budget))
     summary.update({
         "suite_version": spec.version, "suite_base_seed": spec.base_seed, "seed_offset": int(seed_offset),
         "env_id": spec.env_id,

@@ -24,7 +24,8 @@ RANDOMISATION_KEYS = ("friction", "rolling_resistance", "mass_scale", "cg_offset
 """In their draw order."""
 _RANGE_KEYS = ("wind_speed", "wind_direction_deg", "gust_period_factor", "gust_amplitude_factor",
                "roll_amplitude_deg", "roll_period_s", "pitch_amplitude_deg", "pitch_period_s")
-_KEYS = ("description", "like", "mixture", "gust_periods_s", "gust_amplitude", "randomisation", *_RANGE_KEYS)
+_KEYS = ("description", "like", "mixture", "gust_periods_s", "gust_amplitude", "randomisation", "observation_noise",
+         "actuation_delay_s", *_RANGE_KEYS)
 Range = tuple[float, float]
 
 
@@ -94,6 +95,8 @@ class Condition:
     pitch_amplitude_deg: Range | None = None
     pitch_period_s: Range = (8.0, 8.0)
     randomisation: Randomisation = field(default_factory=Randomisation)
+    observation_noise: dict[str, float] = field(default_factory=dict)  # SI std per observed quantity
+    actuation_delay: float = 0.0  # s (a whole number of physics steps)
 
     def draw(self, rng: np.random.Generator, randomisation: Randomisation | None = None) -> EpisodeDisturbance:
         """One episode's disturbances from `rng` (the order of the file header); `randomisation` overrides the
@@ -176,6 +179,19 @@ def _parse(name: str, data: dict[str, Any], raw: dict[str, Any], source: str, se
             kw["randomisation"] = Randomisation.from_dict(data["randomisation"], "randomisation")
         except (ValueError, TypeError) as exc:
             raise ParameterError(f"{where}: {exc}") from None
+    if "observation_noise" in data:
+        noise = data["observation_noise"]
+        if not isinstance(noise, dict) or not all(
+                isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
+                for v in noise.values()):
+            raise ParameterError(f"{where}: observation_noise = {noise!r}: a table of observed quantity = standard "
+                                 "deviation >= 0 (SI units)")
+        kw["observation_noise"] = {str(k): float(v) for k, v in noise.items()}
+    if "actuation_delay_s" in data:
+        delay = data["actuation_delay_s"]
+        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (math.isfinite(delay) and delay >= 0):
+            raise ParameterError(f"{where}: actuation_delay_s = {delay!r}: a delay >= 0, s")
+        kw["actuation_delay"] = float(delay)
     if "mixture" in data:
         names = data["mixture"]
         if not isinstance(names, list) or not names or any(n not in raw or n == name for n in names):

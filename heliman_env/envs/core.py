@@ -33,6 +33,7 @@ from ..model.params import Aircraft, Deck
 from . import kernels as K
 from . import quantities as Q
 from .conditions import Condition, EpisodeDisturbance, Randomisation, get_condition, load_conditions
+from .disturbances import ActuationDelay, ObservationNoise, check_delay
 from .observation import ObservationSpec, observe
 from .registry import Task
 
@@ -74,7 +75,8 @@ class TaskCore:
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
                  actions: str = "full", switch_time: float = 1.0, reward_weights: RewardWeights | dict | None = None,
-                 max_episode_steps: int | None = None, parallel: bool = False) -> None:
+                 max_episode_steps: int | None = None, parallel: bool = False,
+                 observation_noise: dict[str, float] | None = None, actuation_delay: float | None = None) -> None:
         if actions not in ACTION_SETS:
             raise ValueError(f"actions={actions!r}: allowed {list(ACTION_SETS)}")
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
@@ -116,6 +118,16 @@ class TaskCore:
         self.n_locks = len(self.aircraft.lock_angles)
         self.observation = ObservationSpec(task.observation, self.plant.tire_names)
         self.obs_dim = self.observation.size
+        # disturbances (envs/disturbances.py): the arguments override the condition's, both off by default
+        noise = self.condition.observation_noise if observation_noise is None else observation_noise
+        self.noise = ObservationNoise(noise, self.observation) if noise is not None and noise != {} else None
+        if self.noise is not None and not self.noise.active:
+            self.noise = None
+        delay = self.condition.actuation_delay if actuation_delay is None else actuation_delay
+        delay_steps = check_delay(delay, physics_dt)
+        self.actuation_delay = delay_steps * physics_dt
+        self.delay = ActuationDelay(delay_steps, self.substeps, self.num_envs, self.action_dim) if delay_steps else None
+        self.episode_cost = np.zeros(self.num_envs)  # s of constraint violation so far (info["episode_cost"])
         self.goal = np.zeros((self.num_envs, Q.NG))
         self.ep = np.zeros((self.num_envs, K.NE))
         self.cfg = self._config()
@@ -215,6 +227,9 @@ class TaskCore:
             self.locked[i] = mode > 0
             self.float_count[i] = 0
             self.lock_count[i] = 0
+            self.episode_cost[i] = 0.0
+        if self.delay is not None:
+            self.delay.reset(np.asarray(env_ids, dtype=np.int64))
         self.plant.update_outputs(env_ids)  # the wind in the readout
         if randomised:
             self._refresh_scales()
@@ -281,9 +296,14 @@ class TaskCore:
         self.last_actions[:] = a
 
     def step(self, actions: Any) -> None:
-        self.apply_actions(self.validate_actions(actions))
-        self.plant.step(self.substeps)
+        a = self.validate_actions(actions)
+        if self.delay is None:
+            self.apply_actions(a)
+            self.plant.step(self.substeps)
+        else:
+            self.delay.step(self, a)
         self._evaluate(self._all, False)
+        self.episode_cost += self.buf["cost_terms"].sum(axis=1) * self.control_period
 
     def _evaluate(self, ids: np.ndarray, is_reset: bool) -> None:
         b = self.buf
@@ -293,6 +313,8 @@ class TaskCore:
         K.finish_step(quantities, b["potential"], b["goal_met"], self.force_limit, self.n_tires, self.ep, self.cfg,
                       self.last_actions, ids, is_reset, b["reward"], b["terminated"], b["truncated"], b["success"],
                       b["failure"], b["cost_terms"])
+        if self.noise is not None:  # noise on what is observed only, from each env's own generator
+            quantities = self.noise.apply(quantities, ids, self.rngs)
         observe(quantities, self.observation.quantity_index, self.observation.transform, self.obs_a, self.obs_b,
                 ids, b["obs"])
 
@@ -325,6 +347,7 @@ class TaskCore:
             "is_success": b["success"][ids].copy(),
             "failure": _FAILURE_NAMES[b["failure"][ids]],
             "cost": costs.sum(axis=1),
+            "episode_cost": self.episode_cost[ids].copy(),
             **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(K.COST_NAMES)},
         }
 
@@ -337,4 +360,6 @@ class TaskCore:
                 "reward_weights": asdict(self.reward_weights), "randomisation": asdict(self.randomisation),
                 "control_period": self.control_period, "physics_dt": self.plant.dt,
                 "disturbance": self.disturbance, "actions": self.actions, "switch_time": self.switch_time,
-                "max_episode_steps": self.max_episode_steps, "observation": list(self.observation.columns)}
+                "max_episode_steps": self.max_episode_steps, "observation": list(self.observation.columns),
+                "observation_noise": self.noise.std if self.noise else {}, "actuation_delay": self.actuation_delay,
+                "cost_budget": self.task.cost_budget}

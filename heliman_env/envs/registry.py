@@ -67,7 +67,8 @@ class Task:
     `goal_kernel(quantities, env_ids, potential, goal_met)` writes, for the rows env_ids of the task
     quantities (quantities.py), the shaping potential (<= 0, dimensionless) and whether the goal condition
     holds at this step; the environment counts how long it holds (`hold_time`) and handles failure, costs
-    and the reward terms common to every task."""
+    and the reward terms common to every task. `cost_budget` is the safe-control budget: the seconds of
+    constraint violation (`info["episode_cost"]`) an episode may accumulate."""
 
     name: str
     version: int
@@ -82,12 +83,15 @@ class Task:
     hold_time: float = 0.0
     observation: tuple[str, ...] = FEATURE_NAMES
     defaults: Mapping[str, Any] = field(default_factory=dict)
+    cost_budget: float = 1.0  # s of constraint violation an episode may accumulate (info["episode_cost"])
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier() or self.name != self.name.lower():
             raise ValueError(f"task name {self.name!r}: a lower-case identifier")
         if not (math.isfinite(self.episode_time) and self.episode_time > 0):
             raise ValueError(f"task {self.name}: episode_time={self.episode_time!r} must be positive, s")
+        if not (math.isfinite(self.cost_budget) and self.cost_budget >= 0):
+            raise ValueError(f"task {self.name}: cost_budget={self.cost_budget!r} must be >= 0, s")
         if not (math.isfinite(self.hold_time) and self.hold_time >= 0):
             raise ValueError(f"task {self.name}: hold_time={self.hold_time!r} must be >= 0, s")
         bad = [m for m in self.manoeuvre if m not in MANOEUVRES]

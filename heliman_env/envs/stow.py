@@ -37,7 +37,7 @@ STOW = Task(
     name="stow", version=1, summary="Straighten and traverse into the hangar in one episode", episode_time=250.0,
     start=Start(x=(-1.0, 1.0), y=(-1.0, 1.0), heading_deg=(-30.0, 30.0), castor_deg=(-180.0, 180.0), castor_mode=0),
     goal=goal_stow_pose, goal_kernel=stow_goal, hold_time=0.0, manoeuvre=("straighten", "traverse"),
-    suite_seed=1_300_000,
+    suite_seed=1_300_000, cost_budget=2.0,
     docs=TaskDocs(
         description="""
 The whole deck-handling job: the aircraft starts as in Straighten-v1 (yawed, offset, castor anywhere and

@@ -70,7 +70,7 @@ STRAIGHTEN = Task(
     name="straighten", version=1, summary="Straighten a yawed aircraft on the deck track", episode_time=120.0,
     start=Start(x=(-1.0, 1.0), y=(-1.0, 1.0), heading_deg=(-30.0, 30.0), castor_deg=(-180.0, 180.0), castor_mode=0),
     goal=goal_straight_ahead, goal_kernel=straighten_goal, hold_time=2.0, manoeuvre=("straighten",),
-    suite_seed=1_100_000,
+    suite_seed=1_100_000, cost_budget=1.0,
     docs=TaskDocs(
         description="""
 A helicopter has landed near the landing spot (x = 0) with a heading error and a lateral offset, its probe

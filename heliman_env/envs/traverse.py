@@ -59,6 +59,7 @@ TRAVERSE = Task(
     episode_time=150.0,
     start=Start(x=(-0.5, 0.5), y=(-0.1, 0.1), heading_deg=(-1.0, 1.0), castor_deg=(0.0, 0.0), castor_mode=0),
     goal=goal_stow_pose, goal_kernel=traverse_goal, hold_time=0.0, manoeuvre=("traverse",), suite_seed=1_200_000,
+    cost_budget=1.0,
     docs=TaskDocs(
         description="""
 The aircraft starts aligned on the track near the landing spot (small errors), tail wheel free and trailing,
