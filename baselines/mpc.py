@@ -1,34 +1,46 @@
 """MPC baseline: a constraint-aware model predictive controller of both RSD claw velocities, on the
-reduced linear model of the plant about a steady tow, under the PID baseline's supervision.
+reduced linear model of the plant about a steady tow, acting as a predictive filter on the PID baseline's
+commands, with a compliance loop for the probe-force transients the linear model does not foresee.
 
 Model. `heliman_env.linearize(V, rsd="acceleration")` (the whole plant's Jacobian about a straight tow at V,
-the claw velocities as states and the claw accelerations as inputs), reduced by `heliman_env.reduce_model`
-(modal residualisation at 5 rad/s: the probe-spring, tire-spring and castor-shimmy modes at 13 to 80 rad/s,
-which no controller sampled every 0.1 to 0.5 s can act on, set to their quasi-steady values; DC gains kept).
-The reduced state is (x, y, psi, gamma, gamma_dot, claw_y, claw_vx, claw_vy) in deviations from the
-moving steady tow. Models at the design speeds forward and aft (`speeds`) are built at set-up; each step
-uses the one nearest the supervisor's feedforward speed (gain scheduling). The measured full state is read
-from the plant (`env.unwrapped.core.plant`: pose, rates, claw, tire deflections, claw velocity) and
-projected onto the kept modes (`ModalReduction.to_reduced`).
+the claw velocities as states and the claw accelerations as inputs; the drag and deck-gravity disturbance
+inputs too), reduced by `heliman_env.reduce_model` (modal residualisation at 5 rad/s: the probe-spring,
+tire-spring and castor-shimmy modes at 13 to 80 rad/s, which no controller sampled every 0.1 to 0.5 s can
+act on, set to their quasi-steady values; DC gains kept). The reduced state is (x, y, psi, gamma,
+gamma_dot, claw_y, claw_vx, claw_vy) in deviations from the moving steady tow. Models at the design speeds
+forward and aft (`speeds`) are built at set-up; each step uses the one nearest the supervisor's
+feedforward speed (gain scheduling). The measured full state is read from the plant
+(`env.unwrapped.core.plant`: pose, rates, claw, tire deflections, claw velocity) and projected onto the
+kept modes (`ModalReduction.to_reduced`).
 
 Problem (one QP per aircraft and control period, condensed). Decision: the claw accelerations over
 `moves` intervals, the first one control period long, the others `block` s (so the QP's size does not
 depend on the control period; horizon about moves x block), held over each interval (zero-order hold,
-discretised exactly). Cost, integrated over the horizon: the probe's lateral offset from the track, the
-heading, the lateral and yaw rates, the lateral claw speed, the fore-aft claw speed against the
-supervisor's speed profile, and the accelerations; a terminal cost from the discrete Riccati equation of
-the block-interval model. Constraints: the accelerations (hard); soft, with slack variables penalised
-quadratically and linearly: each component of the probe force in the helicopter frame within
-`force_limit` (the model's prediction plus the measured force's offset from it, low-pass filtered, which
-carries the static wind and deck loads), the claw's travel (less `travel_margin`), the claw's speed limits,
-and near the hangar the folded outline's lateral clearance to the door posts and walls (`clearance_margin`).
+discretised exactly). Cost: the claw velocities at the end of the first interval against the supervisor's
+commands (`q_nominal`, dominant: where no constraint is in the way the MPC sends what the PID would), and
+over the rest of the horizon a regulator's cost (the probe's lateral offset, the heading, the lateral and
+yaw rates, the lateral claw speed, the fore-aft claw speed against the supervisor's speed profile, the
+accelerations) with a terminal cost from the discrete Riccati equation of the block-interval model: the
+backup plan that the constraints are checked along. Constraints: the accelerations (hard); soft, with
+slack variables penalised quadratically and linearly: each component of the probe force in the helicopter
+frame within `force_limit` (the model's prediction plus the measured force's offset from it, low-pass
+filtered, which carries the static wind and deck loads; with `feedforward` the measured drag and deck
+gravity enter the prediction as well), the claw's travel (less `travel_margin`), its speed limits, and near
+the hangar the folded outline's lateral clearance to the door posts and walls (`clearance_margin`).
 Solved by quadprog (dense Goldfarb-Idnani active set, the Cholesky factor of the Hessian computed once
-per model); docs/control.md gives the solver comparison and the solve times.
+per model); docs/control.md gives the solver comparison, the solve times and why this structure.
 
-Supervision. Phases, speed profile (the MPC's fore-aft reference), castor and float are the PID
-baseline's (`baselines.pid`); the MPC sets both claw velocities in the moving phases (align, roll, tow)
-with the castor free. At rest, and with the castor locked (the PID then follows the aircraft's own path),
-the PID's commands go through unchanged.
+Compliance. The largest probe forces of the suites come from the first second of an episode, when the
+wind and the deck's roll load an aircraft that starts at rest: the castor swings and the probe stiffens
+as its load turns lateral (10 times stiffer radially than tangentially), a transient the linear tow model
+does not show. While the aircraft rolls slower than `compliance_speed`, with room around it
+(`compliance_room` of outline clearance), the claw gives way laterally, `compliance` m/s per N of lateral
+probe force over the larger of `compliance_limit` and the sustained force (low-pass, `compliance_filter`)
+plus `compliance_margin`: it yields to transients, not to standing loads.
+
+Supervision. Phases, speed profile, castor and float are the PID baseline's (`baselines.pid`); the MPC sets
+both claw velocities in the moving phases (align, roll, tow) with the castor free. At rest, and with the
+castor locked (the PID then follows the aircraft's own path), the PID's commands go through unchanged.
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ from heliman_env.bench.suite import (  # noqa: E402
 )
 from heliman_env.io import atomic_file  # noqa: E402
 
-CONTROLLERS = ("pid", "lqr", "operator", "zero", "random")
+CONTROLLERS = ("pid", "lqr", "mpc", "operator", "zero", "random")
 """The leaderboard's controllers, in its column order (the registry has more: ppo:RUN needs a run)."""
 TASKS = tuple(tasks(DEFAULT_VERSION))  # the registered tasks that the suite version scores
 SUITES = tuple(conditions(DEFAULT_VERSION))
@@ -52,7 +52,8 @@ TARGETS = (  # (controller, task, suite, min success rate, force limit never rea
 DOC_PLOTS = (  # (controller, task, condition) whose plots run_all copies into docs/img
     ("pid", "straighten", "calm"), ("pid", "straighten", "sea_state"), ("pid", "traverse", "calm"),
     ("pid", "traverse", "sea_state"), ("pid", "stow", "calm"), ("lqr", "straighten", "calm"),
-    ("operator", "straighten", "calm"), ("operator", "traverse", "sea_state"),
+    ("operator", "straighten", "calm"), ("operator", "traverse", "sea_state"), ("mpc", "traverse", "windy"),
+    ("mpc", "straighten", "sea_state"),
 )  # fmt: skip
 NUMBER_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven",
                 "twelve")

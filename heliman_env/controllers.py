@@ -20,7 +20,7 @@ installed distributions (this project registers zero and random, defined here, p
 baselines/ and ppo from agents/; a third-party package registers its own in its pyproject.toml). A
 factory whose `takes_argument` is true is named "NAME:ARGUMENT" (for example "ppo:runs/traverse", the run
 folder). On the command line a controller may also be "path/to/file.py:Class", a class that must subclass
-`Controller`.
+`Controller` (the path relative to the working directory; docs/control.md, "Plug-in controllers").
 """
 
 from __future__ import annotations
@@ -136,22 +136,36 @@ def _factory(name: str) -> Any:
 
 
 def load_controller_file(spec: str) -> type[Controller]:
-    """The class named by "path/to/file.py:Class" (a Controller subclass), the file executed as a module."""
+    """The class named by "path/to/file.py:Class" (a Controller subclass). The path is relative to the
+    current working directory (or absolute, `~` expanded); the file is executed as a module with its own
+    folder first on sys.path while it runs, so that it can import the modules beside it."""
     path_text, _, cls_name = spec.rpartition(":")
     path = Path(path_text).expanduser()
-    if not path.is_file():
-        raise ValueError(f"controller file {path_text!r} does not exist (given as {spec!r})")
-    module_name = f"heliman_user_controller_{abs(hash(path.resolve()))}"
-    module_spec = importlib.util.spec_from_file_location(module_name, path)
+    resolved = (Path.cwd() / path).resolve() if not path.is_absolute() else path.resolve()
+    if not resolved.is_file():
+        raise ValueError(f"controller file {path_text!r} does not exist (looked for {str(resolved)!r}, relative "
+                         f"to the working directory {str(Path.cwd())!r}; given as {spec!r})")
+    if not cls_name.isidentifier():
+        raise ValueError(f"controller {spec!r}: {cls_name!r} is not a class name (path/to/file.py:Class)")
+    module_name = f"heliman_user_controller_{abs(hash(resolved))}"
+    module_spec = importlib.util.spec_from_file_location(module_name, resolved)
     if module_spec is None or module_spec.loader is None:
-        raise ValueError(f"controller file {path_text!r} cannot be loaded as Python")
+        raise ValueError(f"controller file {str(resolved)!r} cannot be loaded as Python")
     module = importlib.util.module_from_spec(module_spec)
     sys.modules[module_name] = module
-    module_spec.loader.exec_module(module)
+    folder = str(resolved.parent)
+    sys.path.insert(0, folder)
+    try:
+        module_spec.loader.exec_module(module)
+    finally:
+        if folder in sys.path:
+            sys.path.remove(folder)
     cls = getattr(module, cls_name, None)
     if not (inspect.isclass(cls) and issubclass(cls, Controller)):
-        raise ValueError(f"controller {spec!r}: {cls_name!r} in {path_text} is not a subclass of "
-                         "heliman_env.controllers.Controller")
+        found = sorted(n for n, v in vars(module).items() if inspect.isclass(v) and issubclass(v, Controller)
+                       and v is not Controller)
+        raise ValueError(f"controller {spec!r}: {cls_name!r} in {resolved!s} is not a subclass of "
+                         f"heliman_env.controllers.Controller (its Controller classes: {found or 'none'})")
     return cls
 
 

@@ -20,9 +20,9 @@ def test_builtins_and_entry_points_are_registered():
     from importlib import metadata
 
     names = controller_names()
-    assert {"zero", "random", "pid", "lqr", "operator", "ppo"} <= set(names)
+    assert {"zero", "random", "pid", "lqr", "mpc", "operator", "ppo"} <= set(names)
     assert {ep.name for ep in metadata.entry_points(group=ENTRY_POINT_GROUP)} >= {"zero", "random", "pid", "lqr",
-                                                                                  "operator", "ppo"}
+                                                                                  "mpc", "operator", "ppo"}
     assert isinstance(make_controller("zero"), ZeroController)
     pid = make_controller("pid")
     assert isinstance(pid, Controller) and type(pid).__module__ == "baselines.pid"
@@ -76,3 +76,34 @@ def test_random_controller_holds_and_reseeds():
     assert np.array_equal(a[0], a[1]) and np.array_equal(a[1], a[2]) and not np.array_equal(a[2], a[3])
     c.reset()
     assert np.array_equal(c.act(obs, {}), a[0])
+
+
+def test_a_controller_file_relative_to_the_working_directory_imports_its_neighbours(tmp_path, monkeypatch, capsys):
+    """`--controller sub/mine.py:Hold` from another folder: the path is the working directory's, the file
+    may import the modules beside it, a missing file is a one-line error naming where it was looked for."""
+    from heliman_env.cli import main
+
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    (sub / "mine_helpers.py").write_text("SPEED = 0.0\n")
+    (sub / "mine.py").write_text("import numpy as np\nfrom mine_helpers import SPEED\n"
+                                 "from heliman_env.controllers import Controller\n\n"
+                                 "class Hold(Controller):\n    def act(self, obs, info):\n"
+                                 "        return np.full((obs.shape[0], 4), SPEED, dtype=np.float32)\n")
+    elsewhere = tmp_path / "work"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    c = make_controller("../sub/mine.py:Hold", allow_files=True)
+    assert c.act(np.zeros((3, 5)), {}).shape == (3, 4)
+    assert "mine_helpers" in __import__("sys").modules and str(sub) not in __import__("sys").path
+    rc = main(["bench", "--task", "traverse", "--controller", "../sub/mine.py:Hold", "--episodes", "1",
+               "--out", str(tmp_path / "out"), "--no-plot", "--no-progress"])
+    assert rc == 0 and (tmp_path / "out" / "costs.csv").is_file()
+    capsys.readouterr()
+    rc = main(["bench", "--task", "traverse", "--controller", "sub/mine.py:Hold", "--episodes", "1",
+               "--out", str(tmp_path / "out2"), "--no-plot", "--no-progress"])
+    err = capsys.readouterr().err
+    assert rc == 2 and len(err.strip().splitlines()) == 1
+    assert "'sub/mine.py' does not exist" in err and str(elsewhere / "sub" / "mine.py") in err
+    with pytest.raises(ValueError, match=r"'Nope' in .* is not a subclass.*\['Hold'\]"):
+        make_controller("../sub/mine.py:Nope", allow_files=True)
