@@ -234,6 +234,7 @@ class TowModel:
         G[:m, :m] += 2.0 * s.q_nominal * self.h[0] ** 2 * np.eye(m)
         G[m * N :, m * N :] = 2.0 * s.slack_quadratic * np.eye(self.n_slack)
         G += 1e-9 * np.eye(nv)
+        self.G = G
         L = np.linalg.cholesky(G)
         self.G_factor = np.linalg.inv(L.T)  # quadprog's factorized form: G = R^T R, pass R^-1
         self.nv = nv
@@ -385,6 +386,18 @@ class MPCController(PIDController):
 
     def _solve(self, i: int, model: TowModel, v_ref: float, force_h: np.ndarray, d: np.ndarray,
                alpha: float, nominal: np.ndarray) -> np.ndarray | None:
+        """The first interval's claw accelerations of env i (None if the QP fails)."""
+        q, A, b = self.build_qp(i, model, v_ref, force_h, d, alpha, nominal)
+        try:
+            sol = self.qp.solve_qp(model.G_factor, -q, -A.T, -b, 0, True)[0]
+        except ValueError:
+            return None
+        return sol[: model.m]
+
+    def build_qp(self, i: int, model: TowModel, v_ref: float, force_h: np.ndarray, d: np.ndarray, alpha: float,
+                 nominal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Env i's QP: minimise 1/2 x' G x + q' x subject to A x <= b, x = (accelerations, slacks), G the
+        model's (`TowModel.G`); updates the force offset estimate."""
         s, geo = self.settings, self.geo
         N, m = model.N, model.m
         dev = self._full_state(i, model)
@@ -435,12 +448,7 @@ class MPCController(PIDController):
         eye = np.eye(model.nv)
         A = np.vstack([A, eye[:na], -eye[:na], -eye[na:]])
         b = np.concatenate([b, amax, amax, np.zeros(model.n_slack)])
-        q = -np.concatenate([grad, np.full(model.n_slack, s.slack_linear)])
-        try:
-            sol = self.qp.solve_qp(model.G_factor, q, -A.T, -b, 0, True)[0]
-        except ValueError:
-            return None
-        return sol[:m]
+        return np.concatenate([grad, np.full(model.n_slack, s.slack_linear)]), A, b
 
     def _clearance_rows(self, i: int, model: TowModel, z0: np.ndarray, free_d: np.ndarray, soft: Any) -> None:
         """Rows keeping the folded outline inside the door posts and hangar walls (small-angle lateral offsets

@@ -1,0 +1,102 @@
+"""The MPC baseline (baselines/mpc.py): its condensed prediction against the step-by-step recursion of the
+discretised reduced model, exact zero-order hold against the matrix exponential series, the filter's
+first move equal to the supervisor's command when no constraint is in the way and off it when the force
+bound binds, settings errors, and a short bench run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("control")
+pytest.importorskip("quadprog")
+
+import gymnasium as gym  # noqa: E402
+
+import heliman_env  # noqa: E402, F401
+from baselines.mpc import O_FY, MPCController, MPCSettings, TowModel, _zoh, load_mpc_settings  # noqa: E402
+from heliman_env.bench import run_bench  # noqa: E402
+from heliman_env.model import load_aircraft, load_deck  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def model():
+    return TowModel(0.2, MPCSettings(), 0.1, load_aircraft(), load_deck())
+
+
+def test_zero_order_hold_is_the_exponential_series():
+    rng = np.random.default_rng(0)
+    A, B, h = rng.normal(size=(4, 4)) * 0.3, rng.normal(size=(4, 2)), 0.5
+    Phi, Gam = _zoh(A, B, h)
+    series_phi = sum(np.linalg.matrix_power(A * h, k) / np.prod(range(1, k + 1)) for k in range(25))
+    series_gam = sum(np.linalg.matrix_power(A * h, k) / np.prod(range(1, k + 2)) for k in range(25)) @ B * h
+    np.testing.assert_allclose(Phi, series_phi, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(Gam, series_gam, rtol=1e-10, atol=1e-12)
+
+
+def test_condensed_prediction_is_the_recursion_of_the_reduced_model(model):
+    sys = model.red.system
+    A, B = np.asarray(sys.A), np.asarray(sys.B)[:, : model.m]
+    C, D = model.C0, model.D0
+    rng = np.random.default_rng(1)
+    z0 = rng.normal(size=model.n) * 0.01
+    a = rng.normal(size=model.m * model.N) * 0.05
+    z, outputs = z0.copy(), []
+    for k, h in enumerate(model.h):
+        Phi, Gam = _zoh(A, B, h)
+        ak = a[model.m * k : model.m * (k + 1)]
+        z = Phi @ z + Gam @ ak
+        outputs.append(C @ z + D @ ak)
+    condensed = model.Yz @ z0 + model.Ya @ a
+    np.testing.assert_allclose(condensed, np.array(outputs), rtol=1e-9, atol=1e-9)
+    assert model.h[0] == pytest.approx(0.1) and np.allclose(model.h[1:], 0.5) and len(model.h) == 16
+
+
+def _controller_on_a_tow(settings=None):
+    env = gym.make_vec("HeliMan/Traverse-v1", num_envs=1, vectorization_mode="vector_entry_point")
+    c = MPCController(settings=settings)
+    c.setup(env)
+    obs, info = env.reset(seed=1_210_000)
+    c.reset(np.ones(1, dtype=bool))
+    for _ in range(150):  # 15 s of the tow: under way, aligned
+        obs, *_rest, info = env.step(c(obs, info))
+    return env, c, obs, info
+
+
+def test_filter_sends_the_supervisors_command_unless_a_constraint_binds():
+    env, c, _obs, _info = _controller_on_a_tow()
+    model = c.models[0.25]
+    nominal = c.plant.claw_velocity[0] + np.array([0.004, -0.002])
+    a = c._solve(0, model, 0.25, c.plant.probe_force_helicopter[0], np.zeros(4), 1.0, nominal)
+    sent = c.plant.claw_velocity[0] + a * 0.1
+    # the PID's command to 1 mm/s: q_nominal dominates, but the horizon's speed-profile cost pulls the
+    # fore-aft speed slightly back toward the supervisor's 0.25 m/s
+    np.testing.assert_allclose(sent, nominal, atol=1e-3)
+    assert abs(sent[0] - nominal[0]) < abs(nominal[0] - 0.25)  # nearer the command than the profile
+    env.close()
+    env, c, _obs, _info = _controller_on_a_tow({"force_limit": 100.0})
+    model = c.models[0.25]
+    q, A, b = c.build_qp(0, model, 0.25, c.plant.probe_force_helicopter[0], np.zeros(4), 1.0,
+                         c.plant.claw_velocity[0] + np.array([0.0, 0.01]))
+    free = np.linalg.solve(model.G, -q)  # the unconstrained optimum
+    assert np.any(A @ free > b + 1e-6)  # it would break a (force) row
+    env.close()
+
+
+def test_mpc_settings_errors():
+    with pytest.raises(ValueError, match="unknown key 'horizon'"):
+        load_mpc_settings(None, {"horizon": 3})
+    with pytest.raises(ValueError, match="moves=1"):
+        load_mpc_settings(None, {"moves": 1})
+    with pytest.raises(ValueError, match="force_limit=-1"):
+        load_mpc_settings(None, {"force_limit": -1})
+    with pytest.raises(ValueError, match="feedforward='yes'"):
+        load_mpc_settings(None, {"feedforward": "yes"})
+    assert O_FY > 0
+
+
+def test_mpc_traverses_and_reports_its_solve_times():
+    r = run_bench("mpc", "traverse", "calm", episodes=2, record_traces=False)
+    assert all(e["success"] for e in r.episodes)
+    s = r.summary["controller_settings"]
+    assert s["solves"] > 1000 and 0 < s["solve_time_median_ms"] <= s["solve_time_max_ms"]
