@@ -80,7 +80,7 @@ def test_locked_castor_leaves_gamma_out():
     assert sys.nstates == 12
     with pytest.raises(ValueError, match="castor='stuck'.*allowed"):
         heliman_env.linearize(0.2, "stuck")
-    with pytest.raises(ValueError, match="inputs=.*choose from"):
+    with pytest.raises(ValueError, match=r"inputs=\[.float.\]: choose \(each once\) from"):
         heliman_env.linearize(0.2, inputs=("float",))
     with pytest.raises(ValueError, match="rsd='jerk'"):
         heliman_env.linearize(0.2, rsd="jerk")
@@ -166,9 +166,13 @@ def test_reduced_model_is_controllable_and_keeps_the_low_frequency_response(forw
     assert np.all(np.abs(red.kept) <= 5.0) and np.all(np.abs(red.dropped) > 5.0)
     for lam in np.linalg.eigvals(A):  # PBH: rank [lam I - A, B] = n for every eigenvalue
         assert np.linalg.matrix_rank(np.hstack([lam * np.eye(n) - A, B]), tol=1e-8) == n
-    # the full model is not: the left-minus-right deflections of each tire pair relax at V / L_u on their own
-    lu = Plant(load_aircraft(), load_deck()).tire_properties["unyawed_relaxation_length"][0]
-    expected = sorted([-0.2 / lu[0], -0.2 / lu[2]])
+    # the full model is not: the left-minus-right deflections of each tire pair decay on their own. At a
+    # straight tow the tire transient sits on the switch between relaxing (length L_u) and building up
+    # (length N / K_y), where it is not differentiable; the central difference averages the two
+    props = Plant(load_aircraft(), load_deck()).tire_properties
+    lu = props["unyawed_relaxation_length"][0]
+    lb = props["cornering_power"][0] / props["lateral_stiffness"][0]
+    expected = sorted(-0.1 * (1 / lu[k] + 1 / lb[k]) for k in (0, 2))
     assert sorted(red.uncontrollable.real) == pytest.approx(expected, rel=1e-4)
     # the frequency response at 0.05 rad/s (the integrators make the DC gain infinite) is kept
     w = 0.05
@@ -185,3 +189,29 @@ def test_reduce_model_refuses_bad_cutoffs(forward):
         heliman_env.reduce_model(forward, cutoff=-1.0)
     with pytest.raises(ValueError, match="not stable"):
         heliman_env.reduce_model(forward, cutoff=0.1)  # would residualise the unstable tow mode
+
+
+def test_disturbance_inputs_are_the_plants_response_to_wind_and_deck_tilt():
+    """The plant's derivative is linear in the drag force and the deck's in-plane gravity: the linear model's
+    drag and gravity columns reproduce the derivative's change for a 9 m/s beam wind (the drag from
+    model.aero) and a 3 deg deck roll (the gravity from model.deck_motion)."""
+    from heliman_env.model.aero import drag_force
+    from heliman_env.model.deck_motion import gravity_in_deck_frame
+
+    a, d = load_aircraft(), load_deck()
+    point = heliman_env.steady_tow(0.2)
+    sys = heliman_env.linearize(point, inputs=("claw_vx", "claw_vy", "drag_x", "drag_y", "gravity_x", "gravity_y"))
+    B = np.asarray(sys.B)
+    rows = PlantRows(a, d, "free")
+    x0, u0 = point.state_vector(), point.input_vector()
+    f0 = rows.derivative(x0, u0)
+    u = u0.copy()
+    u[4] = 9.0  # wind_y
+    change = rows.derivative(x0, u) - f0
+    np.testing.assert_allclose(change, B[:, 3] * drag_force(9.0, d.air_density, a.drag_area[1]), rtol=1e-6,
+                               atol=1e-9 * np.abs(change).max())
+    roll = np.radians(3.0)
+    rows.set_attitude(roll, 0.0)
+    change = rows.derivative(x0, u0) - f0
+    gy = gravity_in_deck_frame(roll, 0.0, d.gravity)[1]
+    np.testing.assert_allclose(change, B[:, 5] * gy, rtol=1e-6, atol=1e-9 * np.abs(change).max())
