@@ -66,7 +66,9 @@ sliding)`, `travel * (claw at a travel limit)`, `lock * (lock side load above it
 timeout is not free (it has paid the time cost all along) and finishing pays more than any run of time
 costs. `info["cost"]` counts the constraint
 violations of the step (probe force above 90 % of the RSD limit, a tire sliding, a travel-limit hit, lock
-side load exceeded, clearance under 0.1 m), each also as `info["cost_<name>"]`, for safe RL."""
+side load exceeded, clearance under 0.1 m), each also as `info["cost_<name>"]`, for safe RL;
+`info["episode_cost"]` is their sum times the control period so far (s of violation; at the last step the
+episode's total), to hold against the task's cost budget (docs/control.md)."""
 
 ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; the vector env renders rgb_array frames).
 - `control_period` (the task's default, below): time between actions; `physics_dt` (0.01 s): RK4 step
@@ -77,7 +79,13 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
   "windy" (mean wind 5-15 m/s from a random direction with three-sinusoid gusts of about 15 %), "sea_state"
   (windy plus deck roll 1-4 deg and pitch 0.3-1.5 deg, random periods and phases, deck friction 0.6-0.8),
   "mixed" (each episode calm or windy with equal probability: for training one policy for both).
+  Suite v3 adds "noisy" (windy with sensor noise on the observation), "delayed" (windy with a 0.2 s
+  actuation delay) and "degraded" (sea_state with both).
 - `conditions`: a conditions TOML file of your own (default: the packaged one).
+- `observation_noise`: dict of observed task quantity -> standard deviation in its SI unit (e.g.
+  `{"heading_error": 0.002}`): Gaussian noise on the observation only (not on `info`, the reward or the
+  plant), from each env's seeded generator; `actuation_delay`: s, a whole number of physics steps, by which
+  the actions take effect late. Both default to the condition's (off for calm, windy, sea_state, mixed).
 - `randomisation`: dict of (low, high) ranges: mass_scale, cg_offset_x, cg_offset_y, friction,
   rolling_resistance (overriding the condition's, key by key).
 - `actions`: "full" (RSD velocities, float and steer switches) or "rsd" (the velocities only; the castor free
