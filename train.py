@@ -35,7 +35,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
 
     p.add_argument("--task", required=True, choices=task_names(), help="a registered task")
     p.add_argument("--total-timesteps", type=int, required=True, help="env steps in total (over all envs)")
-    p.add_argument("--n-envs", type=int, default=16, help="envs in the native batched env (default 16)")
+    p.add_argument("--n-envs", type=int, default=32, help="envs in the native batched env (default 32)")
     p.add_argument("--seed", type=int, default=0, help="seed of the policy and the training envs")
     p.add_argument("--out", required=True, help="run folder, e.g. runs/traverse-ppo")
     p.add_argument("--config", default=None, help="TOML config (default agents/configs/TASK.toml)")
@@ -288,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
     from agents.config import policy_kwargs_data
     from agents.residual import AgentStructure, ResidualVectorEnv
     from heliman_env.envs.registry import get_task
-    from heliman_env.io import write_json
+    from heliman_env.io import write_csv, write_json
     from heliman_env.sb3 import make_sb3_vec_env
 
     env_kwargs = dict(cfg["env"])
@@ -327,6 +327,11 @@ def main(argv: list[str] | None = None) -> int:
 
         seconds = 0.0
         saved_best = -float("inf")
+        clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
+
+        def _on_training_start(self) -> None:
+            super()._on_training_start()
+            self.segment_start = time.perf_counter()
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
@@ -341,6 +346,9 @@ def main(argv: list[str] | None = None) -> int:
                 return go_on
             finally:
                 self.seconds += time.perf_counter() - t
+                # wall clock at each evaluation, for the time to a success rate (docs/training.md)
+                self.clock.append((int(self.num_timesteps), time.perf_counter() - self.segment_start, self.seconds))
+                write_csv(out / "eval" / "clock.csv", ["timesteps", "wall_s", "eval_s"], self.clock)
 
     class SafeCheckpoint(BaseCallback):
         """Every `freq` calls: the model, its optimizer and normalization as data in checkpoints/step_N/,

@@ -42,6 +42,9 @@ ACTION_SETS = {"full": ("rsd_vx", "rsd_vy", "float", "steer"), "rsd": ("rsd_vx",
 RESET_OPTIONS = ("x", "y", "heading_deg", "castor_deg", "castor_mode", "wind")
 SWITCH_ON, SWITCH_OFF = 0.5, -0.5  # switch positions that ask for on / off; between them the state holds
 MIN_SWITCH_STEPS = 4
+# s: chosen by measurement (docs/training.md): PID and LQR succeed at 0.1-0.5 s, and PPO learns in fewer steps
+# and less wall time at 0.5 s than at 0.25 s (each decision moves the aircraft far enough to be credited).
+DEFAULT_CONTROL_PERIOD = 0.5
 
 
 @dataclass(frozen=True)
@@ -70,13 +73,14 @@ CLEARANCE_COST = 0.1
 class TaskCore:
     """N envs of one task on one batched plant (see module docstring)."""
 
-    def __init__(self, task: Task, num_envs: int = 1, *, control_period: float = 0.1,
+    def __init__(self, task: Task, num_envs: int = 1, *, control_period: float = DEFAULT_CONTROL_PERIOD,
                  physics_dt: float = DEFAULT_DT, aircraft: str | Path | Aircraft = "sh60b",
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
                  actions: str = "full", switch_time: float = 1.0, reward_weights: RewardWeights | dict | None = None,
                  max_episode_steps: int | None = None, parallel: bool = False,
-                 observation_noise: dict[str, float] | None = None, actuation_delay: float | None = None) -> None:
+                 side_load_rolling: str | None = None, observation_noise: dict[str, float] | None = None,
+                 actuation_delay: float | None = None) -> None:
         if actions not in ACTION_SETS:
             raise ValueError(f"actions={actions!r}: allowed {list(ACTION_SETS)}")
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
@@ -91,6 +95,8 @@ class TaskCore:
         self.substeps = round(ratio)
         self.aircraft = aircraft if isinstance(aircraft, Aircraft) else load_aircraft(aircraft)
         self.deck = deck if isinstance(deck, Deck) else load_deck(deck)
+        if side_load_rolling is not None:  # rolling resistance growing with side load (model/tire.py)
+            self.deck = self.deck.replace(side_load_rolling=side_load_rolling)
         table = load_conditions(conditions) if conditions is not None else None
         self.condition = get_condition(disturbance, table)
         self.disturbance = self.condition.name

@@ -51,6 +51,32 @@ def hand_static_loads(a: Aircraft, g: float) -> dict[str, float]:
     return loads
 
 
+def hand_static_loads_at(a: Aircraft, g: float, castor_angle: float) -> dict[str, float]:
+    """Per-tire static loads, N, on a level deck with the castor turned to `castor_angle` (rad, 0 trailing):
+    the three station loads N_k from vertical balance and the pitch and roll moment balances about the
+    helicopter c.m. (sum N_k = W, sum N_k x_k = W_c x_c, sum N_k y_k = W_c y_c; the castor's weight W_c at its
+    c.m. and the tail station at the mean of its tires, both turned with the castor), solved as a 3x3 linear
+    system, then shared equally within each station."""
+    c, s = math.cos(castor_angle), math.sin(castor_angle)
+    pivot = np.array(a.castor_pivot)
+    cm_from_pivot = np.array(a.castor_cm_from_pivot)
+
+    def turned(v: np.ndarray) -> np.ndarray:
+        return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+    castor_cm = pivot + turned(cm_from_pivot)
+    stations = ("main_left", "main_right", "tail")
+    points = {k: [] for k in stations}
+    for t in a.tires:
+        points[t.station].append(castor_cm + turned(np.array(t.position)) if t.on_castor else np.array(t.position))
+    xy = np.array([np.mean(points[k], axis=0) for k in stations])
+    weight = a.total_mass * g
+    w_c = a.castor_mass * g
+    matrix = np.vstack([np.ones(3), xy[:, 0], xy[:, 1]])
+    station_loads = np.linalg.solve(matrix, np.array([weight, w_c * castor_cm[0], w_c * castor_cm[1]]))
+    return {t.name: float(station_loads[stations.index(t.station)]) / len(points[t.station]) for t in a.tires}
+
+
 # ------------------------------------------------------------------------------------------------ tire
 # docs/model.md, "Tire, Eqs (16)-(31), (42)": Smiley-Horne with the corrected Eq 19 and the geometric L_h.
 
@@ -138,13 +164,14 @@ def hand_tire_of_type(load: float, width: float, radius: float, inflation: float
 
 
 # ------------------------------------------------------------------------------------------------ towing
-def hand_tow_force(speed: float, tire_loads: Iterable[float], mu_rr: float, beta_t: float, rho: float,
-                   drag_area_x: float, wind_x: float = 0.0) -> float:
-    """Fore-aft probe force, N, of a steady straight tow at `speed` m/s in a deck-x wind (m/s): the rolling
-    resistance of Eq (16), mu_rr F_z (1 - exp(-beta_t v)) summed over the tire loads F_z (N; Eq 16 is
-    linear in F_z, so their sum, the weight, will do), minus the drag of Eq (38) along +x,
-    0.5 rho V |V| A_x on the air velocity relative to the aircraft V = wind - speed (a resistance for V < 0)."""
-    rolling = sum(mu_rr * f * (1 - math.exp(-beta_t * speed)) for f in tire_loads)
+def hand_tow_force(speed: float, tire_loads: Iterable[float], mu_rr: float, rho: float, drag_area_x: float,
+                   wind_x: float = 0.0) -> float:
+    """Fore-aft probe force, N, of a steady straight tow at `speed` m/s (not 0) in a deck-x wind (m/s): the
+    rolling resistance of Eq (16) in steady rolling, mu_rr F_z summed over the tire loads F_z (N; their sum,
+    the weight, will do), minus the drag of Eq (38) along +x, 0.5 rho V |V| A_x on the air velocity
+    relative to the aircraft V = wind - speed (a resistance for V < 0). The pre-rolling law has reached its
+    level once the tires have rolled a few breakaway distances, at any speed (no smoothing factor)."""
+    rolling = math.copysign(sum(mu_rr * f for f in tire_loads), speed)
     v_air = wind_x - speed
     return rolling - 0.5 * rho * v_air * abs(v_air) * drag_area_x
 
@@ -152,7 +179,7 @@ def hand_tow_force(speed: float, tire_loads: Iterable[float], mu_rr: float, beta
 def hand_aircraft_tow_force(a: Aircraft, d: Deck, speed: float) -> float:
     """`hand_tow_force` of an aircraft on a deck in still air, N, with its hand static tire loads."""
     loads = hand_static_loads(a, d.gravity).values()
-    return hand_tow_force(speed, loads, d.rolling_resistance, d.rolling_smoothing, d.air_density, a.drag_area[0])
+    return hand_tow_force(speed, loads, d.rolling_resistance, d.air_density, a.drag_area[0])
 
 
 # ------------------------------------------------------------------------------------------------ probe
@@ -189,3 +216,61 @@ def hand_lateral_compliance(a: Aircraft, d: Deck) -> float:
     xp = a.probe_position[0]
     y0, th = np.linalg.solve(np.array([[k[0], k[1]], [k[1], kxx]]), np.array([1.0, xp]))
     return float(y0 + th * xp)
+
+
+# ------------------------------------------------------------------------------------------------ stability
+# docs/model.md, "Stability of the towed aircraft".
+
+
+def hand_probe_lateral_stiffness(a: Aircraft, tow_force: float) -> float:
+    """Lateral stiffness of the isotropic bilinear probe spring (Eq 32) pulled fore-aft by `tow_force` N, N/m:
+    a radial force F(r) turned by a small lateral offset gives F(r) / r."""
+    soft, clearance, stiff = a.probe_soft_stiffness[0], a.probe_clearance[0], a.probe_stiffness[0]
+    force = abs(tow_force)
+    r = force / soft if force <= soft * clearance else clearance + (force - soft * clearance) / stiff
+    return force / r
+
+
+def hand_towed_heading_rate(a: Aircraft, d: Deck, speed: float, castor_locked: bool, floated: bool) -> float:
+    """Quasi-static rate of the heading mode of the aircraft towed straight at `speed` m/s (> 0 forward), 1/s
+    (> 0 diverges): each tire a steady cornering spring F_i = -N_i v_i / |V| (N_i from Eqs 17-23 at its
+    static load), no inertia; a free castor trails and takes no side force. N, x_n: the total cornering power
+    and its centre; a = x_n - x_P (probe ahead of the c.m. at x_P); J, J_n: second moments of the cornering
+    powers about the probe and about x_n.
+
+    Probe held: a lateral spring k_p (`hand_probe_lateral_stiffness` at the tow force mu_rr W) and damper c_p
+    at the probe; the moment balance about the probe and the side-force balance give
+    (N J_n + |V| c_p J) s^2 + |V| (k_p J - V c_p N a) s - |V| V k_p N a = 0 (the largest root; a rigid
+    probe gives s = V N a / J). Floated, castor locked: the claw pulls only along the deck with
+    F_T = sgn(V) mu_rr W, which turns with the heading: s = |V| F_T a / J_n. (Floated with a free castor the
+    single axle has no quasi-static heading mode: ValueError.)"""
+    loads = hand_static_loads(a, d.gravity)
+    n, x = [], []
+    for t in a.tires:
+        if t.on_castor and not castor_locked:
+            continue
+        tire = t.tire
+        n.append(hand_tire_of_type(loads[t.name], tire.width, tire.radius, tire.inflation_pressure,
+                                   tire.rated_pressure, tire.tire_type).n)
+        x.append(_tire_x(a, t))
+    if floated and not castor_locked:
+        raise ValueError("a floated tow with the castor free has no quasi-static heading mode")
+    n_arr, x_arr = np.array(n), np.array(x)
+    xp = a.probe_position[0]
+    n_tot = float(n_arr.sum())
+    xn = float(np.sum(n_arr * x_arr)) / n_tot
+    arm = xn - xp
+    j = float(np.sum(n_arr * (x_arr - xp) ** 2))
+    jn = float(np.sum(n_arr * (x_arr - xn) ** 2))
+    tow = d.rolling_resistance * a.total_mass * d.gravity
+    v = speed
+    if floated:
+        return abs(v) * math.copysign(tow, v) * arm / jn
+    kp, cp = hand_probe_lateral_stiffness(a, tow), a.probe_damping[1]
+    a2 = n_tot * jn + abs(v) * cp * j
+    a1 = abs(v) * (kp * j - v * cp * n_tot * arm)
+    a0 = -abs(v) * v * kp * n_tot * arm
+    if a2 == 0.0:  # a single axle (free castor): jn = 0 and no probe damping
+        return -a0 / a1
+    disc = math.sqrt(a1 * a1 - 4.0 * a2 * a0) if a1 * a1 >= 4.0 * a2 * a0 else 0.0
+    return (-a1 + disc) / (2.0 * a2)
