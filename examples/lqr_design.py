@@ -38,7 +38,7 @@ def fly(point, full, red, K, seconds: float = 30.0) -> list[float]:
     plant.state[0, 2] = np.radians(2.0)  # heading error
     plant.update_outputs()
     names = list(full.state_labels)
-    x0 = point.state_vector()
+    x0 = np.array([point.states[n] for n in names])  # the linear model's states (no pre-rolling z_<tire>)
     headings = []
     for k in range(round(seconds / 0.1)):
         q, qd = plant.q[0], plant.qd[0]

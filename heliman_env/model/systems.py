@@ -11,9 +11,13 @@ State vector (named; `STATE_UNITS` gives the units), castor free:
     psi_dot, gamma_dot     rad/s  heading and castor rates
     claw_x, claw_y         m      RSD claw position, deck frame
     d_<tire>               m      lateral deflection of each tire (plant tire order: main_left, ...)
+    z_<tire>               m      pre-rolling (rolling-resistance) deflection of each tire (model/tire.py)
 
 With the castor locked the joint is rigid: gamma is held at the lock angle and gamma, gamma_dot leave the
-state. Inputs: claw_vx, claw_vy (m/s, deck frame: the claw's velocity, i.e. the kinematic RSD after its
+state. The linear models (`linearize`) leave the z_<tire> out, held at their trim values: in steady rolling
+each sits at its level z_max, where the rolling resistance is saturated at its level and does not change
+with z to first order (heliman_env.model.linear); at rest this drops the pre-rolling springs (the linear
+model at rest keeps only the rolling-resistance damper). Inputs: claw_vx, claw_vy (m/s, deck frame: the claw's velocity, i.e. the kinematic RSD after its
 rate limit), float (> 0.5 engaged: the lateral claw then follows the float law and claw_vy is ignored),
 wind_x, wind_y (true wind over the deck, deck frame, m/s). Outputs: the states, then the probe position
 probe_x, probe_y (m), the probe force on the helicopter probe_fx, probe_fy (deck frame, N), probe_fx_h,
@@ -43,6 +47,7 @@ from . import layout as L
 from .aero import drag_force
 from .deck_motion import gravity_in_deck_frame
 from .dynamics import derivatives
+from .integrator import update_tire_loads
 from .linear import CASTOR_MODES, OperatingPoint, rest_point, trim
 from .params import Aircraft, Deck, load_aircraft, load_deck
 from .plant import aircraft_parameter_row
@@ -91,7 +96,7 @@ class PlantRows:
     vector and the plant's integrated state: `derivative(x, u)` and `outputs(x, u)` evaluate the plant's
     own `dynamics.derivatives` (numpy arrays in the order of `states` and `INPUTS`)."""
 
-    def __init__(self, aircraft: Aircraft, deck: Deck, castor: str = "free") -> None:
+    def __init__(self, aircraft: Aircraft, deck: Deck, castor: str = "free", pre_rolling: bool = True) -> None:
         self.aircraft, self.deck = aircraft, deck
         self.locked = _check_castor(castor, aircraft)
         self.castor = castor
@@ -101,8 +106,10 @@ class PlantRows:
         self.n_tires = len(self.tire_names)
         base = [(n, i) for n, i in zip(BASE_STATES, _BASE_INDEX)
                 if not (self.locked and n in ("gamma", "gamma_dot"))]
-        self.states = tuple([n for n, _ in base] + [f"d_{t}" for t in self.tire_names])
-        self.index = np.array([i for _, i in base] + [L.Y_TIRE_D + k for k in range(self.n_tires)])
+        z_names = [f"z_{t}" for t in self.tire_names] if pre_rolling else []
+        z_index = [L.Y_TIRE_Z + k for k in range(self.n_tires)] if pre_rolling else []
+        self.states = tuple([n for n, _ in base] + [f"d_{t}" for t in self.tire_names] + z_names)
+        self.index = np.array([i for _, i in base] + [L.Y_TIRE_D + k for k in range(self.n_tires)] + z_index)
         self.outputs_names = (*self.states, *PROBE_OUTPUTS, *(f"fy_{t}" for t in self.tire_names))
         self.y = np.zeros(L.NY)
         self.s = np.zeros(L.NS)
@@ -112,9 +119,23 @@ class PlantRows:
             self.s[L.S_LOCK_ENGAGED] = 1.0
             self.s[L.S_MODE] = 1.0
             self.u[L.U_CASTOR_MODE] = 1.0
+        self.follow_loads = True  # False: hold the tire loads last solved (as the plant does over a step)
         self._mat = np.zeros((6, 8))
         self._dy = np.zeros(L.NY)
         self._out = np.zeros(L.NO)
+
+    @classmethod
+    def linear(cls, aircraft: Aircraft, deck: Deck, point: TowPoint) -> PlantRows:
+        """The rows `linearize` differentiates: without the pre-rolling deflections, held at their values in
+        the steady tow `point`."""
+        rows = cls(aircraft, deck, point.castor, pre_rolling=False)
+        for k, t in enumerate(rows.tire_names):
+            rows.y[L.Y_TIRE_Z + k] = point.states[f"z_{t}"]
+        return rows
+
+    def state_vector(self, point: TowPoint) -> np.ndarray:
+        """This state vector's values in the steady tow `point`."""
+        return np.array([point.states[n] for n in self.states])
 
     def set_attitude(self, roll: float, pitch: float) -> None:
         """A constant deck roll and pitch, rad (0, 0: level): the in-plane gravity of a tilted deck."""
@@ -135,6 +156,10 @@ class PlantRows:
         self.u[L.U_FLOAT] = u[2]
         self.u[L.U_WIND_X] = u[3]
         self.u[L.U_WIND_Y] = u[4]
+        # the quasi-static tire loads for this castor angle and heading (and deck tilt): the plant solves
+        # them at the start of a step, here they follow the state continuously
+        if self.follow_loads:
+            update_tire_loads(self.y, self.s, self.params, self.tire_props, 0.0)
 
     def derivative(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """dx/dt at state x (named order) and inputs u (INPUTS order)."""
@@ -297,14 +322,14 @@ def linearize(speed: float | TowPoint, castor: str = "free", aircraft: str | Pat
     control = _control()
     point = speed if isinstance(speed, TowPoint) else steady_tow(speed, castor, aircraft, deck, settle_time)
     a, d = _resolve(aircraft, deck)
-    rows = PlantRows(a, d, point.castor)
+    rows = PlantRows.linear(a, d, point)
     allowed = [i for i in (*INPUTS, *DISTURBANCE_INPUTS) if i != "float"]
     bad = [i for i in inputs if i not in allowed]
     if bad or not inputs or len(set(inputs)) != len(inputs):
         raise ValueError(f"inputs={list(inputs)!r}: choose (each once) from {allowed}")
     if rsd not in RSD_MODELS:
         raise ValueError(f"rsd={rsd!r}: allowed {list(RSD_MODELS)}")
-    A, B, C, D = _jacobians(rows, point.state_vector(), point.input_vector(), list(inputs))
+    A, B, C, D = _jacobians(rows, rows.state_vector(point), point.input_vector(), list(inputs))
     v = round(point.speed * 1000)
     name = f"heliman_lin_{point.castor}_{'p' if v >= 0 else 'm'}{abs(v)}mm_s"
     states, outputs = list(rows.states), list(rows.outputs_names)

@@ -36,7 +36,8 @@ def test_nonlinear_system_names_and_rk4_step_match_the_batched_plant():
     (claw velocity held at its command, no limit active): the named states map onto the plant's state."""
     sys = heliman_env.nonlinear_system()
     assert list(sys.state_labels) == ["x", "y", "psi", "gamma", "x_dot", "y_dot", "psi_dot", "gamma_dot", "claw_x",
-                                      "claw_y", "d_main_left", "d_main_right", "d_tail_left", "d_tail_right"]
+                                      "claw_y", "d_main_left", "d_main_right", "d_tail_left", "d_tail_right",
+                                      "z_main_left", "z_main_right", "z_tail_left", "z_tail_right"]
     assert list(sys.input_labels) == list(INPUTS)
     assert {"probe_fx", "probe_fy", "probe_force", "fy_main_left", "fy_tail_right", "psi"} <= set(sys.output_labels)
     plant = Plant(load_aircraft(), load_deck(), num_envs=1, dt=0.01)
@@ -47,23 +48,38 @@ def test_nonlinear_system_names_and_rk4_step_match_the_batched_plant():
     plant.set_rsd_velocity(u[0], u[1])
     plant.set_wind(u[3], u[4])
     q, qd = plant.q[0].copy(), plant.qd[0].copy()
-    x0 = np.r_[q, qd, plant.claw_position[0], plant.state[0, L.Y_TIRE_D : L.Y_TIRE_D + 4]]
+    plant.state[0, L.Y_TIRE_Z : L.Y_TIRE_Z + 4] = [2e-5, -1e-5, 4e-6, 0.0]  # within z_max (about 1 cm)
+    x0 = np.r_[q, qd, plant.claw_position[0], plant.state[0, L.Y_TIRE_D : L.Y_TIRE_D + 4],
+               plant.state[0, L.Y_TIRE_Z : L.Y_TIRE_Z + 4]]
     plant.step(1)
     h = 0.01
-    f = lambda x: sys._rhs(0.0, x, u)  # noqa: E731
+    # the plant solves the tire loads at the start of a step and holds them over its RK4 stages; the
+    # system's rows solve them at every evaluation (so: solved at x0, then held, for the exact comparison)
+    rows = PlantRows(load_aircraft(), load_deck(), "free")
+    np.testing.assert_array_equal(sys._rhs(0.0, x0, u), rows.derivative(x0, u))
+    rows.follow_loads = False
+    f = lambda x: rows.derivative(x, u)  # noqa: E731
     k1 = f(x0)
     k2 = f(x0 + 0.5 * h * k1)
     k3 = f(x0 + 0.5 * h * k2)
     k4 = f(x0 + h * k3)
     x1 = x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    after = np.r_[plant.q[0], plant.qd[0], plant.claw_position[0], plant.state[0, L.Y_TIRE_D : L.Y_TIRE_D + 4]]
+    after = np.r_[plant.q[0], plant.qd[0], plant.claw_position[0], plant.state[0, L.Y_TIRE_D : L.Y_TIRE_D + 4],
+                  plant.state[0, L.Y_TIRE_Z : L.Y_TIRE_Z + 4]]
     np.testing.assert_allclose(x1, after, rtol=0, atol=1e-12)
+    g = lambda x: sys._rhs(0.0, x, u)  # noqa: E731  (the loads following the castor within the step)
+    k1 = g(x0)
+    k2 = g(x0 + 0.5 * h * k1)
+    k3 = g(x0 + 0.5 * h * k2)
+    k4 = g(x0 + h * k3)
+    np.testing.assert_allclose(x0 + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4), after, rtol=0, atol=1e-7)
 
 
 def test_outputs_are_the_plants_readings():
     plant = Plant(load_aircraft(), load_deck(), num_envs=1)
     plant.reset(heading=0.05, castor_angle=0.3, claw_offset=(0.013, 0.006), velocity=(0.1, 0.0))
-    x = np.r_[plant.q[0], plant.qd[0], plant.claw_position[0], plant.state[0, L.Y_TIRE_D : L.Y_TIRE_D + 4]]
+    x = np.r_[plant.q[0], plant.qd[0], plant.claw_position[0], plant.state[0, L.Y_TIRE_D : L.Y_TIRE_D + 4],
+              plant.state[0, L.Y_TIRE_Z : L.Y_TIRE_Z + 4]]
     plant.state[0, L.S_CLAW_VX] = 0.1
     plant.update_outputs()
     sys = heliman_env.nonlinear_system()
@@ -127,7 +143,7 @@ def _pulse_responses(speed: float, axis: int, amp: float = 0.002, horizon: float
     _, y_red = control.forced_response(red.system, t, a)
     names = list(lin.output_labels)
     return {n: (nl[:, rows.outputs_names.index(n)], y_lin[names.index(n)], y_red[names.index(n)])
-            for n in rows.outputs_names}
+            for n in rows.outputs_names if n in names}  # the linear models hold the z_<tire> at the trim
 
 
 @pytest.mark.parametrize("speed", [0.2, -0.2])
@@ -194,7 +210,7 @@ def test_reduce_model_refuses_bad_cutoffs(forward):
 def test_disturbance_inputs_are_the_plants_response_to_wind_and_deck_tilt():
     """The plant's derivative is linear in the drag force and the deck's in-plane gravity: the linear model's
     drag and gravity columns reproduce the derivative's change for a 9 m/s beam wind (the drag from
-    model.aero) and a 3 deg deck roll (the gravity from model.deck_motion)."""
+    model.aero) and a 0.5 deg deck roll (the gravity from model.deck_motion)."""
     from heliman_env.model.aero import drag_force
     from heliman_env.model.deck_motion import gravity_in_deck_frame
 
@@ -202,16 +218,19 @@ def test_disturbance_inputs_are_the_plants_response_to_wind_and_deck_tilt():
     point = heliman_env.steady_tow(0.2)
     sys = heliman_env.linearize(point, inputs=("claw_vx", "claw_vy", "drag_x", "drag_y", "gravity_x", "gravity_y"))
     B = np.asarray(sys.B)
-    rows = PlantRows(a, d, "free")
-    x0, u0 = point.state_vector(), point.input_vector()
+    rows = PlantRows.linear(a, d, point)
+    x0, u0 = rows.state_vector(point), point.input_vector()
     f0 = rows.derivative(x0, u0)
     u = u0.copy()
     u[4] = 9.0  # wind_y
     change = rows.derivative(x0, u) - f0
     np.testing.assert_allclose(change, B[:, 3] * drag_force(9.0, d.air_density, a.drag_area[1]), rtol=1e-6,
                                atol=1e-9 * np.abs(change).max())
-    roll = np.radians(3.0)
+    # a 0.5 deg roll: the tire loads follow the tilt (left-right transfer, linear in g_y, in the column) and
+    # lose 1 - cos(roll) = 4e-5 of their normal load, a second-order drop of the rolling resistance (x_dot
+    # row) that a linear column does not carry
+    roll = np.radians(0.5)
     rows.set_attitude(roll, 0.0)
     change = rows.derivative(x0, u0) - f0
     gy = gravity_in_deck_frame(roll, 0.0, d.gravity)[1]
-    np.testing.assert_allclose(change, B[:, 5] * gy, rtol=1e-6, atol=1e-9 * np.abs(change).max())
+    np.testing.assert_allclose(change, B[:, 5] * gy, rtol=1e-3, atol=2e-4 * np.abs(change).max())
