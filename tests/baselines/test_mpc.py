@@ -53,7 +53,8 @@ def test_condensed_prediction_is_the_recursion_of_the_reduced_model(model):
 
 
 def _controller_on_a_tow(settings=None):
-    env = gym.make_vec("HeliMan/Traverse-v1", num_envs=1, vectorization_mode="vector_entry_point")
+    env = gym.make_vec("HeliMan/Traverse-v1", num_envs=1, vectorization_mode="vector_entry_point",
+                       control_period=0.1)
     c = MPCController(settings=settings)
     c.setup(env)
     obs, info = env.reset(seed=1_210_000)
@@ -99,4 +100,4 @@ def test_mpc_traverses_and_reports_its_solve_times():
     r = run_bench("mpc", "traverse", "calm", episodes=2, record_traces=False)
     assert all(e["success"] for e in r.episodes)
     s = r.summary["controller_settings"]
-    assert s["solves"] > 1000 and 0 < s["solve_time_median_ms"] <= s["solve_time_max_ms"]
+    assert s["solves"] > 200 and 0 < s["solve_time_median_ms"] <= s["solve_time_max_ms"]

@@ -77,15 +77,15 @@ def test_actuation_delay_shifts_the_trajectory_by_the_delay():
     rng = np.random.default_rng(5)
     held = np.repeat(rng.uniform(-1, 1, (8, 4)), 5, axis=0).astype(np.float32)
     held[:, 2:] = 0.0  # switches held in their dead band
-    _, plain = _run_single(11, held)
-    _, delayed = _run_single(11, held, actuation_delay=0.2)
+    _, plain = _run_single(11, held, control_period=0.1)
+    _, delayed = _run_single(11, held, actuation_delay=0.2, control_period=0.1)
     for k in range(len(held) - 2):
         assert np.array_equal(delayed[k + 2]["rsd_position"], plain[k]["rsd_position"])
         assert delayed[k + 2]["heading"] == plain[k]["heading"]
     assert np.array_equal(delayed[1]["rsd_position"], delayed[0]["rsd_position"])  # nothing has arrived yet
     fine_actions = np.repeat(held, 10, axis=0)
     _, fine = _run_single(11, fine_actions, control_period=0.01)
-    _, split = _run_single(11, held, actuation_delay=0.03)
+    _, split = _run_single(11, held, actuation_delay=0.03, control_period=0.1)
     for k in range(1, len(held)):
         assert np.array_equal(split[k]["rsd_position"], fine[10 * k - 3]["rsd_position"])
         assert split[k]["y"] == fine[10 * k - 3]["y"]
@@ -123,7 +123,7 @@ def test_conditions_with_disturbances_and_their_suite_version():
 def test_episode_cost_is_the_control_period_sum_of_the_step_costs():
     """Held full aft from the start the claw reaches its travel end: travel-limit costs accumulate."""
     venv = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, vectorization_mode="vector_entry_point",
-                        max_episode_steps=200)
+                        max_episode_steps=200, control_period=0.1)
     _obs, info = venv.reset(seed=0)
     assert np.all(info["episode_cost"] == 0.0)
     total = np.zeros(2)
