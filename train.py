@@ -327,7 +327,8 @@ def main(argv: list[str] | None = None) -> int:
 
         seconds = 0.0
         saved_best = -float("inf")
-        clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
+        # (env steps, wall s of this segment, eval s so far); the class is made afresh by each train() call
+        clock: list[tuple[int, float, float]] = []  # noqa: RUF012
 
         def _on_training_start(self) -> None:
             super()._on_training_start()

@@ -17,8 +17,10 @@ With the castor locked the joint is rigid: gamma is held at the lock angle and g
 state. The linear models (`linearize`) leave the z_<tire> out, held at their trim values: in steady rolling
 each sits at its level z_max, where the rolling resistance is saturated at its level and does not change
 with z to first order (heliman_env.model.linear); at rest this drops the pre-rolling springs (the linear
-model at rest keeps only the rolling-resistance damper). Inputs: claw_vx, claw_vy (m/s, deck frame: the claw's velocity, i.e. the kinematic RSD after its
-rate limit), float (> 0.5 engaged: the lateral claw then follows the float law and claw_vy is ignored),
+model at rest keeps only the rolling-resistance damper).
+
+Inputs: claw_vx, claw_vy (m/s, deck frame: the claw's velocity, i.e. the kinematic RSD after its rate
+limit), float (> 0.5 engaged: the lateral claw then follows the float law and claw_vy is ignored),
 wind_x, wind_y (true wind over the deck, deck frame, m/s). Outputs: the states, then the probe position
 probe_x, probe_y (m), the probe force on the helicopter probe_fx, probe_fy (deck frame, N), probe_fx_h,
 probe_fy_h (helicopter frame, N), its magnitude probe_force (N), and each tire's lateral force on its hub

@@ -11,12 +11,12 @@ import pytest
 pytest.importorskip("control")
 pytest.importorskip("quadprog")
 
-import gymnasium as gym  # noqa: E402
+import gymnasium as gym
 
-import heliman_env  # noqa: E402, F401
-from baselines.mpc import O_FY, MPCController, MPCSettings, TowModel, _zoh, load_mpc_settings  # noqa: E402
-from heliman_env.bench import run_bench  # noqa: E402
-from heliman_env.model import load_aircraft, load_deck  # noqa: E402
+import heliman_env  # noqa: F401
+from baselines.mpc import O_FY, MPCController, MPCSettings, TowModel, _zoh, load_mpc_settings
+from heliman_env.bench import run_bench
+from heliman_env.model import load_aircraft, load_deck
 
 
 @pytest.fixture(scope="module")

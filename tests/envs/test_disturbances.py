@@ -94,9 +94,9 @@ def test_actuation_delay_shifts_the_trajectory_by_the_delay():
 def test_bad_disturbance_options_are_refused_with_the_allowed_values():
     with pytest.raises(ValueError, match=r"actuation_delay=0.015 s: must be a whole number of physics steps"):
         TraverseEnv(actuation_delay=0.015)
-    with pytest.raises(ValueError, match="actuation_delay=-0.1"):
+    with pytest.raises(ValueError, match=r"actuation_delay=-0\.1"):
         TraverseEnv(actuation_delay=-0.1)
-    with pytest.raises(ValueError, match="'bogus' is not an observed quantity.*heading_error"):
+    with pytest.raises(ValueError, match=r"'bogus' is not an observed quantity.*heading_error"):
         TraverseEnv(observation_noise={"bogus": 0.1})
     with pytest.raises(ValueError, match="castor_locked"):  # a flag takes no noise
         TraverseEnv(observation_noise={"castor_locked": 0.1})

@@ -94,7 +94,7 @@ def test_locked_castor_leaves_gamma_out():
     sys = heliman_env.linearize(0.2, "locked")
     assert "gamma" not in sys.state_labels and "gamma_dot" not in sys.state_labels
     assert sys.nstates == 12
-    with pytest.raises(ValueError, match="castor='stuck'.*allowed"):
+    with pytest.raises(ValueError, match=r"castor='stuck'.*allowed"):
         heliman_env.linearize(0.2, "stuck")
     with pytest.raises(ValueError, match=r"inputs=\[.float.\]: choose \(each once\) from"):
         heliman_env.linearize(0.2, inputs=("float",))
