@@ -224,3 +224,30 @@ def test_cli_bench_bad_arguments_give_clear_errors(tmp_path, capsys, argv, messa
     assert rc == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_constraint_violation_report_counts_the_episode_costs():
+    """The harness's safe-control summary: held full aft from the start on a 0.1 s control period the claw
+    reaches its travel end, so every episode pays travel-limit cost; the summary's episode
+    cost is the episodes' mean, each episode's cost the sum of its five terms (s of violation), and the
+    report counts the episodes per term and those over the task's budget (Traverse-v1: 1 s)."""
+
+    def full_aft(obs, info):
+        a = np.zeros((obs.shape[0], 4))
+        a[:, 0] = -1.0
+        return a
+
+    r = run_bench(full_aft, "traverse", "calm", episodes=2, record_traces=False,
+                  env_kwargs={"max_episode_steps": 150, "control_period": 0.1})
+    s = r.summary
+    costs = [e["episode_cost_s"] for e in r.episodes]
+    for e in r.episodes:
+        assert e["episode_cost_s"] == pytest.approx(sum(e[f"cost_{t}_s"] for t in
+                                                        ("probe_force", "tire_sliding", "travel_limit",
+                                                         "lock_side_load", "hangar_clearance")), abs=1e-9)
+        assert e["cost_travel_limit_s"] > 0.0  # it reached the travel end
+    assert s["episode_cost_s"] == pytest.approx(np.mean(costs)) and s["episode_cost_max_s"] == max(costs)
+    assert s["cost_budget_s"] == 1.0
+    assert s["episodes_over_budget"] == sum(c > 1.0 for c in costs)
+    assert s["constraint_violations"]["travel_limit"]["episodes"] == 2
+    assert s["constraint_violations"]["lock_side_load"]["episodes"] == 0
