@@ -14,7 +14,7 @@ import pytest
 
 from tests import ROOT
 
-PACKAGES = ("heliman_env", "baselines", "agents", "benchmarks", "docs")
+PACKAGES = ("heliman_env", "baselines", "agents", "benchmarks", "docs", "examples")
 TOP_MODULES = ("train",)
 
 
