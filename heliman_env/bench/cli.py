@@ -161,7 +161,7 @@ def run_bench_cli(args: argparse.Namespace) -> int:
             raise stopped
         summary = result.summary
     print(summary_markdown(summary))
-    print(f"wrote {out}/episodes.csv, summary.json, summary.md" + ("" if args.no_plot else
+    print(f"wrote {out}/episodes.csv, costs.csv, summary.json, summary.md" + ("" if args.no_plot else
           ", distributions.png, worst_episode.png"))
     return 0
 

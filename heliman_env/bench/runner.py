@@ -23,6 +23,7 @@ import numpy as np
 from .._version import __version__
 from ..controllers import ControllerError, controller_name, make_controller, setup_controller
 from ..envs.kernels import FAIL_NUMERICAL, FAILURE_REASONS
+from ..envs.registry import get_task
 from ..envs.wrappers import JoystickVectorActions
 from ..errors import HeliManInputError, NonFiniteError
 from ..model.params import ParameterError, integer, short_repr
@@ -246,7 +247,8 @@ def assemble(spec: Suite, task: str, suite: str, batches: list[BatchResult], see
     episodes = [e for b in batches for e in b.episodes]
     traces = {k: v for b in batches for k, v in b.traces.items()}
     b0 = batches[0]
-    summary = summarise(episodes, task=task, suite=suite, controller=b0.controller, force_max=b0.force_max)
+    summary = summarise(episodes, task=task, suite=suite, controller=b0.controller, force_max=b0.force_max,
+                        cost_budget=float(get_task(task).cost_budget))
     summary.update({
         "suite_version": spec.version, "suite_base_seed": spec.base_seed, "seed_offset": int(seed_offset),
         "env_id": spec.env_id,

@@ -167,7 +167,12 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
             raise ParameterError(f"reset options={short_repr(options)}: expected a dict")
         if options and "reset_mask" in options:
             options = dict(options)
-            mask = np.asarray(options.pop("reset_mask"))
+            raw = options.pop("reset_mask")
+            try:
+                mask = np.asarray(raw)
+            except ValueError:  # ragged nested sequences
+                raise ParameterError(f"reset option reset_mask={short_repr(raw)}: expected a bool array of shape "
+                                     f"({self.num_envs},)") from None
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
                 raise ParameterError(f"reset option reset_mask of dtype {mask.dtype} and shape {mask.shape}: expected "
                                      f"a bool array of shape ({self.num_envs},)")

@@ -16,7 +16,9 @@ Four ways to tow (`trim`): castor free (trailing the motion) or locked; the prob
 (the claw's lateral position is then an input, held) or floated (the float law moves the claw, a state).
 `OperatingPoint.state_matrix` is the Jacobian of the plant's derivative (central differences) and
 `OperatingPoint.eigenvalues` its spectrum: the stability of the towed aircraft (docs/model.md, "Stability of
-the towed aircraft"). Control design on it (python-control) is the baselines' business (baselines/lqr.py).
+the towed aircraft"). The whole plant as python-control systems (every state,
+both claw velocities) is heliman_env.model.systems; control design on them is the baselines' business
+(baselines/lqr.py, mpc.py).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from .dynamics import derivatives
 from .params import load_aircraft, load_deck
 from .plant import Plant
 
+CASTOR_MODES = ("free", "locked")
 LATERAL_STATE_BASE = ("y", "psi", "gamma", "y_dot", "psi_dot", "gamma_dot", "claw_y")
 _LATERAL_INDEX_BASE = (L.Y_Y, L.Y_PSI, L.Y_GAMMA, L.Y_YD, L.Y_PSID, L.Y_GAMMAD, L.Y_CLAW_Y)
 _CASTOR_STATES = ("gamma", "gamma_dot")
@@ -155,16 +158,15 @@ def trim(speed: float, aircraft: Any = None, deck: Any = None, settle_time: floa
     held laterally by the claw or `floated`."""
     if abs(speed) < 1e-3:
         raise ValueError(f"speed={speed}: the linearisation needs a rolling tow (|V| > 0)")
-    if castor not in ("free", "locked"):
-        raise ValueError(f"castor={castor!r}: allowed 'free' or 'locked'")
+    if castor not in CASTOR_MODES:
+        raise ValueError(f"castor={castor!r}: allowed {list(CASTOR_MODES)}")
     aircraft = aircraft or load_aircraft("sh60b")
     deck = deck or load_deck("frigate")
     plant = Plant(aircraft, deck, num_envs=1)
     locked = castor == "locked"
-    if locked:
-        angle = aircraft.lock_angles[0]
-    else:
-        angle = 0.0 if speed > 0 else math.pi
+    if locked and not aircraft.lock_angles:
+        raise ValueError(f"castor='locked': aircraft {aircraft.name!r} has no lock angle")
+    angle = aircraft.lock_angles[0] if locked else (0.0 if speed > 0 else math.pi)
     x0 = deck.rsd_travel_x[0] + 1.0 if speed > 0 else deck.rsd_travel_x[1] - 1.0
     plant.reset(x=x0, castor_angle=angle, castor_mode=1 if locked else 0, velocity=(speed, 0.0))
     plant.state[0, L.S_CLAW_VX] = speed  # the claw already at the tow speed
@@ -176,3 +178,22 @@ def trim(speed: float, aircraft: Any = None, deck: Any = None, settle_time: floa
                           plant.state[0, : L.NY].copy(), plant.state[0].copy(), plant.params[0].copy(),
                           plant.tire_props[0].copy(), plant.inputs[0].copy(), castor_locked=locked,
                           floated=bool(floated), aircraft=aircraft, deck=deck)
+
+
+def rest_point(aircraft: Any = None, deck: Any = None, castor: str = "free") -> OperatingPoint:
+    """One aircraft at rest on a level deck, claw under the probe, no wind, tires undeflected, castor
+    trailing straight (free) or locked at the first lock angle: the equilibrium of a stationary aircraft."""
+    if castor not in CASTOR_MODES:
+        raise ValueError(f"castor={castor!r}: allowed {list(CASTOR_MODES)}")
+    aircraft = aircraft or load_aircraft("sh60b")
+    deck = deck or load_deck("frigate")
+    plant = Plant(aircraft, deck, num_envs=1)
+    locked = castor == "locked"
+    if locked and not aircraft.lock_angles:
+        raise ValueError(f"castor='locked': aircraft {aircraft.name!r} has no lock angle")
+    angle = aircraft.lock_angles[0] if locked else 0.0
+    plant.reset(castor_angle=angle, castor_mode=1 if locked else 0)
+    return OperatingPoint(0.0, angle, float(plant.params[0, L.P_PROBE_X]), plant.num_tires,
+                          plant.state[0, : L.NY].copy(), plant.state[0].copy(), plant.params[0].copy(),
+                          plant.tire_props[0].copy(), plant.inputs[0].copy(), castor_locked=locked,
+                          aircraft=aircraft, deck=deck)
