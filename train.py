@@ -1,7 +1,12 @@
-"""Train a PPO agent (stable-baselines3) on a HeliMan task over the native batched env.
+"""Train an SB3 agent (PPO by default; A2C, RecurrentPPO, SAC, TD3, TQC) on a HeliMan task over the native
+batched env.
 
     python train.py --task {straighten,traverse,stow} --total-timesteps N --n-envs 16 --seed 0 \
-        --out runs/NAME [--config agents/configs/TASK.toml] [--resume] [--force] [--tensorboard]
+        --out runs/NAME [--algo ppo] [--config agents/configs/TASK.toml] [--resume] [--force] \
+        [--tensorboard [DIR]] [--wall-budget SECONDS]
+
+`heliman train` is the same command (installed with the package; agents/algos.py builds the model from
+the config, agents/callbacks.py logs the task's scalars to TensorBoard and holds the wall budget).
 
 The run folder receives: config.json (the resolved config and command), policy.pt, normalization.npz and
 manifest.json (the policy as weights, its observation/reward normalisation as numbers, and what they are:
@@ -29,25 +34,44 @@ TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <
 MAX_SEED = 100  # so training seeds stay below 100,000, under the bench suites' base seeds (110,000 and up)
 
 
-def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(prog="train.py", description=__doc__.split("\n\n")[0])
+def parse_args(argv: list[str] | None = None, prog: str = "train.py") -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0])
+    add_arguments(p)
+    return check_args(p, p.parse_args(argv))
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The training options (train.py and `heliman train`)."""
+    from agents.config import ALGORITHMS
     from heliman_env.envs.registry import task_names
 
     p.add_argument("--task", required=True, choices=task_names(), help="a registered task")
+    p.add_argument("--algo", default="ppo", choices=ALGORITHMS,
+                   help="SB3 algorithm (default ppo; recurrent_ppo and tqc need the [contrib] extra)")
     p.add_argument("--total-timesteps", type=int, required=True, help="env steps in total (over all envs)")
     p.add_argument("--n-envs", type=int, default=16, help="envs in the native batched env (default 16)")
     p.add_argument("--seed", type=int, default=0, help="seed of the policy and the training envs")
     p.add_argument("--out", required=True, help="run folder, e.g. runs/traverse-ppo")
-    p.add_argument("--config", default=None, help="TOML config (default agents/configs/TASK.toml)")
+    p.add_argument("--config", default=None,
+                   help="TOML config (default agents/configs/TASK.toml for ppo, agents/configs/ALGO/TASK.toml)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its newest checkpoint")
     p.add_argument("--force", action="store_true", help="overwrite an existing run folder")
-    p.add_argument("--tensorboard", action="store_true", help="also log to OUT/tensorboard")
+    p.add_argument("--tensorboard", nargs="?", const="", default=None, metavar="DIR",
+                   help="also log to TensorBoard, in DIR (default OUT/tensorboard; needs the [tensorboard] extra)")
+    p.add_argument("--wall-budget", type=float, default=None, metavar="SECONDS",
+                   help="stop training after this much wall time (evaluations not counted), even before "
+                        "--total-timesteps")
     p.add_argument("--eval-suite", default="calm", help="bench suite for the final evaluation (default calm)")
     p.add_argument("--eval-episodes", type=int, default=100, help="episodes of the final evaluation")
     p.add_argument("--no-final-eval", action="store_true", help="skip the final bench evaluation")
     p.add_argument("--torch-threads", type=int, default=None,
                    help="torch threads (default 2 on 2 or more cores; 1 when two runs share 2 cores)")
-    args = p.parse_args(argv)
+
+
+def check_args(p: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.Namespace:
+    """The option checks that argparse cannot make (p.error: one line, exit 2)."""
+    if args.wall_budget is not None and not args.wall_budget > 0:
+        p.error(f"--wall-budget {args.wall_budget}: must be a positive number of seconds")
     if args.torch_threads is not None and args.torch_threads < 1:
         p.error(f"--torch-threads {args.torch_threads}: must be at least 1")
     if args.total_timesteps <= 0:
@@ -246,18 +270,29 @@ def curriculum_callback(cfg: dict[str, Any], out: Path) -> Any:
     return Curriculum()
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = parse_args(argv)
-    from agents.config import ConfigError, load_config, load_run_config, ppo_kwargs
+def main(argv: list[str] | None = None, prog: str = "train.py") -> int:
+    return run(parse_args(argv, prog), argv, prog)
 
+
+def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "train.py") -> int:
+    """Train from parsed options (train.py's main and `heliman train`); 2 on a user error."""
+    from agents.algos import algorithm_class, build_model, model_kwargs, policy_kwargs_data
+    from agents.callbacks import TensorBoardError, check_tensorboard
+    from agents.config import ConfigError, load_config, load_run_config
+
+    tensorboard_dir = None
     try:
         # a resumed run keeps the config it was made with unless --config is given
         if args.resume and args.config is None and (Path(args.out) / "config.json").is_file():
-            cfg = load_run_config(args.out, args.task)
+            cfg = load_run_config(args.out, args.task, args.algo)
         else:
-            cfg = load_config(args.config, args.task)
-    except ConfigError as exc:
-        print(f"train.py: error: {exc}", file=sys.stderr)
+            cfg = load_config(args.config, args.task, args.algo)
+        algorithm_class(cfg["algo"])  # sb3-contrib present if needed; hyperparameters that fit --n-envs
+        model_kwargs(cfg, args.n_envs)
+        if args.tensorboard is not None:  # checked before anything is written
+            tensorboard_dir = check_tensorboard(args.tensorboard or str(Path(args.out) / "tensorboard"))
+    except (ConfigError, TensorBoardError) as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out)
     resume_from = None
@@ -265,12 +300,12 @@ def main(argv: list[str] | None = None) -> int:
         norm_cfg = cfg["normalize"]
         resume_from = newest_valid_checkpoint(out, norm_cfg["norm_obs"] or norm_cfg["norm_reward"])
         if resume_from is None:
-            print(f"train.py: error: --resume: no valid checkpoint in {out}/{CHECKPOINTS} to resume from",
+            print(f"{prog}: error: --resume: no valid checkpoint in {out}/{CHECKPOINTS} to resume from",
                   file=sys.stderr)
             return 2
     elif out.exists() and any(out.iterdir()):
         if not args.force:
-            print(f"train.py: error: run folder {str(out)!r} exists and is not empty: use --force to overwrite "
+            print(f"{prog}: error: run folder {str(out)!r} exists and is not empty: use --force to overwrite "
                   "it, --resume to continue it, or another --out", file=sys.stderr)
             return 2
         shutil.rmtree(out)
@@ -280,14 +315,11 @@ def main(argv: list[str] | None = None) -> int:
 
     # The env step and the learner alternate in one process: two torch threads on this 2-core machine.
     torch.set_num_threads(args.torch_threads or max(1, min(2, os.cpu_count() or 1)))
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
     from agents.checkpoint import Normalization, restore_training, save_model
-    from agents.config import policy_kwargs_data
     from agents.residual import AgentStructure, ResidualVectorEnv
-    from heliman_env.envs.registry import get_task
     from heliman_env.io import write_json
     from heliman_env.sb3 import make_sb3_vec_env
 
@@ -304,21 +336,29 @@ def main(argv: list[str] | None = None) -> int:
     monitor = str(out / ("monitor.csv" if segment == 0 else f"resume{segment}.monitor.csv"))
     # env time includes the agent structure's base controller (it runs with the env, not the learner)
     wrap = agent_wrap if structure.active else None
-    venv = make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, wrap=wrap, **env_kwargs)
+    from agents.callbacks import TASK_INFO_KEYS, TaskScalars, WallBudget
+    from heliman_env.sb3 import STEP_INFO_KEYS
+
+    info_keys = (*STEP_INFO_KEYS, *TASK_INFO_KEYS) if tensorboard_dir else STEP_INFO_KEYS
+    venv = make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, wrap=wrap,
+                            info_keys=info_keys, **env_kwargs)
+    from agents.checkpoint import env_record
+
+    trained_on = env_record(venv.venv.unwrapped.core)  # task version, settings, observation columns
     venv = VecMonitor(timer.wrap(venv), filename=monitor)
     norm = cfg["normalize"]
     n_eval = int(cfg["eval"]["episodes"])
     eval_env = VecNormalize(VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs)), training=False,
                             norm_obs=norm["norm_obs"], norm_reward=False, clip_obs=norm["clip_obs"])
 
-    algorithm = "ppo"
+    algorithm = cfg["algo"]
     policy_data = policy_kwargs_data(cfg)
 
     def save(folder: Path, with_optimizer: bool) -> None:
         """The model as data (agents/checkpoint.py), with the training env's normalization."""
         normalization = Normalization.of(env) if isinstance(env, VecNormalize) else None
         save_model(model, folder, algorithm=algorithm, policy_kwargs=policy_data, normalization=normalization,
-                   with_optimizer=with_optimizer, extra={"task": args.task, "env_id": get_task(args.task).env_id})
+                   with_optimizer=with_optimizer, extra={"task": args.task, **trained_on})
 
     class FixedSuiteEval(EvalCallback):
         """EvalCallback that replays the same evaluation scenarios each time (seeded before each), counts its
@@ -362,14 +402,13 @@ def main(argv: list[str] | None = None) -> int:
 
     env = VecNormalize(venv, norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
                        clip_obs=norm["clip_obs"], gamma=norm["gamma"])
-    model = PPO("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0,
-                tensorboard_log=str(out / "tensorboard") if args.tensorboard else None,
-                **ppo_kwargs(cfg, args.n_envs))
+    model = build_model(cfg, env, seed=args.seed, n_envs=args.n_envs,
+                        tensorboard_log=str(tensorboard_dir) if tensorboard_dir else None)
     done_steps = 0
     if resume_from is not None:
         done_steps = restore_training(model, env, resume_from)
         print(f"resuming {out} from {resume_from.name} ({done_steps} steps)")
-    run_config = {**cfg, "task": args.task, "n_envs": args.n_envs, "seed": args.seed,
+    run_config = {**cfg, "task": args.task, "algo": algorithm, "n_envs": args.n_envs, "seed": args.seed,
                   "total_timesteps": args.total_timesteps, "eval_seed": EVAL_SEED,
                   "train_env_seeds": [args.seed * TRAIN_SEED_STRIDE, args.seed * TRAIN_SEED_STRIDE + args.n_envs - 1],
                   "command": [sys.argv[0], *(argv if argv is not None else sys.argv[1:])]}
@@ -389,10 +428,12 @@ def main(argv: list[str] | None = None) -> int:
             if "successes" in old:
                 evaluator.evaluations_successes = [list(r) for r in old["successes"][keep]]
     callbacks = CallbackList([
-        critic_warmup_callback(int(cfg["agent"]["critic_warmup_steps"])),
+        *([critic_warmup_callback(int(cfg["agent"]["critic_warmup_steps"]))] if algorithm == "ppo" else []),
         *([curriculum_callback(cfg, out)] if cfg["curriculum"]["enabled"] else []),
         evaluator,
         SafeCheckpoint(max(1, cfg["checkpoint"]["freq"] // args.n_envs)),
+        *([TaskScalars()] if tensorboard_dir else []),
+        *([WallBudget(args.wall_budget, lambda: evaluator.seconds)] if args.wall_budget else []),
     ])  # fmt: skip
     remaining = args.total_timesteps - done_steps
     t0 = time.perf_counter()
@@ -405,10 +446,11 @@ def main(argv: list[str] | None = None) -> int:
     timing = {"wall_s": wall, "env_s": timer.env_seconds, "eval_s": eval_s,
               "learner_s": max(wall - timer.env_seconds - eval_s, 0.0),
               "learner_s_note": "wall time less the training env's steps and resets and the evaluations: the "
-                                "policy's rollout forward passes, the PPO updates, checkpoints and callbacks",
+                                "policy's rollout forward passes, the algorithm's updates, checkpoints and callbacks",
               "env_steps": steps, "steps_per_s": steps / wall if wall > 0 else 0.0,
               "env_steps_per_env_s": steps / timer.env_seconds if timer.env_seconds > 0 else 0.0,
-              "total_timesteps": int(model.num_timesteps), "resumed_from": done_steps}
+              "total_timesteps": int(model.num_timesteps), "resumed_from": done_steps, "algo": algorithm,
+              "wall_budget_s": args.wall_budget}
     previous = out / "timing.json"
     if resume_from is not None and previous.is_file():
         timing["previous_segments"] = json.loads(previous.read_text())
@@ -416,7 +458,7 @@ def main(argv: list[str] | None = None) -> int:
     write_learning_curve(out)
     env.close()
     eval_env.close()
-    print(f"trained {args.task}: {model.num_timesteps} env steps, {wall:.0f} s wall "
+    print(f"trained {args.task} ({algorithm}): {model.num_timesteps} env steps, {wall:.0f} s wall "
           f"({timing['steps_per_s']:.0f} steps/s; env {timer.env_seconds:.0f} s, learner "
           f"{timing['learner_s']:.0f} s, evaluation {eval_s:.0f} s) -> {out}")
     if not args.no_final_eval:

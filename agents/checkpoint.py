@@ -12,7 +12,11 @@ A saved model is a folder with
 The policy is rebuilt from the manifest (the algorithm's own MlpPolicy class) and the weights loaded into it,
 so loading a run folder, a shipped or a shared policy executes nothing from the folder. SB3's own
 `model.zip` (its `data` entry is cloudpickle) and `vecnormalize.pkl` are pickles: they are refused, and
-`python -m agents.convert --trust-pickle SRC DST` converts a folder you trust (agents/convert.py).
+`python -m agents.convert --trust-pickle SRC DST` converts a folder you trust (agents/convert.py);
+agents/zoo.py reads the weights of an rl-zoo3 run's model.zip without unpickling.
+
+An off-policy checkpoint (SAC, TD3, TQC) holds the policy (actor, critics, target critics), the optimizers
+and the learned entropy coefficient, not the replay buffer: a resumed off-policy run refills its buffer.
 """
 
 from __future__ import annotations
@@ -42,14 +46,20 @@ class PolicyFileError(ValueError):
     """A policy folder is missing, damaged, pickled or from another format; the message names the file."""
 
 
+POLICY_ALIASES = {"recurrent_ppo": "MlpLstmPolicy"}
+"""The SB3 policy alias of each algorithm (MlpPolicy unless named here)."""
+CONTRIB_ALGORITHMS = ("recurrent_ppo", "tqc")
+
+
 def _algorithms() -> dict[str, Any]:
     from stable_baselines3 import A2C, PPO, SAC, TD3
 
     algos: dict[str, Any] = {"ppo": PPO, "a2c": A2C, "sac": SAC, "td3": TD3}
     try:
-        from sb3_contrib import TQC
+        from sb3_contrib import TQC, RecurrentPPO
 
         algos["tqc"] = TQC
+        algos["recurrent_ppo"] = RecurrentPPO
     except ImportError:  # sb3-contrib is an optional extra
         pass
     return algos
@@ -58,9 +68,51 @@ def _algorithms() -> dict[str, Any]:
 def algorithm_class(name: str) -> Any:
     algos = _algorithms()
     if name not in algos:
-        extra = " (install sb3-contrib for tqc)" if name == "tqc" else ""
+        extra = " (install sb3-contrib: pip install 'heliman-gym[contrib]')" if name in CONTRIB_ALGORITHMS else ""
         raise PolicyFileError(f"algorithm {name!r}: allowed {sorted(algos)}{extra}")
     return algos[name]
+
+
+def optimizers(model: Any) -> dict[str, Any]:
+    """The model's optimizers by role: "policy" for the on-policy algorithms (one optimizer), "actor",
+    "critic" and, with a learned entropy coefficient, "ent_coef" for the off-policy ones."""
+    if getattr(model.policy, "optimizer", None) is not None:
+        return {"policy": model.policy.optimizer}
+    out = {"actor": model.actor.optimizer, "critic": model.critic.optimizer}
+    if getattr(model, "ent_coef_optimizer", None) is not None:
+        out["ent_coef"] = model.ent_coef_optimizer
+    return out
+
+
+def optimizer_state(model: Any) -> dict[str, Any]:
+    """The optimizers' state as tensors and numbers (an on-policy model's is its one state_dict, as
+    before; an off-policy model's is keyed by role, with the learned log entropy coefficient)."""
+    opts = optimizers(model)
+    if set(opts) == {"policy"}:
+        return opts["policy"].state_dict()
+    state: dict[str, Any] = {k: o.state_dict() for k, o in opts.items()}
+    if getattr(model, "log_ent_coef", None) is not None:
+        state["log_ent_coef"] = model.log_ent_coef.detach().clone()
+    return state
+
+
+def load_optimizer_state(model: Any, state: dict[str, Any], path: Path) -> None:
+    """Put optimizer_state's output back into a freshly built model of the same algorithm."""
+    import torch
+
+    opts = optimizers(model)
+    try:
+        if set(opts) == {"policy"}:
+            opts["policy"].load_state_dict(state)
+            return
+        for k, o in opts.items():
+            o.load_state_dict(state[k])
+        if "log_ent_coef" in state and getattr(model, "log_ent_coef", None) is not None:
+            with torch.no_grad():
+                model.log_ent_coef.copy_(state["log_ent_coef"])
+    except (KeyError, ValueError, RuntimeError) as exc:
+        raise PolicyFileError(f"{path}: the optimizer state does not fit the model ({type(exc).__name__}: {exc})") \
+            from None
 
 
 def policy_kwargs_to_torch(data: dict[str, Any]) -> dict[str, Any]:
@@ -187,7 +239,7 @@ def save_model(model: Any, folder: Path, *, algorithm: str, policy_kwargs: dict[
     _torch_save(model.policy.state_dict(), files[POLICY_FILE])
     if with_optimizer:
         files[OPTIMIZER_FILE] = folder / OPTIMIZER_FILE
-        _torch_save(model.policy.optimizer.state_dict(), files[OPTIMIZER_FILE])
+        _torch_save(optimizer_state(model), files[OPTIMIZER_FILE])
     if normalization is not None:
         files[NORMALIZATION_FILE] = folder / NORMALIZATION_FILE
         normalization.save(files[NORMALIZATION_FILE])
@@ -243,23 +295,45 @@ def read_manifest(folder: Path, *, need: tuple[str, ...] = (POLICY_FILE,)) -> di
 
 def load_policy_module(folder: Path, manifest: dict[str, Any], device: str = "cpu") -> Any:
     """The SB3 policy (torch module) of a model folder, rebuilt from its manifest, weights loaded."""
+    return build_policy(manifest, _torch_load(Path(folder) / POLICY_FILE), Path(folder) / POLICY_FILE, device)
+
+
+def build_policy(spec: dict[str, Any], state: dict[str, Any], where: Path | str, device: str = "cpu") -> Any:
+    """The SB3 policy of `spec` (a manifest's algorithm, observation_shape, action_shape and policy_kwargs as
+    data) with the weights `state` loaded; `where` names the weights in errors."""
     import gymnasium as gym
     import torch
 
-    cls = algorithm_class(manifest["algorithm"])
-    policy_cls = cls.policy_aliases["MlpPolicy"]
-    obs_space = gym.spaces.Box(-np.inf, np.inf, tuple(manifest["observation_shape"]), dtype=np.float32)
-    act_space = gym.spaces.Box(-1.0, 1.0, tuple(manifest["action_shape"]), dtype=np.float32)
-    kwargs = policy_kwargs_to_torch(manifest.get("policy_kwargs", {}))
-    policy = policy_cls(obs_space, act_space, lambda _: 0.0, **kwargs)
-    state = _torch_load(Path(folder) / POLICY_FILE)
+    cls = algorithm_class(spec["algorithm"])
+    policy_cls = cls.policy_aliases[POLICY_ALIASES.get(spec["algorithm"], "MlpPolicy")]
+    obs_space = gym.spaces.Box(-np.inf, np.inf, tuple(spec["observation_shape"]), dtype=np.float32)
+    act_space = gym.spaces.Box(-1.0, 1.0, tuple(spec["action_shape"]), dtype=np.float32)
+    kwargs = policy_kwargs_to_torch(spec.get("policy_kwargs", {}))
+    try:
+        policy = policy_cls(obs_space, act_space, lambda _: 0.0, **kwargs)
+    except TypeError as exc:
+        raise PolicyFileError(f"{where}: the policy keyword arguments {sorted(kwargs)} do not fit the "
+                              f"{spec['algorithm']} policy ({exc})") from None
     try:
         policy.load_state_dict(state)
     except (RuntimeError, KeyError) as exc:
-        raise PolicyFileError(f"{folder / POLICY_FILE}: the weights do not fit the manifest's policy ({exc})") from None
+        raise PolicyFileError(f"{where}: the weights do not fit the manifest's policy ({exc})") from None
     policy.to(torch.device(device))
     policy.set_training_mode(False)
     return policy
+
+
+ENV_SETTING_KEYS = ("control_period", "physics_dt", "actions", "switch_time")
+"""The env settings a policy acts under (TaskCore.describe()): recorded in the manifest's "env", applied by
+the benchmark harness and checked by agents.policy before a policy runs."""
+
+
+def env_record(core: Any) -> dict[str, Any]:
+    """What a saved policy records about the env it was trained on: "env_id", "env" (ENV_SETTING_KEYS and the
+    training disturbance) and "observation" (the observation's columns)."""
+    d = core.describe()
+    return {"env_id": d["task"], "env": {**{k: d[k] for k in ENV_SETTING_KEYS}, "disturbance": d["disturbance"]},
+            "observation": list(d["observation"])}
 
 
 def restore_training(model: Any, vec_normalize: Any, folder: Path) -> int:
@@ -267,7 +341,7 @@ def restore_training(model: Any, vec_normalize: Any, folder: Path) -> int:
     VecNormalize; returns its timesteps."""
     manifest = read_manifest(folder, need=(POLICY_FILE, OPTIMIZER_FILE))
     model.policy.load_state_dict(_torch_load(Path(folder) / POLICY_FILE))
-    model.policy.optimizer.load_state_dict(_torch_load(Path(folder) / OPTIMIZER_FILE))
+    load_optimizer_state(model, _torch_load(Path(folder) / OPTIMIZER_FILE), Path(folder) / OPTIMIZER_FILE)
     if vec_normalize is not None:
         if NORMALIZATION_FILE not in manifest["files"]:
             raise PolicyFileError(f"{folder}: no {NORMALIZATION_FILE}: a checkpoint of a normalized run without its "

@@ -1,4 +1,9 @@
-"""PPO training configuration: defaults, TOML loading with validation, and the SB3 objects it builds."""
+"""Training configuration: defaults, TOML loading with validation, and the SB3 objects it builds.
+
+A config has the shared sections ([env], [normalize], [eval], [checkpoint], [agent], [curriculum], [log])
+and one section of hyperparameters named after its algorithm: [ppo], [a2c], [recurrent_ppo], [sac], [td3]
+or [tqc] (ALGORITHM_DEFAULTS). PPO's per-task configs are agents/configs/TASK.toml; the other algorithms'
+are agents/configs/ALGO/TASK.toml. agents/algos.py builds the SB3 model from the resolved config."""
 
 from __future__ import annotations
 
@@ -46,35 +51,82 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
 
+ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
+"""The algorithms train.py trains (recurrent_ppo and tqc from sb3-contrib, the [contrib] extra)."""
+ON_POLICY = ("ppo", "a2c", "recurrent_ppo")
+_NET_KINDS: dict[str, tuple[type, ...]] = {"net_arch": (list,), "activation": (str,)}
+_OFF_POLICY_KINDS: dict[str, tuple[type, ...]] = {
+    "learning_rate": (float, int), "buffer_size": (int,), "learning_starts": (int,), "batch_size": (int,),
+    "tau": (float,), "gamma": (float,), "train_freq": (int,), "gradient_steps": (int,), **_NET_KINDS}
+_OFF_POLICY_DEFAULTS: dict[str, Any] = {
+    "learning_rate": 3e-4, "buffer_size": 300_000, "learning_starts": 5_000, "batch_size": 256, "tau": 0.005,
+    "gamma": 0.99, "train_freq": 1, "gradient_steps": 1, "net_arch": [256, 256], "activation": "relu"}
+ALGORITHM_KINDS: dict[str, dict[str, tuple[type, ...]]] = {
+    "ppo": _KINDS["ppo"],
+    "a2c": {"learning_rate": (float, int), "n_steps": (int,), "gamma": (float,), "gae_lambda": (float,),
+            "ent_coef": (float, int), "vf_coef": (float, int), "max_grad_norm": (float, int),
+            "use_rms_prop": (bool,), "normalize_advantage": (bool,), "log_std_init": (float, int), **_NET_KINDS},
+    "recurrent_ppo": {**_KINDS["ppo"], "lstm_hidden_size": (int,), "n_lstm_layers": (int,),
+                      "enable_critic_lstm": (bool,)},
+    "sac": {**_OFF_POLICY_KINDS, "ent_coef": (str, float), "log_std_init": (float, int)},
+    "td3": {**_OFF_POLICY_KINDS, "policy_delay": (int,), "target_policy_noise": (float,),
+            "target_noise_clip": (float,), "action_noise_std": (float, int)},
+    "tqc": {**_OFF_POLICY_KINDS, "ent_coef": (str, float), "log_std_init": (float, int), "n_quantiles": (int,),
+            "n_critics": (int,), "top_quantiles_to_drop_per_net": (int,)},
+}  # fmt: skip
+"""The hyperparameters of each algorithm's section and their types."""
+ALGORITHM_DEFAULTS: dict[str, dict[str, Any]] = {
+    "ppo": DEFAULTS["ppo"],
+    "a2c": {"learning_rate": 7e-4, "n_steps": 8, "gamma": 0.99, "gae_lambda": 1.0, "ent_coef": 0.0, "vf_coef": 0.5,
+            "max_grad_norm": 0.5, "use_rms_prop": True, "normalize_advantage": False, "log_std_init": -0.5,
+            "net_arch": [128, 128], "activation": "tanh"},
+    "recurrent_ppo": {**DEFAULTS["ppo"], "n_steps": 128, "batch_size": 512, "lstm_hidden_size": 64,
+                      "n_lstm_layers": 1, "enable_critic_lstm": True},
+    "sac": {**_OFF_POLICY_DEFAULTS, "ent_coef": "auto", "log_std_init": -3.0},
+    "td3": {**_OFF_POLICY_DEFAULTS, "policy_delay": 2, "target_policy_noise": 0.2, "target_noise_clip": 0.5,
+            "action_noise_std": 0.1},
+    "tqc": {**_OFF_POLICY_DEFAULTS, "ent_coef": "auto", "log_std_init": -3.0, "n_quantiles": 25, "n_critics": 2,
+            "top_quantiles_to_drop_per_net": 2},
+}  # fmt: skip
+"""Each algorithm's defaults (PPO's are DEFAULTS["ppo"]; the others follow SB3's and rl-zoo3's usual values)."""
+
 
 class ConfigError(ValueError):
     """A training config is invalid; the message names the file, the key, the value and what is allowed."""
 
 
-def default_config_path(task: str) -> Path:
-    return CONFIG_DIR / f"{task}.toml"
+def default_config_path(task: str, algo: str = "ppo") -> Path:
+    """agents/configs/TASK.toml for PPO, agents/configs/ALGO/TASK.toml for the other algorithms."""
+    return CONFIG_DIR / f"{task}.toml" if algo == "ppo" else CONFIG_DIR / algo / f"{task}.toml"
 
 
-def load_config(path: str | Path | None, task: str) -> dict[str, Any]:
-    """The resolved config: defaults overlaid with the file (agents/configs/TASK.toml if None; the defaults
-    alone for a registered task without one)."""
+def _check_algorithm(algo: str) -> None:
+    if algo not in ALGORITHMS:
+        raise ConfigError(f"--algo {algo!r}: allowed {list(ALGORITHMS)}")
+
+
+def load_config(path: str | Path | None, task: str, algo: str = "ppo") -> dict[str, Any]:
+    """The resolved config of `algo`: defaults overlaid with the file (default_config_path if None; the
+    defaults alone for a registered task without one)."""
     from heliman_env.envs.registry import task_names
 
+    _check_algorithm(algo)
     if task not in task_names():
         raise ConfigError(f"--task {task!r}: allowed {task_names()}")
-    if path is None and not default_config_path(task).is_file():
-        return resolve_config({}, f"the defaults of agents/config.py (no {default_config_path(task).name})")
-    path = Path(path) if path is not None else default_config_path(task)
+    if path is None and not default_config_path(task, algo).is_file():
+        name = default_config_path(task, algo).relative_to(CONFIG_DIR)
+        return resolve_config({}, f"the defaults of agents/config.py (no agents/configs/{name})", algo)
+    path = Path(path) if path is not None else default_config_path(task, algo)
     if not path.is_file():
         raise ConfigError(f"--config {str(path)!r}: file does not exist")
     try:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: not valid TOML: {exc}") from None
-    return resolve_config(data, str(path))
+    return resolve_config(data, str(path), algo)
 
 
-def load_run_config(run: str | Path, task: str) -> dict[str, Any]:
+def load_run_config(run: str | Path, task: str, algo_given: str | None = None) -> dict[str, Any]:
     """The resolved config a train.py run folder was made with (its config.json), for --resume."""
     import json
 
@@ -84,46 +136,73 @@ def load_run_config(run: str | Path, task: str) -> dict[str, Any]:
     data = json.loads(path.read_text())
     if data.get("task", task) != task:
         raise ConfigError(f"--task {task!r}: the run in {str(run)!r} was trained for task {data['task']!r}")
-    cfg = resolve_config({k: v for k, v in data.items() if k in _KINDS}, str(path))
+    algo = data.get("algo", "ppo")
+    if algo_given is not None and algo_given != algo:
+        raise ConfigError(f"--algo {algo_given!r}: the run in {str(run)!r} was trained with --algo {algo!r}")
+    sections = {**_KINDS, **ALGORITHM_KINDS}
+    cfg = resolve_config({k: v for k, v in data.items() if k in sections and (k in _KINDS or k == algo)
+                          and not (k == "ppo" and algo != "ppo")}, str(path), algo)
     cfg["source"] = data.get("source", str(path))
     return cfg
 
 
-def resolve_config(data: dict[str, Any], src: str) -> dict[str, Any]:
+def resolve_config(data: dict[str, Any], src: str, algo: str = "ppo") -> dict[str, Any]:
     """Defaults overlaid with `data` (sections of keys), each key and value checked; `src` names the origin
-    in the error messages."""
+    in the error messages. The hyperparameter section is `algo`'s (a config for another algorithm's is an
+    error naming it)."""
+    _check_algorithm(algo)
     path = src
-    cfg = deepcopy(DEFAULTS)
+    shared = {k: v for k, v in _KINDS.items() if k != "ppo"}
+    kinds_of = {**shared, algo: ALGORITHM_KINDS[algo]}
+    cfg = {k: deepcopy(v) for k, v in DEFAULTS.items() if k != "ppo"}
+    cfg[algo] = deepcopy(ALGORITHM_DEFAULTS[algo])
     for section, values in data.items():
-        if section not in _KINDS:
-            raise ConfigError(f"{path}: unknown section [{section}]; allowed: {', '.join(_KINDS)}")
+        if section in ALGORITHM_KINDS and section != algo:
+            raise ConfigError(f"{path}: section [{section}] is for --algo {section}, this run is --algo {algo} "
+                              f"(its section is [{algo}])")
+        if section not in kinds_of:
+            raise ConfigError(f"{path}: unknown section [{section}]; allowed: {', '.join(kinds_of)}")
         if not isinstance(values, dict):
             raise ConfigError(f"{path}: [{section}] must be a table")
         for key, value in values.items():
-            if key not in _KINDS[section]:
-                raise ConfigError(f"{path}: unknown key {section}.{key}; allowed: {', '.join(_KINDS[section])}")
-            kinds = _KINDS[section][key]
+            if key not in kinds_of[section]:
+                raise ConfigError(f"{path}: unknown key {section}.{key}; allowed: {', '.join(kinds_of[section])}")
+            kinds = kinds_of[section][key]
             if (isinstance(value, bool) and bool not in kinds) or not isinstance(value, kinds):
                 expected = " or ".join(k.__name__ for k in kinds)
                 raise ConfigError(f"{path}: {section}.{key} = {value!r}: expected {expected}")
             cfg[section][key] = value
-    _validate(cfg, str(path))
+    _validate(cfg, str(path), algo)
+    cfg["algo"] = algo
     cfg["source"] = str(path)
     return cfg
 
 
-def _validate(cfg: dict[str, Any], src: str) -> None:
-    p = cfg["ppo"]
-    positive = [("ppo", "learning_rate"), ("ppo", "n_steps"), ("ppo", "batch_size"), ("ppo", "n_epochs"),
-                ("ppo", "clip_range"), ("eval", "freq"), ("eval", "episodes"), ("checkpoint", "freq"),
-                ("env", "control_period")]
+def _validate(cfg: dict[str, Any], src: str, algo: str = "ppo") -> None:
+    p = cfg[algo]
+    positive = [(algo, k) for k in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range",
+                                    "buffer_size", "train_freq", "lstm_hidden_size", "n_lstm_layers",
+                                    "n_quantiles", "n_critics", "policy_delay") if k in p]
+    positive += [("eval", "freq"), ("eval", "episodes"), ("checkpoint", "freq"), ("env", "control_period")]
     for section, key in positive:
         v = cfg[section][key]
         if not (math.isfinite(v) and v > 0):
             raise ConfigError(f"{src}: {section}.{key} = {v!r}: must be positive")
-    for key in ("gamma", "gae_lambda"):
-        if not 0.0 < p[key] <= 1.0:
-            raise ConfigError(f"{src}: ppo.{key} = {p[key]!r}: must be in (0, 1]")
+    for key in ("gamma", "gae_lambda", "tau"):
+        if key in p and not 0.0 < p[key] <= 1.0:
+            raise ConfigError(f"{src}: {algo}.{key} = {p[key]!r}: must be in (0, 1]")
+    for key in ("learning_starts", "target_policy_noise", "target_noise_clip", "action_noise_std",
+                "top_quantiles_to_drop_per_net"):
+        if key in p and not p[key] >= 0:
+            raise ConfigError(f"{src}: {algo}.{key} = {p[key]!r}: must be >= 0")
+    if "gradient_steps" in p and (p["gradient_steps"] == 0 or p["gradient_steps"] < -1):
+        raise ConfigError(f"{src}: {algo}.gradient_steps = {p['gradient_steps']!r}: a positive number, or -1 "
+                          "(as many as env steps collected)")
+    if isinstance(p.get("ent_coef"), str) and not (p["ent_coef"] == "auto" or p["ent_coef"].startswith("auto_")):
+        raise ConfigError(f"{src}: {algo}.ent_coef = {p['ent_coef']!r}: a number, 'auto' or 'auto_INITIAL'")
+    if "top_quantiles_to_drop_per_net" in p and p["top_quantiles_to_drop_per_net"] >= p["n_quantiles"]:
+        raise ConfigError(f"{src}: {algo}.top_quantiles_to_drop_per_net = {p['top_quantiles_to_drop_per_net']}: "
+                          f"must be less than n_quantiles = {p['n_quantiles']}")
     a = cfg["agent"]
     from .residual import check_settings
 
@@ -133,6 +212,8 @@ def _validate(cfg: dict[str, Any], src: str) -> None:
         raise ConfigError(f"{src}: {exc}") from None
     if a["critic_warmup_steps"] < 0:
         raise ConfigError(f"{src}: agent.critic_warmup_steps = {a['critic_warmup_steps']!r}: must be >= 0")
+    if a["critic_warmup_steps"] and algo != "ppo":
+        raise ConfigError(f"{src}: agent.critic_warmup_steps = {a['critic_warmup_steps']!r}: only for --algo ppo")
     c = cfg["curriculum"]
     for key in ("start_scale", "step", "success_rate"):
         if not 0.0 < c[key] <= 1.0:
@@ -140,9 +221,9 @@ def _validate(cfg: dict[str, Any], src: str) -> None:
     if c["window"] < 1:
         raise ConfigError(f"{src}: curriculum.window = {c['window']!r}: must be at least 1")
     if p["activation"] not in ACTIVATIONS:
-        raise ConfigError(f"{src}: ppo.activation = {p['activation']!r}: allowed {list(ACTIVATIONS)}")
+        raise ConfigError(f"{src}: {algo}.activation = {p['activation']!r}: allowed {list(ACTIVATIONS)}")
     if not p["net_arch"] or not all(isinstance(n, int) and n > 0 for n in p["net_arch"]):
-        raise ConfigError(f"{src}: ppo.net_arch = {p['net_arch']!r}: a list of positive layer widths")
+        raise ConfigError(f"{src}: {algo}.net_arch = {p['net_arch']!r}: a list of positive layer widths")
 
 
 def policy_kwargs_data(cfg: dict[str, Any]) -> dict[str, Any]:

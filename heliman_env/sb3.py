@@ -92,14 +92,15 @@ class HeliManSB3VecEnv(VecEnv):
 
 def make_sb3_vec_env(task: str, num_envs: int = 1, seed: int | None = None,
                      wrap: Callable[[gym.vector.VectorEnv], gym.vector.VectorEnv] | None = None,
-                     **kwargs: Any) -> HeliManSB3VecEnv:
+                     info_keys: Sequence[str] = STEP_INFO_KEYS, **kwargs: Any) -> HeliManSB3VecEnv:
     """An SB3 VecEnv of `num_envs` aircraft for a registered task (short name, its latest version, or a full
     env id); `wrap` is applied to the native vector env before the adapter (a gymnasium VectorWrapper with
-    same-step autoreset, e.g. agents.residual.ResidualVectorEnv); kwargs go to the environment
+    same-step autoreset, e.g. agents.residual.ResidualVectorEnv); `info_keys` are the info entries of every
+    step's info dicts (a done env's carries its whole final info); kwargs go to the environment
     (control_period, disturbance, randomisation, ...)."""
     env_id = get_task(task).env_id
     venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
-    env = HeliManSB3VecEnv(wrap(venv) if wrap is not None else venv)
+    env = HeliManSB3VecEnv(wrap(venv) if wrap is not None else venv, info_keys)
     if seed is not None:
         env.seed(seed)
     return env

@@ -68,12 +68,14 @@ def check_range(name: str, value: Any) -> Range | None:
 @dataclass(frozen=True)
 class EpisodeDisturbance:
     """One episode's draw: the mean true wind (deck frame, m/s), its gusts (per sinusoid amplitude m/s,
-    angular frequency rad/s, phases rad), the deck motion (None: level deck) and the randomisation draws."""
+    angular frequency rad/s, phases rad), the deck motion (None: level deck), the randomisation draws and
+    the name of the condition drawn from (a mixture's component)."""
 
     wind: tuple[float, float] = (0.0, 0.0)
     gusts: tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...], tuple[float, ...]] | None = None
     deck_motion: dict[str, tuple[float, ...]] | None = None
     parameters: dict[str, float] = field(default_factory=dict)
+    condition: str = ""
 
 
 @dataclass(frozen=True)
@@ -130,7 +132,7 @@ class Condition:
             }
         r = self.randomisation if randomisation is None else self.randomisation.merged(randomisation)
         drawn = {k: rng.uniform(*getattr(r, k)) for k in RANDOMISATION_KEYS if getattr(r, k) is not None}
-        return EpisodeDisturbance(wind, gusts, motion, drawn)
+        return EpisodeDisturbance(wind, gusts, motion, drawn, self.name)
 
     @property
     def windy(self) -> bool:

@@ -129,6 +129,7 @@ class TaskCore:
         self._all = np.arange(self.num_envs)
         self._randomised = False
         self.start_scale = 1.0  # < 1: start ranges shrunk about their middles (a training-side curriculum)
+        self.episode_condition = np.full(self.num_envs, self.condition.name, dtype=object)  # a mixture's draw
         self._refresh_scales()
 
     # ------------------------------------------------------------------ configuration
@@ -193,6 +194,7 @@ class TaskCore:
             heading = math.radians(rng.uniform(*self._start_range(start.heading_deg)))
             castor = math.radians(rng.uniform(*self._start_range(start.castor_deg)))
             drawn = self.condition.draw(rng, self.randomisation)
+            self.episode_condition[i] = drawn.condition
             randomised |= self._apply_parameters(int(i), drawn)
             x = float(options.get("x", x))
             y = float(options.get("y", y))
@@ -322,6 +324,7 @@ class TaskCore:
             "lock_side_load": p.lock_side_load[ids].copy(),
             "hangar_clearance": r[ids, Q.CLEARANCE].copy(),
             "wind_speed": np.hypot(r[ids, Q.WIND_X_H], r[ids, Q.WIND_Y_H]),
+            "condition": self.episode_condition[ids].copy(),
             "is_success": b["success"][ids].copy(),
             "failure": _FAILURE_NAMES[b["failure"][ids]],
             "cost": costs.sum(axis=1),

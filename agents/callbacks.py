@@ -1,0 +1,118 @@
+"""Training callbacks of train.py for every algorithm: the task's own scalars for TensorBoard and the wall
+budget.
+
+`TaskScalars` logs, per finished training episode and averaged by SB3's logger until each dump (every
+PPO rollout; every `log_interval` episodes for the off-policy algorithms):
+
+- `heliman/success_rate` and `heliman/success_rate/CONDITION` (the episode's condition, a mixture's
+  component: info["condition"]),
+- `heliman/peak_probe_force_kN`: the largest probe force magnitude of the episode's steps, kN,
+- `heliman/cost/TERM`: the episode's count of steps over each safety threshold (info["cost_TERM"], the
+  indicator costs of envs/core.py: probe_force, tire_sliding, travel_limit, lock_side_load,
+  hangar_clearance) and `heliman/cost/total`, their sum,
+- `heliman/episode_cost`: info["episode_cost"] at the episode's end, where the env reports it,
+- `heliman/failure/REASON`: the fraction of episodes ending in each failure (hangar_collision, off_deck,
+  numerical).
+
+The reward itself is SB3's `rollout/ep_rew_mean`; the reward's shaping terms (progress, effort, time) are
+not in the env's info and are not logged apart.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from heliman_env.envs.kernels import COST_NAMES, FAILURE_REASONS
+
+COST_KEYS = tuple(f"cost_{n}" for n in COST_NAMES)
+TASK_INFO_KEYS = ("probe_force_magnitude", "condition", *COST_KEYS)
+"""The info entries TaskScalars reads at every step (added to the SB3 adapter's per-step info)."""
+
+
+class TensorBoardError(ValueError):
+    """--tensorboard cannot work: the package is missing or the folder cannot be written."""
+
+
+def check_tensorboard(folder: str | Path) -> Path:
+    """The TensorBoard log folder, checked before a run writes anything: the tensorboard package importable
+    (SB3 writes through torch.utils.tensorboard) and the folder creatable and writable."""
+    try:
+        import tensorboard  # noqa: F401
+        from torch.utils.tensorboard import SummaryWriter  # noqa: F401
+    except ImportError:
+        raise TensorBoardError("--tensorboard: the tensorboard package is not installed: "
+                               "pip install 'heliman-gym[tensorboard]'") from None
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise TensorBoardError(f"--tensorboard {str(path)!r}: exists and is not a folder")
+    existing = path
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise TensorBoardError(f"--tensorboard {str(path)!r}: {str(existing)!r} is not a writable folder")
+    return path
+
+
+class TaskScalars(BaseCallback):
+    """The task's scalars per training episode (see the module docstring)."""
+
+    def _on_training_start(self) -> None:
+        n = self.training_env.num_envs
+        self.peak = np.zeros(n)
+        self.costs = np.zeros((n, len(COST_KEYS)))
+
+    def _on_step(self) -> bool:
+        infos, dones = self.locals["infos"], self.locals["dones"]
+        for i, info in enumerate(infos):
+            self.peak[i] = max(self.peak[i], float(info.get("probe_force_magnitude", 0.0)))
+            for k, key in enumerate(COST_KEYS):
+                self.costs[i, k] += float(info.get(key, 0.0))
+            if dones[i]:
+                self._episode(i, info)
+        return True
+
+    def _episode(self, i: int, info: dict[str, Any]) -> None:
+        record = self.logger.record_mean
+        success = float(bool(info.get("is_success", False)))
+        record("heliman/success_rate", success)
+        if info.get("condition"):
+            record(f"heliman/success_rate/{info['condition']}", success)
+        record("heliman/peak_probe_force_kN", self.peak[i] / 1e3)
+        for k, name in enumerate(COST_NAMES):
+            record(f"heliman/cost/{name}", self.costs[i, k])
+        record("heliman/cost/total", float(self.costs[i].sum()))
+        if "episode_cost" in info:
+            record("heliman/episode_cost", float(info["episode_cost"]))
+        failure = str(info.get("failure", "") or "")
+        for reason in FAILURE_REASONS[1:]:
+            record(f"heliman/failure/{reason}", float(failure == reason))
+        self.peak[i] = 0.0
+        self.costs[i] = 0.0
+
+
+class WallBudget(BaseCallback):
+    """Stops training once `seconds` of wall time have passed since it started, less the time
+    `excluded()` reports (the evaluations), so that algorithms compared at one budget get the same time to
+    collect and learn."""
+
+    def __init__(self, seconds: float, excluded: Callable[[], float] = lambda: 0.0) -> None:
+        super().__init__()
+        self.seconds = float(seconds)
+        self.excluded = excluded
+        self.stopped_at: int | None = None
+
+    def _on_training_start(self) -> None:
+        self.t0 = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        if time.perf_counter() - self.t0 - self.excluded() >= self.seconds:
+            self.stopped_at = int(self.num_timesteps)
+            return False
+        return True
