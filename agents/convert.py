@@ -1,7 +1,11 @@
-"""Convert a pickled SB3 run folder you trust (model.zip and vecnormalize.pkl, as SB3, rl-zoo3 or HeliMan-Gym
-0.1 write them) into the data-only format that HeliMan-Gym loads (agents/checkpoint.py).
+"""Convert a pickled SB3 run folder you trust (model.zip and vecnormalize.pkl, as SB3 or HeliMan-Gym 0.1
+write them, or an rl-zoo3 run folder logs/ALGO/ENV_ID with ENV.zip and ENV/vecnormalize.pkl) into the
+data-only format that HeliMan-Gym loads (agents/checkpoint.py).
 
-    python -m agents.convert --trust-pickle SRC DST [--algo ppo] [--task traverse]
+    python -m agents.convert --trust-pickle SRC DST [--algo ppo]
+
+For an rl-zoo3 run the algorithm and the env id come from its args.yml and the env settings from the
+env_kwargs of its config.yml (recorded in DST's manifest, as train.py records them).
 
 Opening SRC unpickles it: a pickle can run any code, so this command refuses without --trust-pickle, and
 is the only place in the project that unpickles. DST gets policy.pt, normalization.npz (if SRC has
@@ -25,27 +29,57 @@ def _activation_name(fn: object) -> str:
     return name
 
 
-def convert(src: Path, dst: Path, algorithm: str = "ppo", extra: dict | None = None) -> dict:
-    """Load SRC (TRUSTED: this unpickles) and save it as data into DST; returns DST's manifest."""
+def _zoo_source(src: Path) -> tuple[Path, Path | None, str, dict]:
+    """An rl-zoo3 run's model zip, vecnormalize.pkl (or None), algorithm and the env record of its settings."""
+    import gymnasium as gym
+
+    import heliman_env  # noqa: F401  (registers the tasks)
+
+    from .checkpoint import env_record
+    from .zoo import read_zoo_run
+
+    run = read_zoo_run(src, normalization_converted=True)
+    norm = run.params_dir / "vecnormalize.pkl" if run.params_dir is not None else None
+    env = gym.make(run.env_id, **(run.env_kwargs or {}))
+    record = env_record(env.unwrapped.core)
+    env.close()
+    return run.model_zip, norm if norm is not None and norm.is_file() else None, run.algorithm, record
+
+
+def convert(src: Path, dst: Path, algorithm: str | None = "ppo", extra: dict | None = None) -> dict:
+    """Load SRC (TRUSTED: this unpickles) and save it as data into DST; returns DST's manifest. For an
+    rl-zoo3 run folder the algorithm is its own (`algorithm` None, or the same)."""
     import pickle
 
     from .checkpoint import algorithm_class
+    from .zoo import is_zoo_run
 
-    model_path = src / "model.zip" if src.is_dir() else src
+    record: dict = {}
+    if is_zoo_run(src):
+        model_path, norm_path, zoo_algorithm, record = _zoo_source(src)
+        if algorithm not in (None, zoo_algorithm):
+            raise PolicyFileError(f"{src}: an rl-zoo3 {zoo_algorithm} run, not {algorithm} "
+                                  f"(give --algo {zoo_algorithm})")
+        algorithm = zoo_algorithm
+    else:
+        model_path = src / "model.zip" if src.is_dir() else src
+        norm_path = model_path.parent / "vecnormalize.pkl"
+        algorithm = algorithm or "ppo"
     if not model_path.is_file():
         raise PolicyFileError(f"{src}: no model.zip to convert")
     model = algorithm_class(algorithm).load(model_path, device="cpu")  # trusted: unpickles the data entry
     kwargs = dict(model.policy_kwargs)
     data = {k: v for k, v in kwargs.items() if k not in ("activation_fn",)}
-    data["activation"] = _activation_name(kwargs.get("activation_fn", "tanh"))
+    net_args = getattr(model.policy, "net_args", {})  # the off-policy policies keep their defaults here
+    data["activation"] = _activation_name(kwargs.get("activation_fn") or getattr(model.policy, "activation_fn", None)
+                                          or net_args.get("activation_fn"))
     normalization = None
-    norm_path = model_path.parent / "vecnormalize.pkl"
-    if norm_path.is_file():
+    if norm_path is not None and norm_path.is_file():
         with open(norm_path, "rb") as fh:
             normalization = Normalization.of(pickle.load(fh))  # trusted: unpickles
     dst.mkdir(parents=True, exist_ok=True)
     manifest = save_model(model, dst, algorithm=algorithm, policy_kwargs=data, normalization=normalization,
-                          extra={"converted_from": str(src), **(extra or {})})
+                          extra={"converted_from": str(src), **record, **(extra or {})})
     config = model_path.parent / "config.json"
     if config.is_file():
         shutil.copyfile(config, dst / "config.json")
@@ -57,7 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("src", help="run folder with model.zip (and vecnormalize.pkl)")
     ap.add_argument("dst", help="new folder for the data-only policy")
     ap.add_argument("--trust-pickle", action="store_true", help="I trust SRC: unpickle it (it can run code)")
-    ap.add_argument("--algo", default="ppo", help="the SB3 algorithm of SRC (default ppo)")
+    ap.add_argument("--algo", default=None,
+                    help="the SB3 algorithm of SRC (default ppo; an rl-zoo3 run's own from its args.yml)")
     args = ap.parse_args(argv)
     if not args.trust_pickle:
         print("agents.convert: error: opening a pickled model can execute code; give --trust-pickle only for a "

@@ -1,9 +1,19 @@
 """A trained run as a batched controller for the benchmark harness and the simulator, loaded as data
-(agents/checkpoint.py: weights, normalization numbers and JSON; nothing from the folder is executed)."""
+(agents/checkpoint.py: weights, normalization numbers and JSON; agents/zoo.py for rl-zoo3 run folders;
+nothing from the folder is executed or unpickled).
+
+Two controller names: "ppo:RUN" (kept from earlier releases: a train.py run folder of any algorithm, the
+algorithm read from its manifest) and "sb3:ALGO:RUN" (ALGO one of ppo, a2c, recurrent_ppo, sac, td3, tqc;
+RUN a train.py run folder or an rl-zoo3 run folder `logs/ALGO/ENV_ID`, its algorithm checked against
+ALGO). The policy carries the env settings it was trained under (`env_settings`: control period, physics
+step, action set, switch time), which the benchmark harness applies; `setup(env)` refuses an env whose
+task version, observation columns or settings differ from the policy's.
+"""
 
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -11,56 +21,135 @@ import numpy as np
 
 from heliman_env.controllers import Controller
 
-from .checkpoint import NORMALIZATION_FILE, Normalization, PolicyFileError, load_policy_module, read_manifest
+from .checkpoint import (
+    ENV_SETTING_KEYS,
+    NORMALIZATION_FILE,
+    Normalization,
+    PolicyFileError,
+    build_policy,
+    load_policy_module,
+    read_manifest,
+)
 from .residual import AgentStructure, ResidualVectorEnv
 
 CONFIG_FILE = "config.json"
+SB3_ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
 
 
 class PPOPolicy(Controller):
     """`policy(obs, info) -> actions` for N envs at once: the saved observation normalisation, then the
     policy's deterministic action (or sampled, with deterministic=False), clipped to [-1, 1]. A run trained
     with an agent structure (`[agent]` in its config: a base controller that the policy corrects, the
-    running peak force in the observation) is evaluated through the same wrapper (agents.residual).
+    running peak force in the observation) is evaluated through the same wrapper (agents.residual); a
+    recurrent policy keeps its LSTM state per env, cleared by `reset(mask)`.
 
-    Registered as the controller "ppo:RUN" (RUN: the run folder, or a name under agents/pretrained: see
-    `resolve_run`). The algorithm is the manifest's, so any algorithm train.py saves loads the same way."""
+    Registered as the controller "ppo:RUN" (RUN: a run folder, or a name under agents/pretrained: see
+    `resolve_run`). The algorithm is the manifest's, so a run of any algorithm train.py trains loads the
+    same way; `algo` (as "sb3:ALGO:RUN" gives it) requires that algorithm, and also reads rl-zoo3 runs."""
 
     action_mode = "velocity"
     takes_argument = True
 
-    def __init__(self, run: str | Path, deterministic: bool = True, device: str = "cpu") -> None:
+    def __init__(self, run: str | Path, deterministic: bool = True, device: str = "cpu",
+                 algo: str | None = None) -> None:
+        from .zoo import is_zoo_run
+
         folder = resolve_run(run)
         self.run = folder
+        self.deterministic = deterministic
+        self.name = f"sb3:{algo}:{run}" if algo else f"ppo:{run}"
+        self.config: dict[str, Any] = {}
+        self.normalize: Normalization | None = None
+        self.observation_columns: list[str] | None = None
+        if not (folder / "manifest.json").is_file() and is_zoo_run(folder):
+            self._load_zoo(folder, device)
+        else:
+            self._load_project(folder, device)
+        if algo is not None and algo != self.algorithm:
+            raise PolicyFileError(f"{self.name}: {folder} holds a {self.algorithm!r} policy, not {algo!r} "
+                                  f"(use sb3:{self.algorithm}:{run})")
+        self.actions = self.env_settings.get("actions", "full")
+        self.structure = AgentStructure.from_config(self.config)
+        self.recurrent = self.algorithm == "recurrent_ppo"
+        self._lstm_state: Any = None
+        self._episode_start: np.ndarray | None = None
+
+    def _load_project(self, folder: Path, device: str) -> None:
+        """A train.py run folder (or a converted one): manifest.json, policy.pt, normalization.npz."""
         self.manifest = read_manifest(folder)
+        self.algorithm = str(self.manifest["algorithm"])
         self.policy = load_policy_module(folder, self.manifest, device)
-        self.normalize = None
         if NORMALIZATION_FILE in self.manifest["files"]:
             self.normalize = Normalization.load(folder / NORMALIZATION_FILE)
-        self.config: dict[str, Any] = {}
         if (folder / CONFIG_FILE).is_file():
             try:
                 self.config = json.loads((folder / CONFIG_FILE).read_text())
             except (json.JSONDecodeError, UnicodeDecodeError) as exc:
                 raise PolicyFileError(f"{folder / CONFIG_FILE}: not valid JSON ({exc})") from None
-        self.actions = self.config.get("env", {}).get("actions", "full")
-        self.structure = AgentStructure.from_config(self.config)
-        self.deterministic = deterministic
-        self.name = f"ppo:{run}"
+        self.trained_env_id = self.manifest.get("env_id") or self.config.get("env_id")
+        # the manifest's env record (this release on); older runs: the [env] table of config.json
+        recorded = self.manifest.get("env") or self.config.get("env") or {}
+        self.env_settings = {k: recorded[k] for k in ENV_SETTING_KEYS if k in recorded}
+        self.observation_columns = self.manifest.get("observation")
+        if not recorded:
+            warnings.warn(f"{folder}: no env settings recorded; assuming the task's defaults", stacklevel=3)
+
+    def _load_zoo(self, folder: Path, device: str) -> None:
+        """An rl-zoo3 run folder: weights from the model zip, settings from its yaml files (agents/zoo.py)."""
+        from .zoo import load_zoo_weights, read_zoo_run
+
+        run = read_zoo_run(folder)
+        self.algorithm = run.algorithm
+        spec = {"algorithm": run.algorithm, "observation_shape": list(run.observation_shape),
+                "action_shape": list(run.action_shape), "policy_kwargs": run.policy_kwargs}
+        self.policy = build_policy(spec, load_zoo_weights(run), f"{run.model_zip}:policy.pth", device)
+        self.manifest = {**spec, "files": {}, "env_id": run.env_id, "num_timesteps": run.num_timesteps,
+                         "source": "rl-zoo3", "model": str(run.model_zip)}
+        self.trained_env_id = run.env_id
+        recorded = run.env_kwargs or {}
+        unknown = sorted(set(recorded) - {*ENV_SETTING_KEYS, "disturbance", "conditions", "randomisation",
+                                          "reward_weights", "max_episode_steps"})
+        if unknown:
+            raise PolicyFileError(f"{folder}: env_kwargs {unknown} cannot be reproduced by the benchmark harness")
+        self.env_settings = {k: recorded[k] for k in ENV_SETTING_KEYS if k in recorded}
+        if run.env_kwargs is None:
+            warnings.warn(f"{folder}: the rl-zoo3 run records no env_kwargs; assuming the task's defaults",
+                          stacklevel=3)
 
     def setup(self, env: Any) -> None:
         super().setup(env)
         self.wrapper = ResidualVectorEnv(env, self.structure) if self.structure.active else None
+        self.check_env(env)
+        self._lstm_state = None
+        self._episode_start = np.ones(self.num_envs, dtype=bool)
+
+    def check_env(self, env: Any) -> None:
+        """Refuse an env the policy was not trained for: another task or task version, other observation
+        columns or shape, other env settings (ValueError listing each difference)."""
+        core = env.unwrapped.core
+        here = core.describe()
+        problems = []
+        if self.trained_env_id and self.trained_env_id != here["task"]:
+            problems.append(f"trained on {self.trained_env_id}, the env is {here['task']}")
         expected = tuple(self.manifest["observation_shape"])
         got = (self.wrapper or env).single_observation_space.shape
         if expected != got:
-            raise ValueError(f"{self.name}: the policy takes observations of shape {expected}, the env gives {got} "
-                             f"(trained on {self.config.get('env_id', 'another task version')})")
+            problems.append(f"it takes observations of shape {expected}, the env gives {got}")
+        elif self.observation_columns is not None and list(self.observation_columns) != list(here["observation"]):
+            problems.append("the observation's columns differ from the env's")
+        for key, value in self.env_settings.items():
+            if here[key] != value and not (isinstance(value, float) and abs(here[key] - value) < 1e-12):
+                problems.append(f"{key} {value!r} in training, {here[key]!r} in this env")
+        if problems:
+            raise ValueError(f"{self.name}: " + "; ".join(problems))
 
     def reset(self, mask: np.ndarray | None = None) -> None:
-        """Clear the agent structure's memory (base controller, running peak) of the envs in mask."""
+        """Clear the agent structure's memory (base controller, running peak) and the recurrent state of the
+        envs in mask."""
         if getattr(self, "wrapper", None) is not None:
             self.structure.reset(mask)
+        if self._episode_start is not None:
+            self._episode_start[slice(None) if mask is None else np.asarray(mask, dtype=bool)] = True
 
     def act(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
         x = np.asarray(obs, dtype=np.float32)
@@ -71,7 +160,13 @@ class PPOPolicy(Controller):
             x = wrapper.policy_observation(x, info)
         if self.normalize is not None:
             x = self.normalize.normalize_obs(x)
-        actions, _ = self.policy.predict(x, deterministic=self.deterministic)
+        if self.recurrent:
+            starts = self._episode_start if self._episode_start is not None else np.ones(len(x), dtype=bool)
+            actions, self._lstm_state = self.policy.predict(x, state=self._lstm_state, episode_start=starts,
+                                                            deterministic=self.deterministic)
+            self._episode_start = np.zeros(len(x), dtype=bool)
+        else:
+            actions, _ = self.policy.predict(x, deterministic=self.deterministic)
         actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
         return wrapper.env_actions(actions) if wrapper is not None else actions
 
@@ -79,8 +174,21 @@ class PPOPolicy(Controller):
         return self.act(obs, info)
 
     def describe(self) -> dict[str, Any]:
-        return {"run": str(self.run), "algorithm": self.manifest["algorithm"], "deterministic": self.deterministic,
-                **self.structure.describe()}
+        return {"run": str(self.run), "algorithm": self.algorithm, "deterministic": self.deterministic,
+                "env_settings": dict(self.env_settings), **self.structure.describe()}
+
+
+class SB3Policy(PPOPolicy):
+    """The controller "sb3:ALGO:RUN": PPOPolicy of the run RUN, whose algorithm must be ALGO (a train.py
+    run folder, or an rl-zoo3 run folder such as logs/sac/HeliMan-Traverse-v1_1)."""
+
+    def __init__(self, spec: str, deterministic: bool = True, device: str = "cpu") -> None:
+        algo, sep, run = str(spec).partition(":")
+        if not sep or not run:
+            raise ValueError(f"controller sb3:{spec}: expected sb3:ALGO:RUN, ALGO one of {list(SB3_ALGORITHMS)}")
+        if algo not in SB3_ALGORITHMS:
+            raise ValueError(f"controller sb3:{spec}: algorithm {algo!r}: allowed {list(SB3_ALGORITHMS)}")
+        super().__init__(run, deterministic=deterministic, device=device, algo=algo)
 
 
 PRETRAINED = Path(__file__).resolve().parent / "pretrained"
@@ -90,7 +198,7 @@ def resolve_run(run: str | Path) -> Path:
     """A run folder: a path, or "pretrained/NAME" (or NAME) for a policy shipped in agents/pretrained (found
     from any working directory, as package data)."""
     p = Path(run)
-    if p.is_dir():
+    if p.is_dir() or (p.is_file() and p.suffix == ".zip"):  # a run folder, or an rl-zoo3 model zip in one
         return p
     name = str(run).removeprefix("pretrained/")
     shipped = PRETRAINED / name
@@ -101,6 +209,7 @@ def resolve_run(run: str | Path) -> Path:
                           f"{['pretrained/' + n for n in available]})")
 
 
-def load_policy(path: str | Path, deterministic: bool = True) -> PPOPolicy:
-    """The batched policy of a train.py run folder (or a shipped one, "pretrained/NAME")."""
-    return PPOPolicy(path, deterministic=deterministic)
+def load_policy(path: str | Path, deterministic: bool = True, algo: str | None = None) -> PPOPolicy:
+    """The batched policy of a run folder (train.py's, a shipped one "pretrained/NAME", or with `algo` an
+    rl-zoo3 run folder)."""
+    return PPOPolicy(path, deterministic=deterministic, algo=algo)

@@ -13,7 +13,9 @@ info dict (raw SI quantities) and actions of shape (N, 4) in [-1, 1] (`__call__`
 - `describe()`: settings worth recording in summary.json.
 - attributes read before the env is built: `action_mode` ("velocity", or "joystick": the harness wraps the
   env in `JoystickVectorActions`) and `actions` ("full": RSD velocities, float and steer switches; "rsd":
-  the velocities only, castor free and float off).
+  the velocities only, castor free and float off), and optionally `env_settings`, a dict of env keyword
+  arguments the controller needs (a trained policy's control_period, physics_dt, actions, switch_time),
+  which the benchmark harness applies.
 
 Controllers are named in the registry: every entry point of the group "heliman.controllers" of the
 installed distributions (this project registers zero and random, defined here, pid, lqr and operator from

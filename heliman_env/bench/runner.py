@@ -80,6 +80,7 @@ def run_bench(controller: Any, task: str, suite: str = "calm", *, episodes: int 
     name = controller_name(ctrl, controller)
     kw = spec.env_kwargs()
     kw["actions"] = getattr(ctrl, "actions", "full")
+    kw.update(getattr(ctrl, "env_settings", None) or {})  # a trained policy's control period, action set, ...
     kw.update(env_kwargs or {})
     n_envs = min(batch_size, n_total)
     env = gym.make_vec(spec.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
