@@ -112,8 +112,36 @@ class HeliManEnv(gym.Env):
         return self.core.plant
 
 
+AUTORESET_MODES = (AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP)
+
+
+def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
+    """An AutoresetMode from a member or a name ("same_step", "NextStep", ...)."""
+    if isinstance(mode, str) and not isinstance(mode, AutoresetMode):
+        names = {"samestep": AutoresetMode.SAME_STEP, "nextstep": AutoresetMode.NEXT_STEP}
+        mode = names.get(mode.replace("_", "").replace("-", "").lower(), mode)
+    if mode not in AUTORESET_MODES:
+        raise ValueError(f"autoreset_mode={mode!r}: allowed {[m.value for m in AUTORESET_MODES]} (or the "
+                         "gymnasium.vector.AutoresetMode members)")
+    return mode
+
+
 class HeliManVectorEnv(gym.vector.VectorEnv):
-    """Base native vector environment: N aircraft in one batched plant, same-step autoreset."""
+    """Base native vector environment: N aircraft in one batched plant.
+
+    `autoreset_mode` (Gymnasium's vector conventions, https://farama.org/Vector-Autoreset-Mode):
+
+    - SAME_STEP (default): an env whose episode ends is reset within the same `step`, which returns its
+      new episode's first observation, with the last one in `info["final_obs"]` and the last info in
+      `info["final_info"]` (masks `_final_obs`, `_final_info`).
+    - NEXT_STEP: the ending `step` returns the episode's last observation and info; the next `step` resets
+      that env instead of applying its action, returning its first observation, reward 0 and
+      terminated = truncated = False (Gymnasium's stateful wrappers, NormalizeObservation among them, need
+      this mode). The batched plant advances every row in one call: the ended env's row is stepped with a
+      zero command and then overwritten by the reset, so its action has no effect.
+
+    Each env's episodes, and so each env's sequence of (observation, action, reward) within them, are bit
+    for bit the same in either mode (tests/envs/test_vector_wrappers.py)."""
 
     task: ClassVar[Task]
     metadata: ClassVar[dict[str, Any]] = {
@@ -122,11 +150,15 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
         "autoreset_mode": AutoresetMode.SAME_STEP,
     }
 
-    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any) -> None:
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None,
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r}: allowed {self.metadata['render_modes']} or None")
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs={num_envs!r}: must be a positive integer")
+        self.autoreset_mode = _autoreset_mode(autoreset_mode)
+        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
+        self._pending_reset = np.zeros(int(num_envs), dtype=bool)  # NEXT_STEP: envs to reset at the next step
         self.num_envs = int(num_envs)
         self.render_mode = render_mode
         self.core = TaskCore(self.task, self.num_envs, **{**self.task.defaults, **kwargs})
@@ -153,10 +185,13 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
                 self.core.seed(seed + int(i), np.array([i]))
         self.core.reset_envs(ids, options)
         self.core.observe_reset(ids)
+        self._pending_reset[ids] = False
         return self.core.buf["obs"].copy(), self._vector_info(self.core.info_arrays())
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
         core = self.core
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            return self._step_next_step_reset(actions)
         core.step(actions)
         b = core.buf
         rewards = b["reward"].copy()
@@ -180,6 +215,24 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
             for k, v in reset_info.items():
                 infos[k][ids] = v[ids]
         return b["obs"].copy(), rewards, terminated, truncated, infos
+
+    def _step_next_step_reset(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """One step with next-step autoreset (see the class docstring)."""
+        core = self.core
+        pending = self._pending_reset
+        a = core.validate_actions(actions)  # every env's action checked, the ignored ones too
+        if pending.any():
+            a[pending] = 0.0
+        core.step(a)
+        b = core.buf
+        if pending.any():
+            ids = np.flatnonzero(pending)
+            core.reset_envs(ids)
+            core.observe_reset(ids)  # reward 0, not terminated or truncated
+        terminated = b["terminated"].copy()
+        truncated = b["truncated"].copy()
+        self._pending_reset = terminated | truncated
+        return b["obs"].copy(), b["reward"].copy(), terminated, truncated, self._vector_info(core.info_arrays())
 
     def _vector_info(self, arrays: dict[str, np.ndarray], mask: np.ndarray | None = None) -> dict[str, Any]:
         m = np.ones(self.num_envs, dtype=bool) if mask is None else mask
