@@ -53,6 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", action="store_true", default=True, help="write history.png (default)")
     sim.add_argument("--no-plot", action="store_true", help="skip the plots")
     sim.add_argument("--video", action="store_true", help="also write an animation of the top-down view")
+    sim.add_argument("--video-format", choices=("gif", "mp4"), default="gif",
+                     help="animation.gif (default) or animation.mp4 (H.264, imageio's ffmpeg writer)")
     sim.add_argument("--duration", type=float, default=None, help="override the scenario duration, s")
     sim.set_defaults(func=_simulate)
 

@@ -91,16 +91,26 @@ def source_for(scenario: Scenario, controls: str | Path | None = None) -> Contro
                      "`heliman simulate SCENARIO --controller NAME`")
 
 
-class VideoHook(Hook):
-    """Frames of the top-down view every `interval` s of simulated time, written as an animated GIF (or MP4
-    when imageio's ffmpeg plugin is installed)."""
+VIDEO_FORMATS = ("gif", "mp4")
 
-    def __init__(self, plant: Plant, label: str, interval: float = 0.5, size: tuple[int, int] = (640, 480)) -> None:
+
+class VideoHook(Hook):
+    """Frames of the top-down view every `interval` s of simulated time, written as an animated GIF
+    (`video_format="gif"`, the default) or an H.264 MP4 (`"mp4"`, imageio's ffmpeg writer, the
+    imageio-ffmpeg package of the [render] extra)."""
+
+    def __init__(self, plant: Plant, label: str, interval: float = 0.5, size: tuple[int, int] = (640, 480),
+                 video_format: str = "gif") -> None:
+        if video_format not in VIDEO_FORMATS:
+            raise ValueError(f"--video-format {video_format!r}: allowed {list(VIDEO_FORMATS)}")
         # Checked before the run, so a missing package costs no simulation time.
-        missing = [m for m in ("pygame", "imageio") if importlib.util.find_spec(m) is None]
+        needed = ("pygame", "imageio", *(("imageio_ffmpeg",) if video_format == "mp4" else ()))
+        missing = [m for m in needed if importlib.util.find_spec(m) is None]
         if missing:
-            raise ValueError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
+            names = [m.replace("_", "-") for m in missing]
+            raise ValueError(f"--video needs {' and '.join(names)}: pip install {' '.join(names)} (or the "
                              "project's [render] extra)")
+        self.video_format = video_format
         from ..view.render import TopDownRenderer
 
         self.renderer = TopDownRenderer(plant.aircraft, plant.deck, width=size[0], height=size[1])
@@ -126,13 +136,10 @@ class VideoHook(Hook):
 
         self.renderer.close()
         fps = 10
-        try:
-            import imageio_ffmpeg  # noqa: F401
-
-            path = path_stem.with_suffix(".mp4")
-            imageio.mimwrite(path, self.frames, fps=fps, macro_block_size=8)
-        except ImportError:
-            path = path_stem.with_suffix(".gif")
+        path = path_stem.with_suffix(f".{self.video_format}")
+        if self.video_format == "mp4":  # frame sides multiples of 16 (640x480): no resizing by the encoder
+            imageio.mimwrite(path, self.frames, fps=fps, codec="libx264", quality=7, macro_block_size=16)
+        else:
             imageio.mimwrite(path, self.frames, duration=1000 / fps, loop=0)
         return path
 
@@ -159,7 +166,7 @@ def run_scenario(scenario: Scenario, source: ControlSource | None = None, durati
 
 
 def run_controller(scenario: Scenario, controller: str | Any, duration: float | None = None, video: bool = False,
-                   options: dict | None = None, allow_files: bool = False,
+                   options: dict | None = None, allow_files: bool = False, video_format: str = "gif",
                    ) -> tuple[Plant, HistoryRecorder, dict[str, Any], VideoHook | None]:
     """Run the scenario with a controller on the task `scenario.control.task`; returns the plant, its history,
     the task outcome and the video."""
@@ -174,7 +181,7 @@ def run_controller(scenario: Scenario, controller: str | Any, duration: float | 
                           options=options, allow_files=allow_files)
     rec = HistoryRecorder(stepper.plant)
     outcome = OutcomeHook(scenario.control.task, str(controller))
-    writer = VideoHook(stepper.plant, f"{scenario.name}: {controller}") if video else None
+    writer = VideoHook(stepper.plant, f"{scenario.name}: {controller}", video_format=video_format) if video else None
     hooks: list[Hook] = [RecorderHook(rec, round(scenario.output_interval / scenario.control_period)), outcome]
     if writer is not None:
         hooks.append(writer)
@@ -221,15 +228,19 @@ def run_simulate_cli(args: argparse.Namespace) -> int:
     if args.duration is not None and not args.duration > 0:
         raise ValueError(f"--duration {args.duration}: must be positive")
     controller = args.controller or (scenario.control.controller if scenario.control.type == "controller" else None)
+    video_format = getattr(args, "video_format", "gif")
+    if video_format not in VIDEO_FORMATS:
+        raise ValueError(f"--video-format {video_format!r}: allowed {list(VIDEO_FORMATS)}")
     t0 = time.perf_counter()
     with RunFolder(args.out, force=args.force) as out:
         if controller is not None:
             plant, rec, outcome, video = run_controller(scenario, controller, args.duration, video=args.video,
-                                                        allow_files=args.controller is not None)
+                                                        allow_files=args.controller is not None,
+                                                        video_format=video_format)
             source_name, extra = f"controller:{controller}", {"outcome": outcome}
         else:
             plant = build_plant(scenario)
-            video = VideoHook(plant, scenario.name) if args.video else None
+            video = VideoHook(plant, scenario.name, video_format=video_format) if args.video else None
             plant, rec = run_scenario(scenario, source_for(scenario, args.controls), args.duration, plant=plant,
                                       video=video)
             source_name, extra = (f"table:{args.controls}" if args.controls else scenario.control.type), None

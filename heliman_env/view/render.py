@@ -117,6 +117,9 @@ class View:
         return pygame.Rect(ax, ay, max(bx - ax, 1), max(by - ay, 1))
 
 
+TEXT_SIZES = (13, 12, 11, 10, 9)
+"""Text panel font sizes, px, largest first: the panel takes the largest at which every line fits."""
+
 # ---------------------------------------------------------------- drawing primitives
 def dashed_polyline(surf: pygame.Surface, color: Color, points: Sequence[Point], closed: bool = False,
                     dash: float = 7.0, gap: float = 5.0, width: int = 1) -> None:
@@ -181,6 +184,12 @@ def fmt(value: float, spec: str) -> str:
     return text.replace("-", " ") if float(text) == 0.0 else text
 
 
+def wrap_degrees(angle: float) -> float:
+    """An angle, rad, in degrees wrapped to [-180, 180) for display (a castor turned a full circle reads 0)."""
+    deg = math.degrees(angle)
+    return (deg + 180.0) % 360.0 - 180.0
+
+
 def cg_symbol(surf: pygame.Surface, center: Point, r: int, dark: Color, light: Color) -> None:
     """The quartered circle that marks a centre of mass."""
     pygame.draw.circle(surf, light, center, r)
@@ -229,14 +238,13 @@ class TopDownRenderer:
         self.inset = bool(inset)
         self._window: pygame.Surface | None = None
         self._surface = pygame.Surface((self.width, self.height))
-        mono = pygame.font.match_font("dejavusansmono,liberationmono,notomono,couriernew,monospace")
-        self._font = pygame.font.Font(mono, 13)  # mono is None when none is found: pygame's own font
-        self._font_bold = pygame.font.Font(mono, 14)
-        self._font_bold.set_bold(True)
-        self._font_small = pygame.font.Font(mono, 11)
-        self._line_h = self._font.get_linesize() + 1
+        self._mono = pygame.font.match_font("dejavusansmono,liberationmono,notomono,couriernew,monospace")
+        self._text_fonts: dict[int, tuple[pygame.font.Font, pygame.font.Font]] = {}
+        self._font_small = pygame.font.Font(self._mono, 11)  # None when no mono font is found: pygame's own
         self._layout()
         self._background: pygame.Surface | None = None  # the fixed main view's static scene, cached
+        self.label_boxes: list[pygame.Rect] = []  # the HUD's labels of the last frame (keys, scale bars), px
+        self._hud = True
 
     # ---------------------------------------------------------------- layout
     def _world_bounds(self) -> tuple[float, float, float, float]:
@@ -279,6 +287,15 @@ class TopDownRenderer:
         return outline_corners(x, y, heading, self.aircraft)
 
     def _draw_scene(self, surf: pygame.Surface, view: View, labels: bool) -> None:
+        """The deck, hangar and their names (world-anchored: a following view may cut them at its edge, so
+        they are not among the HUD's label_boxes)."""
+        self._hud = False
+        try:
+            self._draw_scene_items(surf, view, labels)
+        finally:
+            self._hud = True
+
+    def _draw_scene_items(self, surf: pygame.Surface, view: View, labels: bool) -> None:
         d = self.deck
         s = view.scale
         surf.fill(SEA)
@@ -330,6 +347,8 @@ class TopDownRenderer:
         img = (font or self._font_small).render(text, True, color)
         rect = img.get_rect(**{anchor: at})
         surf.blit(img, rect)
+        if self._hud:
+            self.label_boxes.append(rect.move(surf.get_abs_offset()))
         return rect
 
     # ---------------------------------------------------------------- aircraft
@@ -407,11 +426,18 @@ class TopDownRenderer:
             arrow(surf, PROBE_FORCE, view.pt(*probe), view.pt(*tip), 3, 11.0)
 
     # ---------------------------------------------------------------- legends
-    def _scale_bar(self, surf: pygame.Surface, view: View, at: Point, force_scale: float) -> int:
-        """Metre scale bar and force-arrow scale, left end at `at` (baseline); returns the right end."""
+    def _scale_bar(self, surf: pygame.Surface, view: View, at: Point, force_scale: float, draw: bool = True) -> int:
+        """Metre scale bar and force-arrow scale, left end at `at` (baseline); returns the right end (with
+        `draw` False, only that)."""
         length_m = nice_length(0.16 * surf.get_width() / view.scale)
         px = length_m * view.scale
         x0, y0 = at
+        m_text, kn = f"{length_m:g} m", nice_length(0.12 * surf.get_width() / (view.scale * force_scale))
+        text_x = round(x0 + px + 6) + self._font_small.size(m_text)[0]
+        fx0 = text_x + 18
+        fx1 = round(fx0 + kn * force_scale * view.scale)
+        if not draw:
+            return fx1 + 6 + self._font_small.size(f"{kn:g} kN")[0]
         mantissa = round(length_m / 10.0 ** math.floor(math.log10(length_m)))
         n = {1: 2, 2: 4, 5: 5}.get(mantissa, 2)  # alternate black and white divisions
         for k in range(n):
@@ -419,11 +445,7 @@ class TopDownRenderer:
             seg = pygame.Rect(round(x0 + k * px / n), y0 - 5, round(px / n) + 1, 5)
             pygame.draw.rect(surf, shade, seg)
         pygame.draw.rect(surf, TEXT, pygame.Rect(x0, y0 - 5, round(px) + 1, 5), 1)
-        text_x = self._label(surf, f"{length_m:g} m", (round(x0 + px + 6), y0 + 1), TEXT,
-                             anchor="bottomleft").right
-        kn = nice_length(0.12 * surf.get_width() / (view.scale * force_scale))
-        fx0 = text_x + 18
-        fx1 = round(fx0 + kn * force_scale * view.scale)
+        self._label(surf, m_text, (round(x0 + px + 6), y0 + 1), TEXT, anchor="bottomleft")
         arrow(surf, TEXT, (fx0, y0 - 3), (fx1, y0 - 3), 2, 8.0)
         return self._label(surf, f"{kn:g} kN", (fx1 + 6, y0 + 1), TEXT, anchor="bottomleft").right
 
@@ -432,23 +454,40 @@ class TopDownRenderer:
         w, h = surf.get_size()
         return [(0, h - height), (w - 1, h - height), (w - 1, h - 1), (0, h - 1)]
 
-    def _legend(self, surf: pygame.Surface, at: Point) -> None:
-        """Symbol key in one row, left end at `at` (baseline)."""
-        x, y = at
-        for name, color, kind in (("claw", CLAW, "box"), ("probe force", PROBE_FORCE, "arrow"),
-                                  ("tire side force", TIRE_FORCE, "arrow"), ("stow", STOW, "dash"),
-                                  ("RSD travel", RSD_BOX, "dash")):
-            mid = y - 5
-            if kind == "box":
-                pygame.draw.rect(surf, color, pygame.Rect(x, mid - 4, 9, 9), 2)
-                x += 13
-            elif kind == "arrow":
-                arrow(surf, color, (x, mid), (x + 20, mid), 2, 7.0)
-                x += 24
-            else:
-                dashed_polyline(surf, color, [(x, mid), (x + 20, mid)], dash=5, gap=3, width=2)
-                x += 24
-            x = self._label(surf, name, (x, y + 1), LABEL, anchor="bottomleft").right + 12
+    LEGEND = (("claw", CLAW, "box"), ("probe force", PROBE_FORCE, "arrow"), ("tire side force", TIRE_FORCE, "arrow"),
+              ("stow", STOW, "dash"), ("RSD travel", RSD_BOX, "dash"))
+    LEGEND_ROW = 18  # px between legend rows
+
+    def _legend_rows(self, first_x: int, next_x: int, right: int) -> list[list[tuple[int, str, Color, str]]]:
+        """The key's items placed in rows: the first from `first_x`, the next ones (above it) from `next_x`,
+        each row ending before `right`: (x of the symbol, name, colour, kind)."""
+        rows: list[list[tuple[int, str, Color, str]]] = [[]]
+        x = first_x
+        for name, color, kind in self.LEGEND:
+            width = (13 if kind == "box" else 24) + self._font_small.size(name)[0]
+            if rows[-1] and x + width > right:
+                rows.append([])
+                x = next_x
+            rows[-1].append((x, name, color, kind))
+            x += width + 12
+        return rows
+
+    def _legend(self, surf: pygame.Surface, rows: list[list[tuple[int, str, Color, str]]], y: int) -> None:
+        """The symbol key, its first row's baseline at `y`, further rows above it."""
+        for r, row in enumerate(rows):
+            base = y - r * self.LEGEND_ROW
+            mid = base - 5
+            for x, name, color, kind in row:
+                if kind == "box":
+                    pygame.draw.rect(surf, color, pygame.Rect(x, mid - 4, 9, 9), 2)
+                    x += 13
+                elif kind == "arrow":
+                    arrow(surf, color, (x, mid), (x + 20, mid), 2, 7.0)
+                    x += 24
+                else:
+                    dashed_polyline(surf, color, [(x, mid), (x + 20, mid)], dash=5, gap=3, width=2)
+                    x += 24
+                self._label(surf, name, (x, base + 1), LABEL, anchor="bottomleft")
 
     def _axes(self, surf: pygame.Surface, at: Point) -> None:
         """Deck-frame axes: x toward the hangar, y to port."""
@@ -481,10 +520,10 @@ class TopDownRenderer:
             (f"time      {fmt(float(plant.time[i]), '8.2f')} s", TEXT),
             (f"x         {fmt(x, '8.3f')} m", TEXT),
             (f"y         {fmt(y, '8.3f')} m", TEXT),
-            (f"heading   {fmt(math.degrees(psi), '8.2f')} deg", TEXT),
+            (f"heading   {fmt(wrap_degrees(psi), '8.2f')} deg", TEXT),
             (f"speed     {fmt(math.hypot(xd, yd), '8.3f')} m/s", TEXT),
             (f"yaw rate  {fmt(math.degrees(psid), '8.2f')} deg/s", TEXT),
-            (f"castor    {fmt(math.degrees(gamma), '8.2f')} deg", TEXT),
+            (f"castor    {fmt(wrap_degrees(gamma), '8.2f')} deg", TEXT),
             (f"  mode    {mode_text}", mode_color),
             (f"float     {'on' if floating else 'off'}", ARMED if floating else TEXT),
             (f"claw     {fmt(claw[0], '6.2f')},{fmt(claw[1], '6.2f')} m", CLAW),
@@ -510,23 +549,81 @@ class TopDownRenderer:
             blocks.append([(str(line), TEXT) for line in extra_lines])
         return blocks
 
-    def _draw_text(self, surf: pygame.Surface, blocks: list[list[tuple[str, Color]]]) -> None:
-        """Flow blocks top-down into columns inside text_rect, clipping what does not fit."""
+    def _fonts(self, size: int) -> tuple[pygame.font.Font, pygame.font.Font]:
+        """The text panel's regular and bold (headings) fonts at `size` px (cached)."""
+        if size not in self._text_fonts:
+            bold = pygame.font.Font(self._mono, size + 1)
+            bold.set_bold(True)
+            self._text_fonts[size] = (pygame.font.Font(self._mono, size), bold)
+        return self._text_fonts[size]
+
+    @staticmethod
+    def _wrap(text: str, font: pygame.font.Font, width: int) -> list[str]:
+        """Free text broken at spaces and slashes into lines no wider than `width` px (continuations
+        indented); a word wider than that stays whole (and does not fit)."""
+        words = [w for w in text.replace("/", "/\0").replace(" ", " \0").split("\0") if w]
+        lines, line = [], ""
+        for word in words:
+            if line and font.size(line + word)[0] > width:
+                lines.append(line.rstrip())
+                line = "  " + word.lstrip()
+            else:
+                line += word
+        return [*lines, line.rstrip()]
+
+    def _flow(self, blocks: list[list[tuple[str, Color]]], size: int, clip: bool
+              ) -> list[tuple[pygame.Rect, str, Color, pygame.font.Font]] | None:
+        """Lines placed top-down in columns of text_rect at font `size`: a block goes to the next column if
+        it does not fit in what is left of this one (and a block taller than a column is split); the free
+        text lines after the two tables are wrapped to the column. None if a line is wider than its column
+        or the lines overflow the last column, unless `clip`."""
         area = self.text_rect
+        regular, bold = self._fonts(size)
+        line_h = regular.get_linesize() + 1
         col_w = area.w // self.columns
         col, y = 0, area.y
-        surf.set_clip(area)
-        for block in blocks:
-            need = len(block) * self._line_h
-            if y > area.y and y + need > area.bottom and col + 1 < self.columns:
+        placed = []
+        for k, block in enumerate(blocks):
+            if k >= 2:  # free text (the caller's extra lines)
+                block = [(part, color) for text, color in block for part in self._wrap(text, regular, col_w - 6)]
+            need = len(block) * line_h
+            if y > area.y and y + need > area.bottom and need <= area.h and col + 1 < self.columns:
                 col, y = col + 1, area.y
-            x = area.x + col * col_w
             for text, color in block:
-                font = self._font_bold if color == HEADING else self._font
-                img = font.render(text, True, color)
-                surf.blit(img, (x, y), area=pygame.Rect(0, 0, col_w - 6, img.get_height()))
-                y += self._line_h
-            y += self._line_h // 2
+                if y + line_h > area.bottom:
+                    if col + 1 < self.columns:
+                        col, y = col + 1, area.y
+                    elif not clip:
+                        return None
+                font = bold if color == HEADING else regular
+                w, h = font.size(text)
+                if w > col_w - 6 and not clip:
+                    return None
+                placed.append((pygame.Rect(area.x + col * col_w, y, min(w, col_w - 6), h), text, color, font))
+                y += line_h
+            y += line_h // 2
+        return placed
+
+    def text_layout(self, blocks: list[list[tuple[str, Color]]]
+                    ) -> list[tuple[pygame.Rect, str, Color, pygame.font.Font]]:
+        """Where each line of the text panel goes: (box, text, colour, font) at the largest of TEXT_SIZES
+        at which every line fits inside text_rect, whole; at the smallest, clipped, if none does."""
+        for size in TEXT_SIZES:
+            placed = self._flow(blocks, size, clip=False)
+            if placed is not None:
+                return placed
+        return self._flow(blocks, TEXT_SIZES[-1], clip=True) or []
+
+    def text_boxes(self, plant: Plant, env_index: int = 0, extra_lines: Sequence[str] = ()) -> list[pygame.Rect]:
+        """The boxes of the text panel's lines for env `env_index` (what `draw` writes), px."""
+        return [rect for rect, *_ in self.text_layout(self._text_blocks(plant, int(env_index), list(extra_lines)))]
+
+    def _draw_text(self, surf: pygame.Surface, blocks: list[list[tuple[str, Color]]]) -> None:
+        """The text panel's lines where text_layout puts them (clipped to text_rect only as a last resort)."""
+        surf.set_clip(self.text_rect)
+        for rect, text, color, font in self.text_layout(blocks):
+            img = font.render(text, True, color)
+            surf.blit(img, rect.topleft, area=pygame.Rect(0, 0, rect.w, img.get_height()))
         surf.set_clip(None)
 
     # ---------------------------------------------------------------- public API
@@ -540,6 +637,7 @@ class TopDownRenderer:
         i = int(env_index)
         surf = self._surface
         surf.fill(PANEL_BG)
+        self.label_boxes: list[pygame.Rect] = []  # every label drawn on the frame, px (the text panel apart)
         cm = plant.q[i, :2]
         main = surf.subsurface(self.main_rect)
         if self.follow:
@@ -553,13 +651,17 @@ class TopDownRenderer:
             main.blit(self._background, (0, 0))
         self._draw_aircraft(main, view, plant, i, self.force_scale)
         bottom = self.main_rect.h - 7
-        strip = 40 if self.follow else 22  # dark backing for the keys, one or two rows
-        fill_alpha(main, BACKING, self._strip(main, strip))
-        right = self._scale_bar(main, view, (10, bottom), self.force_scale)
+        # the scale bar, then the key: on the same row in the fixed layout, on the rows above when following
+        right = self._scale_bar(main, view, (10, bottom), self.force_scale, draw=False)
         if self.follow:
-            self._legend(main, (10, bottom - 18))
+            rows = self._legend_rows(10, 10, self.main_rect.w - 6)
+            legend_y, n_rows = bottom - self.LEGEND_ROW, 1 + len(rows)
         else:
-            self._legend(main, (right + 30, bottom))
+            rows = self._legend_rows(right + 30, 10, self.main_rect.w - 6)
+            legend_y, n_rows = bottom, len(rows)
+        fill_alpha(main, BACKING, self._strip(main, 22 + self.LEGEND_ROW * (n_rows - 1)))  # dark backing
+        self._scale_bar(main, view, (10, bottom), self.force_scale)
+        self._legend(main, rows, legend_y)
         self._axes(main, (self.main_rect.w - 80, 40))
         if self.inset:
             inset = surf.subsurface(self.inset_rect)

@@ -142,3 +142,50 @@ def test_runs_headless_with_the_dummy_driver(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().endswith("ok")
     assert (tmp_path / "example.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(("size", "follow"), [((800, 600), False), ((640, 480), False), ((800, 600), True),
+                                              ((640, 480), True)])
+def test_the_hud_text_fits_the_frame_at_the_default_sizes(aircraft_deck, plant, size, follow):
+    """800x600: the env's rgb_array and the human window; 640x480: heliman simulate's animation. Every
+    line of the text panel lies whole inside the panel's text area (none cut), the panel does not run under
+    the inset, and every label (keys, scale bars, deck names) lies inside the frame without overlapping
+    another."""
+    r = TopDownRenderer(*aircraft_deck, *size, follow=follow)
+    extra = ["default: ppo:agents/pretrained/traverse-residual-fore-aft", "env 1"]
+    blocks = r._text_blocks(plant, 1, extra)
+    placed = r.text_layout(blocks)
+    assert [t for _, t, _, _ in placed][:2] == [blocks[0][0][0], blocks[0][1][0]]
+    frame = pygame_rect(0, 0, *size)
+    for rect, text, _, font in placed:
+        assert r.text_rect.contains(rect), (text, rect, r.text_rect)
+        assert rect.w == font.size(text)[0], f"{text!r} cut"  # drawn whole
+        assert not (r.inset and rect.colliderect(r.inset_rect)), text
+    wrapped = "".join(t.strip() for _, t, _, _ in placed if t.strip().startswith(("default", "pretrained",
+                                                                                     "traverse", "ppo")))
+    assert "traverse-residual-fore-aft" in wrapped  # a long free-text line is wrapped, not cut
+    lines = [t for b in blocks[:2] for t, _ in b]
+    assert [t for _, t, _, _ in placed][: len(lines)] == lines  # every table line is there
+    r.draw(plant, 1, extra)
+    assert r.label_boxes
+    for box in r.label_boxes:
+        assert frame.contains(box), box
+        assert r.main_rect.contains(box) or r.inset_rect.contains(box), box
+    keys = [b for b in r.label_boxes if r.main_rect.contains(b) and b.bottom > r.main_rect.h - 60]
+    for a in keys:
+        assert sum(a.colliderect(b) for b in keys) == 1, a  # key labels do not overlap each other
+
+
+def pygame_rect(*args):
+    import pygame
+
+    return pygame.Rect(*args)
+
+
+def test_angles_are_wrapped_for_display(aircraft_deck):
+    p = Plant(*aircraft_deck, num_envs=1)
+    p.reset(0, heading=math.radians(-190.0), castor_angle=math.radians(-360.0))
+    text = [t for block in TopDownRenderer(*aircraft_deck)._text_blocks(p, 0, []) for t, _ in block]
+    assert any(t.startswith("heading") and t.endswith("170.00 deg") for t in text), text
+    assert any(t.startswith("castor") and " 0.00 deg" in t and "-360" not in t for t in text), text
+    assert render.wrap_degrees(math.radians(540.0)) == pytest.approx(-180.0)
