@@ -1,0 +1,67 @@
+# rl-zoo3 hyperparameters for SAC on the HeliMan-Gym tasks (agents/configs/sac; docs/training.md):
+#   python -m rl_zoo3.train --algo sac --env HeliMan/Traverse-v1 --gym-packages heliman_env \
+#       --conf-file "$(python -m heliman_env.zoo sac)"
+# vec_env_wrapper heliman_env.zoo.NativeVecEnv: the native batched env instead of rl-zoo3's DummyVecEnv.
+
+HeliMan/Straighten-v1:
+  n_envs: 16
+  n_timesteps: !!float 1e6
+  policy: MlpPolicy
+  vec_env_wrapper: heliman_env.zoo.NativeVecEnv
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
+  learning_rate: !!float 3e-4
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 4
+  ent_coef: auto
+  policy_kwargs: "dict(log_std_init=-3.0, net_arch=[256, 256])"
+  env_kwargs:
+    disturbance: mixed
+    control_period: 0.5
+    actions: full
+
+HeliMan/Traverse-v1:
+  n_envs: 16
+  n_timesteps: !!float 1e6
+  policy: MlpPolicy
+  vec_env_wrapper: heliman_env.zoo.NativeVecEnv
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
+  learning_rate: !!float 3e-4
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 4
+  ent_coef: auto
+  policy_kwargs: "dict(log_std_init=-3.0, net_arch=[256, 256])"
+  env_kwargs:
+    disturbance: mixed
+    control_period: 0.5
+    actions: full
+
+HeliMan/Stow-v1:
+  n_envs: 16
+  n_timesteps: !!float 1e6
+  policy: MlpPolicy
+  vec_env_wrapper: heliman_env.zoo.NativeVecEnv
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
+  learning_rate: !!float 3e-4
+  buffer_size: 300000
+  learning_starts: 5000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  train_freq: 1
+  gradient_steps: 4
+  ent_coef: auto
+  policy_kwargs: "dict(log_std_init=-3.0, net_arch=[256, 256])"
+  env_kwargs:
+    disturbance: mixed
+    control_period: 0.5
+    actions: full
