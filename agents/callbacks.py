@@ -21,6 +21,7 @@ not in the env's info and are not logged apart.
 from __future__ import annotations
 
 import os
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -52,11 +53,15 @@ def check_tensorboard(folder: str | Path) -> Path:
     path = Path(folder)
     if path.exists() and not path.is_dir():
         raise TensorBoardError(f"--tensorboard {str(path)!r}: exists and is not a folder")
-    existing = path
+    existing = path.absolute()
     while not existing.exists():
         existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
-        raise TensorBoardError(f"--tensorboard {str(path)!r}: {str(existing)!r} is not a writable folder")
+    try:  # a probe folder made and removed where the log folder would be made (permissions alone can lie)
+        if not existing.is_dir():
+            raise OSError(f"{existing} is not a folder")
+        os.rmdir(tempfile.mkdtemp(prefix=".tensorboard-check-", dir=existing))
+    except OSError as exc:
+        raise TensorBoardError(f"--tensorboard {str(path)!r}: cannot create it in {str(existing)!r} ({exc})") from None
     return path
 
 

@@ -1,12 +1,13 @@
 """Train an SB3 agent (PPO by default; A2C, RecurrentPPO, SAC, TD3, TQC) on a HeliMan task over the native
-batched env.
+batched env: `heliman train` (installed with the package) and `python train.py` (a source checkout) are
+this module's command.
 
-    python train.py --task {straighten,traverse,stow} --total-timesteps N --n-envs 16 --seed 0 \
+    heliman train --task {straighten,traverse,stow} --total-timesteps N --n-envs 16 --seed 0 \
         --out runs/NAME [--algo ppo] [--config agents/configs/TASK.toml] [--resume] [--force] \
         [--tensorboard [DIR]] [--wall-budget SECONDS]
 
-`heliman train` is the same command (installed with the package; agents/algos.py builds the model from
-the config, agents/callbacks.py logs the task's scalars to TensorBoard and holds the wall budget).
+agents/algos.py builds the model from the config (agents/config.py), agents/callbacks.py logs the task's
+scalars to TensorBoard and holds the wall budget.
 
 The run folder receives: config.json (the resolved config and command), policy.pt, normalization.npz and
 manifest.json (the policy as weights, its observation/reward normalisation as numbers, and what they are:
@@ -477,6 +478,22 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     return 0
 
 
+class TrainCommand:
+    """`heliman train`: an entry point of the group "heliman.commands" (pyproject.toml), which the heliman
+    command line discovers, so that heliman_env names no agents module."""
+
+    name = "train"
+    help = "train an SB3 agent (ppo, a2c, recurrent_ppo, sac, td3, tqc) on a task; the same as train.py"
+
+    @staticmethod
+    def add_arguments(p: argparse.ArgumentParser) -> None:
+        add_arguments(p)
+        p.set_defaults(train_parser=p)
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        return run(check_args(args.train_parser, args), prog="heliman train")
+
+
 if __name__ == "__main__":
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    sys.exit(main())
+    sys.exit(main(prog="python -m agents.training"))

@@ -32,8 +32,16 @@ PLAIN_POLICY_KWARGS = ("net_arch", "log_std_init", "ortho_init", "squash_output"
 """Policy keyword arguments taken from the zip's plain fields; any other (a custom class) is refused."""
 
 
+def _yaml() -> object:
+    try:
+        import yaml
+    except ImportError:
+        raise PolicyFileError("reading an rl-zoo3 run needs pyyaml: pip install 'heliman-gym[rl]'") from None
+    return yaml
+
+
 def _yaml_loader() -> type:
-    import yaml
+    yaml = _yaml()
 
     class ZooLoader(yaml.SafeLoader):
         """SafeLoader that reads rl-zoo3's OrderedDict nodes as plain dicts (their list of pairs)."""
@@ -48,7 +56,7 @@ def _yaml_loader() -> type:
 
 def read_zoo_yaml(path: Path) -> dict[str, Any]:
     """An rl-zoo3 args.yml or config.yml as a dict (PolicyFileError for any other Python tag)."""
-    import yaml
+    yaml: Any = _yaml()
 
     try:
         data = yaml.load(path.read_text(), Loader=_yaml_loader())  # a SafeLoader subclass: plain data only

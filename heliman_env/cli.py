@@ -4,6 +4,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+from importlib import metadata
+
+COMMAND_GROUP = "heliman.commands"
+"""Entry points of this group add sub-commands (an object with `name`, `help`, `add_arguments(parser)` and
+`run(args) -> int`): `heliman train` comes from agents/ this way, so that heliman_env imports no agent."""
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -48,7 +53,8 @@ def build_parser() -> argparse.ArgumentParser:
     src = sim.add_mutually_exclusive_group()
     src.add_argument("--controls", default=None, help="control table CSV (overrides the scenario's control)")
     src.add_argument("--controller", default=None,
-                     help="drive with a controller: a registered name (pid, lqr, operator, zero, random, ppo:RUN) "
+                     help="drive with a controller: a registered name (pid, lqr, operator, zero, random, ppo:RUN, "
+                          "sb3:ALGO:RUN) "
                           "or path/to/file.py:Class")
     sim.add_argument("--plot", action="store_true", default=True, help="write history.png (default)")
     sim.add_argument("--no-plot", action="store_true", help="skip the plots")
@@ -88,7 +94,32 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write validation.md and img/validation/*.png into this folder (e.g. docs in a "
                           "source checkout; needs its docs/templates/validation); default: write only --out")
     val.set_defaults(func=_validate)
+    _add_plugin_commands(sub)
     return parser
+
+
+def _unavailable(message: str) -> object:
+    def fail(_args: argparse.Namespace) -> int:
+        raise ValueError(message)
+
+    return fail
+
+
+def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
+    """The sub-commands of the installed distributions' COMMAND_GROUP entry points."""
+    for entry in sorted(metadata.entry_points(group=COMMAND_GROUP), key=lambda e: e.name):
+        if entry.name in sub.choices:
+            continue
+        try:
+            command = entry.load()
+        except ImportError as exc:  # its extra is not installed: say so when it is called
+            p = sub.add_parser(entry.name, help=f"(not available: {exc})")
+            p.set_defaults(func=_unavailable(f"heliman {entry.name} cannot be loaded ({exc}): install the "
+                                             "project's [rl] extra"))
+            continue
+        p = sub.add_parser(entry.name, help=command.help, description=command.help)
+        command.add_arguments(p)
+        p.set_defaults(func=command.run)
 
 
 def main(argv: list[str] | None = None) -> int:

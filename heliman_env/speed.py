@@ -410,7 +410,8 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
         print(f"  native vector env N = {n:<5}     {rate:>10,.0f} env-steps/s{extra}", file=out)
     for n, rate in envs["sync"].items():
         native = envs["native"].get(n)
-        ratio = f"{native / rate:,.1f}x" if native else "- (native not timed at this N)"
+        ok = native is not None and math.isfinite(native) and math.isfinite(rate) and native > 0 and rate > 0
+        ratio = f"{native / rate:,.1f}x" if ok else "- (native or sync not timed at this N)"
         print(f"  SyncVectorEnv N = {n:<5}         {rate:>10,.0f} env-steps/s   native / sync = {ratio}",
               file=out)
     print(f"  AsyncVectorEnv, 2 workers       {envs['async_2_workers']:>10,.0f} env-steps/s", file=out)

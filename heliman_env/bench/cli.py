@@ -37,8 +37,10 @@ def parse_options(pairs: list[str] | None) -> dict[str, Any]:
 def add_bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--task", required=True, choices=task_names(), help="task (registry name)")
     p.add_argument("--controller", default="pid",
-                   help=f"controller: a registered name ({', '.join(controller_names())}; ppo:RUN for a trained "
-                        "run folder) or path/to/file.py:Class (default: %(default)s)")
+                   help=f"controller: a registered name ({', '.join(controller_names())}); ppo:RUN for a trained "
+                        "run folder (RUN a path or pretrained/NAME), sb3:ALGO:RUN for a run of any SB3 algorithm "
+                        "(ppo, a2c, recurrent_ppo, sac, td3, tqc; a train.py or rl-zoo3 run folder); or "
+                        "path/to/file.py:Class (default: %(default)s)")
     p.add_argument("--suite", default="calm", help="condition: calm, windy or sea_state (default: %(default)s)")
     p.add_argument("--suite-version", default=DEFAULT_VERSION,
                    help="suite version or suite .toml file (default: %(default)s)")

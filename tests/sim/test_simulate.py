@@ -309,13 +309,17 @@ def test_outputs_are_atomic_no_partial_folder_after_a_failure(tmp_path: Path, mo
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
-def test_video_writes_an_animation(tmp_path: Path) -> None:
+@pytest.mark.parametrize("video_format", ["gif", "mp4"])
+def test_video_writes_an_animation(tmp_path: Path, video_format: str) -> None:
     pytest.importorskip("pygame")
     imageio = pytest.importorskip("imageio.v2")
+    if video_format == "mp4":
+        pytest.importorskip("imageio_ffmpeg")
     out = tmp_path / "run"
-    assert main(["simulate", "steady-tow", "--out", str(out), "--duration", "2", "--no-plot", "--video"]) == 0
+    extra = [] if video_format == "gif" else ["--video-format", "mp4"]  # GIF is the default, whatever is installed
+    assert main(["simulate", "steady-tow", "--out", str(out), "--duration", "2", "--no-plot", "--video", *extra]) == 0
     videos = [p for p in out.iterdir() if p.stem == "animation"]
-    assert len(videos) == 1 and videos[0].suffix in (".gif", ".mp4")
+    assert [v.suffix for v in videos] == [f".{video_format}"]
     frames = imageio.mimread(videos[0])
     assert len(frames) == 5, "one frame every 0.5 s of the 2 s run, the first at t = 0"
     assert frames[0].shape[:2] == (480, 640) and not np.array_equal(frames[0], frames[-1])

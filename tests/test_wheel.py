@@ -1,0 +1,121 @@
+"""The wheel alone: built from a copy of the source, installed into a fresh virtual environment and run from
+an empty folder (so nothing of the source tree is importable), it simulates, trains, benches a policy it
+trained and one it finds as package data ("ppo:pretrained/NAME"), prints its rl-zoo3 hyperparameter files,
+and carries its package data, LICENSE and entry points.
+
+No network: the wheel is built with `pip wheel --no-deps --no-build-isolation` (setuptools from this
+interpreter) and installed with `--no-deps --no-index` into a venv that sees this interpreter's packages
+(`--system-site-packages`) for the dependencies. A few minutes (the fresh install compiles the plant with
+numba), so it is marked `wheel` and left out of the default run (pyproject's addopts); .ci/run runs it after
+the suite: `python -m pytest -q -m wheel tests/test_wheel.py`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from tests import ROOT
+
+pytestmark = pytest.mark.wheel
+
+IGNORE = shutil.ignore_patterns(".git", "runs", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache",
+                                ".ruff_cache", "site", "*.nbi", "*.nbc")
+SMOKE = """
+[env]
+control_period = 0.5
+[ppo]
+n_steps = 64
+batch_size = 128
+n_epochs = 1
+net_arch = [16]
+[eval]
+freq = 256
+episodes = 1
+[checkpoint]
+freq = 256
+"""
+
+
+def run(cmd: list[str], cwd: Path, env: dict[str, str], timeout: int = 900) -> str:
+    done = subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+    assert done.returncode == 0, f"{cmd}: exit {done.returncode}\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
+    return done.stdout
+
+
+@pytest.fixture(scope="module")
+def installed(tmp_path_factory) -> tuple[Path, Path, dict[str, str]]:
+    """(venv bin folder, the wheel, the environment for commands): the wheel built and installed."""
+    base = tmp_path_factory.mktemp("wheel")
+    src = base / "src"
+    shutil.copytree(ROOT, src, ignore=IGNORE)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
+    env.update(MPLBACKEND="Agg", SDL_VIDEODRIVER="dummy", SDL_AUDIODRIVER="dummy", PIP_NO_INDEX="1")
+    run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(base / "dist"),
+         str(src)], base, env)
+    wheel = next((base / "dist").glob("heliman_gym-*.whl"))
+    run([sys.executable, "-m", "venv", "--system-site-packages", str(base / "venv")], base, env)
+    bin_dir = base / "venv" / "bin"
+    run([str(bin_dir / "python"), "-m", "pip", "install", "-q", "--no-deps", "--no-index", str(wheel)], base, env)
+    work = base / "work"
+    work.mkdir()
+    return bin_dir, wheel, {**env, "PATH": f"{bin_dir}{os.pathsep}{env.get('PATH', '')}"}
+
+
+def test_the_wheel_carries_its_data_license_and_entry_points(installed) -> None:
+    _, wheel, _ = installed
+    with zipfile.ZipFile(wheel) as zf:
+        names = set(zf.namelist())
+        entry_points = next(zf.read(n).decode() for n in names if n.endswith("entry_points.txt"))
+    for need in ("heliman_env/data/suites/v2.toml", "heliman_env/data/conditions.toml", "heliman_env/data/zoo/ppo.yml",
+                 "heliman_env/data/zoo/sac.yml", "heliman_env/data/zoo/tqc.yml", "agents/configs/traverse.toml",
+                 "agents/configs/sac/traverse.toml", "agents/configs/tqc/traverse.toml", "baselines/configs/pid.toml",
+                 "agents/training.py"):
+        assert need in names, need
+    assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith(".dist-info/LICENSE") for n in names)
+    assert "train = agents.training:TrainCommand" in entry_points and "sb3 = agents.policy:SB3Policy" in entry_points
+    assert not any(n.startswith(("tests/", "train.py")) for n in names)
+
+
+def test_the_installed_wheel_simulates_trains_and_benches(installed) -> None:
+    bin_dir, _, env = installed
+    work = bin_dir.parent.parent / "work"
+    python = str(bin_dir / "python")
+    where = run([python, "-c", "import heliman_env, agents, baselines; print(heliman_env.__file__, agents.__file__)"],
+                work, env)
+    assert all(str(bin_dir.parent) in p for p in where.split()), where  # the wheel's, not the source tree's
+    zoo_file = Path(run([python, "-m", "heliman_env.zoo", "sac"], work, env).strip())
+    assert zoo_file.is_file() and str(bin_dir.parent) in str(zoo_file)
+
+    heliman = str(bin_dir / "heliman")
+    run([heliman, "simulate", "--out", "sim", "--duration", "4", "--no-plot"], work, env)
+    assert (work / "sim" / "history.csv").is_file() and (work / "sim" / "meta.json").is_file()
+
+    (work / "smoke.toml").write_text(SMOKE)
+    run([heliman, "train", "--task", "traverse", "--total-timesteps", "512", "--n-envs", "2", "--seed", "1",
+         "--out", "run", "--config", "smoke.toml", "--eval-episodes", "1", "--torch-threads", "1"], work, env)
+    manifest = json.loads((work / "run" / "manifest.json").read_text())
+    assert manifest["algorithm"] == "ppo" and manifest["env"]["control_period"] == 0.5
+
+    run([heliman, "bench", "--task", "traverse", "--controller", "sb3:ppo:run", "--suite", "calm", "--episodes", "2",
+         "--out", "bench-run", "--no-plot", "--no-progress"], work, env)
+    assert json.loads((work / "bench-run" / "summary.json").read_text())["episodes"] == 2
+
+    # a policy shipped as package data: put the trained one where the installed package keeps its policies
+    site_agents = Path(run([python, "-c", "import agents, os; print(os.path.dirname(agents.__file__))"], work,
+                           env).strip())
+    shipped = site_agents / "pretrained" / "wheel-smoke"
+    shutil.copytree(work / "run", shipped, ignore=shutil.ignore_patterns("checkpoints", "eval", "evaluation"))
+    elsewhere = work / "elsewhere"
+    elsewhere.mkdir()
+    run([heliman, "bench", "--task", "traverse", "--controller", "ppo:pretrained/wheel-smoke", "--suite", "windy",
+         "--episodes", "2", "--out", "bench-shipped", "--no-plot", "--no-progress"], elsewhere, env)
+    summary = json.loads((elsewhere / "bench-shipped" / "summary.json").read_text())
+    assert summary["controller_settings"]["run"] == str(shipped)
