@@ -37,8 +37,7 @@ def step_info(force: float, probe_cost: float = 0.0, **extra) -> dict:
 def test_task_scalars_per_episode_and_condition() -> None:
     cb = TaskScalars()
     logger = MeanLogger()
-    cb.model = SimpleNamespace(logger=logger)
-    cb.training_env = SimpleNamespace(num_envs=2)
+    cb.model = SimpleNamespace(logger=logger, get_env=lambda: SimpleNamespace(num_envs=2))
     cb._on_training_start()
     # env 0: a calm success over 3 steps (peak 9 kN, 2 steps over the force threshold), env 1: a windy
     # collision after 2 steps (peak 4 kN), then env 1 a calm timeout after 1 more step (peak 1 kN)
@@ -67,8 +66,8 @@ def test_wall_budget_boundary(monkeypatch) -> None:
     cb = WallBudget(60.0, lambda: 5.0)
     cb.model = SimpleNamespace(num_timesteps=7)
     cb._on_training_start()
-    assert cb._on_step()  # 59 - 5 = 54 < 60
-    assert not cb._on_step()  # 70 - 5 = 65 >= 60
+    assert cb.on_step()  # 59 - 5 = 54 < 60
+    assert not cb.on_step()  # 70 - 5 = 65 >= 60
     assert cb.stopped_at == 7
 
 
