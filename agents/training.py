@@ -50,7 +50,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--algo", default="ppo", choices=ALGORITHMS,
                    help="SB3 algorithm (default ppo; recurrent_ppo and tqc need the [contrib] extra)")
     p.add_argument("--total-timesteps", type=int, required=True, help="env steps in total (over all envs)")
-    p.add_argument("--n-envs", type=int, default=16, help="envs in the native batched env (default 16)")
+    p.add_argument("--n-envs", type=int, default=32, help="envs in the native batched env (default 32)")
     p.add_argument("--seed", type=int, default=0, help="seed of the policy and the training envs")
     p.add_argument("--out", required=True, help="run folder, e.g. runs/traverse-ppo")
     p.add_argument("--config", default=None,
@@ -321,7 +321,7 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
 
     from agents.checkpoint import Normalization, restore_training, save_model
     from agents.residual import AgentStructure, ResidualVectorEnv
-    from heliman_env.io import write_json
+    from heliman_env.io import write_csv, write_json
     from heliman_env.sb3 import make_sb3_vec_env
 
     env_kwargs = dict(cfg["env"])
@@ -368,6 +368,13 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
 
         seconds = 0.0
         saved_best = -float("inf")
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self.clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
+
+        def _on_training_start(self) -> None:
+            super()._on_training_start()
+            self.segment_start = time.perf_counter()
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
@@ -382,6 +389,9 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
                 return go_on
             finally:
                 self.seconds += time.perf_counter() - t
+                # wall clock at each evaluation, for the time to a success rate (docs/training.md)
+                self.clock.append((int(self.num_timesteps), time.perf_counter() - self.segment_start, self.seconds))
+                write_csv(out / "eval" / "clock.csv", ["timesteps", "wall_s", "eval_s"], self.clock)
 
     class SafeCheckpoint(BaseCallback):
         """Every `freq` calls: the model, its optimizer and normalization as data in checkpoints/step_N/,

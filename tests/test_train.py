@@ -63,6 +63,11 @@ def test_smoke_run_writes_the_run_folder(run: Path) -> None:
     assert timing["env_s"] + timing["eval_s"] + timing["learner_s"] == pytest.approx(timing["wall_s"])
     summary = json.loads((run / "evaluation" / "summary.json").read_text())
     assert summary["episodes"] == 2 and summary["task"] == "traverse"
+    # eval/clock.csv: one row per evaluation (every 1024 steps), wall and eval seconds growing.
+    clock = np.loadtxt(run / "eval" / "clock.csv", delimiter=",", skiprows=1, ndmin=2)
+    assert clock[:, 0].tolist() == [1024, 2048]
+    assert np.all(np.diff(clock[:, 1]) > 0) and np.all(np.diff(clock[:, 2]) > 0)
+    assert np.all(clock[:, 2] < clock[:, 1]) and clock[-1, 2] == pytest.approx(timing["eval_s"], rel=1e-6)
     # Checkpoints every 1024 steps, each with its optimizer state and normalisation statistics.
     assert {p.name for p in (run / "checkpoints").iterdir()} >= {"step_000000001024", "step_000000002048"}
     assert {p.name for p in (run / "checkpoints" / "step_000000002048").iterdir()} == {

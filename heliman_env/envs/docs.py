@@ -6,6 +6,7 @@ from __future__ import annotations
 from functools import cache
 from typing import TYPE_CHECKING
 
+from .core import DEFAULT_CONTROL_PERIOD
 from .observation import OBS_BOUND, ObservationSpec
 
 if TYPE_CHECKING:
@@ -82,6 +83,8 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
   rolling_resistance (overriding the condition's, key by key).
 - `actions`: "full" (RSD velocities, float and steer switches) or "rsd" (the velocities only; the castor free
   and float off throughout); `switch_time` (1.0 s): how long a switch position must ask for a change.
+- `side_load_rolling` (None: the deck file's, "none"): rolling resistance growing with side load, "none",
+  "axle" (Eq 42) or "quadratic" (c_q F_y^2 / N), with the deck file's coefficients (docs/model.md, "Tire").
 - `reward_weights`: dict overriding `RewardWeights`.
 - `max_episode_steps`: truncation horizon (default: the task's episode time / control_period).
 - `parallel` (False): share the plant step among numba's threads (worth it for large N on an idle
@@ -93,7 +96,7 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
 def env_docstring(task: Task) -> str:
     """The sections of Gymnasium's env docstring (Description ... Version History) for a task."""
     d = task.docs
-    period = task.defaults.get("control_period", 0.1)
+    period = task.defaults.get("control_period", DEFAULT_CONTROL_PERIOD)
     steps = round(task.episode_time / period)
     return f"""
 

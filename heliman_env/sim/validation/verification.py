@@ -21,6 +21,7 @@ from .hand import (
     hand_lateral_compliance,
     hand_probe_force,
     hand_static_loads,
+    hand_static_loads_at,
     hand_tire_of_type,
 )
 
@@ -74,6 +75,14 @@ def verification_rows() -> list[VerificationRow]:
     for name in ("main_left", "tail_left"):
         rows.append(VerificationRow(f"static load, {name}", "N", loads[name], float(model_loads[name]), exact,
                                     "lever rule about the c.m., castor trailing"))
+    for castor_deg in (90.0, 180.0):
+        turned = _plant(a, d, castor_angle=math.radians(castor_deg))
+        hand_turned = hand_static_loads_at(a, g, math.radians(castor_deg))
+        model_turned = dict(zip(names, turned.tire_normal_load[0]))
+        for name in ("main_left", "tail_left") if castor_deg == 90.0 else ("tail_left",):
+            rows.append(VerificationRow(f"static load, {name}, castor at {castor_deg:.0f} deg", "N",
+                                        hand_turned[name], float(model_turned[name]), exact,
+                                        "3x3 statics (vertical, pitch, roll) with the castor and tail tires turned"))
     for i, t in enumerate(a.tires):
         if t.name not in ("main_left", "tail_left"):
             continue
@@ -95,7 +104,7 @@ def verification_rows() -> list[VerificationRow]:
     tow.step(3000)
     rows.append(VerificationRow("steady tow force at 0.25 m/s (probe x, helicopter frame)", "N",
                                 hand_aircraft_tow_force(a, d, 0.25), float(tow.probe_force_helicopter[0, 0]), 1e-4,
-                                "sum mu_rr F_z (1 - exp(-beta_t V)) (16) + drag (38); model after 30 s of tow"))
+                                "sum mu_rr F_z (16, steady rolling) + drag (38); model after 30 s of tow"))
     # Probe spring, Eq (32): soft range, stiff range, and the corrected ellipse (35) on an anisotropic probe.
     soft, clear, stiff = a.probe_soft_stiffness[0], a.probe_clearance[0], a.probe_stiffness[0]
     xi = math.radians(30.0)
@@ -135,8 +144,8 @@ def verification_rows() -> list[VerificationRow]:
     # Lateral stiffness of the whole system at the probe (case 1): probe spring in series with the tires.
     # The claw is moved 15 mm to port slowly (5 mm/s) and the aircraft left to settle: a sudden offset makes
     # the aircraft oscillate in yaw, and the main tires, rolling back and forth, relax part of their
-    # deflection (Eqs 27-28), a path-dependent 0.4 %; loaded slowly, only the 0.26 mm they roll as the
-    # aircraft yaws under the load remains (about 0.05 %).
+    # deflection (Eqs 27-28). Loaded slowly, the tires' pre-rolling resistance holds the aircraft's yaw, so
+    # the mains barely roll and the hand figure holds to about 1e-5.
     comp = hand_lateral_compliance(a, d)
     st = _plant(a, d, castor_mode=1)
     y0 = st.probe_position[0, 1]
