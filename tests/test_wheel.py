@@ -53,6 +53,11 @@ def run(cmd: list[str], cwd: Path, env: dict[str, str], timeout: int = 900) -> s
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> tuple[Path, Path, dict[str, str]]:
     """(venv bin folder, the wheel, the environment for commands): the wheel built and installed."""
+    import setuptools
+
+    if int(setuptools.__version__.split(".")[0]) * 100 + int(setuptools.__version__.split(".")[1]) < 7001:
+        pytest.fail(f"setuptools {setuptools.__version__} cannot build a wheel without the `wheel` package: "
+                    "install the [dev] extra (setuptools>=70.1)")
     base = tmp_path_factory.mktemp("wheel")
     src = base / "src"
     shutil.copytree(ROOT, src, ignore=IGNORE)
