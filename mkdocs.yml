@@ -19,6 +19,7 @@ nav:
   - Validation: validation.md
   - Model: model.md
   - Time-step convergence: convergence_table.md
+  - Stability of the towed aircraft: stability_table.md
   - API reference:
       - Overview: api/index.md
       - Plant (heliman_env.model): api/model.md

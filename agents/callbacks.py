@@ -12,10 +12,11 @@ PPO rollout; every `log_interval` episodes for the off-policy algorithms):
   hangar_clearance) and `heliman/cost/total`, their sum,
 - `heliman/episode_cost`: info["episode_cost"] at the episode's end, where the env reports it,
 - `heliman/failure/REASON`: the fraction of episodes ending in each failure (hangar_collision, off_deck,
-  numerical).
-
-The reward itself is SB3's `rollout/ep_rew_mean`; the reward's shaping terms (progress, effort, time) are
-not in the env's info and are not logged apart.
+  numerical),
+- `heliman/reward/TERM`: the episode's sum of each reward term (info["reward_TERM"], envs/kernels.py
+  REWARD_TERMS: progress, force, sliding, travel, lock, clearance, effort, time, success, failure; the
+  penalties negative), the env's reward before any normalisation; their total is SB3's
+  `rollout/ep_rew_mean` of the same episodes.
 """
 
 from __future__ import annotations
@@ -30,10 +31,11 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from heliman_env.envs.kernels import COST_NAMES, FAILURE_REASONS
+from heliman_env.envs.kernels import COST_NAMES, FAILURE_REASONS, REWARD_TERMS
 
 COST_KEYS = tuple(f"cost_{n}" for n in COST_NAMES)
-TASK_INFO_KEYS = ("probe_force_magnitude", "condition", *COST_KEYS)
+REWARD_KEYS = tuple(f"reward_{n}" for n in REWARD_TERMS)
+TASK_INFO_KEYS = ("probe_force_magnitude", "condition", *COST_KEYS, *REWARD_KEYS)
 """The info entries TaskScalars reads at every step (added to the SB3 adapter's per-step info)."""
 
 
@@ -72,6 +74,7 @@ class TaskScalars(BaseCallback):
         n = self.training_env.num_envs
         self.peak = np.zeros(n)
         self.costs = np.zeros((n, len(COST_KEYS)))
+        self.rewards = np.zeros((n, len(REWARD_KEYS)))
 
     def _on_step(self) -> bool:
         infos, dones = self.locals["infos"], self.locals["dones"]
@@ -79,6 +82,8 @@ class TaskScalars(BaseCallback):
             self.peak[i] = max(self.peak[i], float(info.get("probe_force_magnitude", 0.0)))
             for k, key in enumerate(COST_KEYS):
                 self.costs[i, k] += float(info.get(key, 0.0))
+            for k, key in enumerate(REWARD_KEYS):
+                self.rewards[i, k] += float(info.get(key, 0.0))
             if dones[i]:
                 self._episode(i, info)
         return True
@@ -98,8 +103,11 @@ class TaskScalars(BaseCallback):
         failure = str(info.get("failure", "") or "")
         for reason in FAILURE_REASONS[1:]:
             record(f"heliman/failure/{reason}", float(failure == reason))
+        for k, name in enumerate(REWARD_TERMS):
+            record(f"heliman/reward/{name}", self.rewards[i, k])
         self.peak[i] = 0.0
         self.costs[i] = 0.0
+        self.rewards[i] = 0.0
 
 
 class WallBudget(BaseCallback):

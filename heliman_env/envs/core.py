@@ -300,7 +300,7 @@ class TaskCore:
         self.task.goal_kernel(quantities, ids, b["potential"], b["goal_met"])
         K.finish_step(quantities, b["potential"], b["goal_met"], self.force_limit, self.n_tires, self.ep, self.cfg,
                       self.last_actions, ids, is_reset, b["reward"], b["terminated"], b["truncated"], b["success"],
-                      b["failure"], b["cost_terms"])
+                      b["failure"], b["cost_terms"], b["reward_terms"])
         observe(quantities, self.observation.quantity_index, self.observation.transform, self.obs_a, self.obs_b,
                 ids, b["obs"])
 
@@ -335,6 +335,7 @@ class TaskCore:
             "failure": _FAILURE_NAMES[b["failure"][ids]],
             "cost": costs.sum(axis=1),
             **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(K.COST_NAMES)},
+            **{f"reward_{n}": b["reward_terms"][ids, k].copy() for k, n in enumerate(K.REWARD_TERMS)},
         }
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:

@@ -67,7 +67,9 @@ sliding)`, `travel * (claw at a travel limit)`, `lock * (lock side load above it
 timeout is not free (it has paid the time cost all along) and finishing pays more than any run of time
 costs. `info["cost"]` counts the constraint
 violations of the step (probe force above 90 % of the RSD limit, a tire sliding, a travel-limit hit, lock
-side load exceeded, clearance under 0.1 m), each also as `info["cost_<name>"]`, for safe RL."""
+side load exceeded, clearance under 0.1 m), each also as `info["cost_<name>"]`, for safe RL. Each term of the
+step's reward is `info["reward_<term>"]` (progress, force, sliding, travel, lock, clearance, effort, time,
+success, failure; the penalties negative): they add up to the reward."""
 
 ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; the vector env renders rgb_array frames).
 - `control_period` (the task's default, below): time between actions; `physics_dt` (0.01 s): RK4 step

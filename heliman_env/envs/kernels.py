@@ -33,14 +33,19 @@ FAIL_NONE, FAIL_COLLISION, FAIL_OFF_DECK, FAIL_NUMERICAL = 0, 1, 2, 3
 FAILURE_REASONS = ("", "hangar_collision", "off_deck", "numerical")
 COST_NAMES = ("probe_force", "tire_sliding", "travel_limit", "lock_side_load", "hangar_clearance")
 N_COSTS = len(COST_NAMES)
+REWARD_TERMS = ("progress", "force", "sliding", "travel", "lock", "clearance", "effort", "time", "success",
+                "failure")
+"""The reward's terms (RewardWeights' names), each a signed contribution to the step's reward: they sum to
+it, except on a step whose reward is not finite (then -failure weight replaces the sum)."""
+N_REWARD_TERMS = len(REWARD_TERMS)
 
 
 @jit
 def finish_step(quantities, potential, goal_met, force_limit, n_tires, ep, cfg, actions, env_ids, is_reset,
-                reward, terminated, truncated, success, failure, cost_terms):
+                reward, terminated, truncated, success, failure, cost_terms, reward_terms):
     """Rows env_ids after a step (or, with is_reset, after a reset): the hold count and the step count
     (written into the quantities' `elapsed` and `hold` columns), success, failure, truncation, the safety
-    costs and the reward."""
+    costs, the reward and its terms (REWARD_TERMS)."""
     for i in env_ids:
         q = quantities[i]
         phi = potential[i]
@@ -55,6 +60,8 @@ def finish_step(quantities, potential, goal_met, force_limit, n_tires, ep, cfg, 
             failure[i] = FAIL_NONE
             for k in range(N_COSTS):
                 cost_terms[i, k] = 0.0
+            for k in range(N_REWARD_TERMS):
+                reward_terms[i, k] = 0.0
             continue
         fmax = force_limit[i]
         force = q[Q.PROBE_FORCE]
@@ -89,18 +96,28 @@ def finish_step(quantities, potential, goal_met, force_limit, n_tires, ep, cfg, 
         effort = 0.0
         for k in range(2):
             effort += actions[i, k] * actions[i, k]
-        r = cfg[C_W_PROGRESS] * (phi - ep[i, E_POTENTIAL]) if finite else 0.0
-        r -= cfg[C_W_FORCE] * max(0.0, force / fmax - 0.7) / 0.3
-        r -= cfg[C_W_SLIDING] * n_sliding / max(n_tires, 1)
-        r -= cfg[C_W_TRAVEL] * cost_terms[i, 2]
-        r -= cfg[C_W_LOCK] * cost_terms[i, 3]
-        r -= cfg[C_W_CLEARANCE] * cost_terms[i, 4]
-        r -= cfg[C_W_EFFORT] * 0.5 * effort
-        r -= cfg[C_W_TIME]
+        # each term kept apart (the penalties as their magnitudes), summed in this order
+        t = reward_terms[i]
+        t[0] = cfg[C_W_PROGRESS] * (phi - ep[i, E_POTENTIAL]) if finite else 0.0
+        t[1] = cfg[C_W_FORCE] * max(0.0, force / fmax - 0.7) / 0.3
+        t[2] = cfg[C_W_SLIDING] * n_sliding / max(n_tires, 1)
+        t[3] = cfg[C_W_TRAVEL] * cost_terms[i, 2]
+        t[4] = cfg[C_W_LOCK] * cost_terms[i, 3]
+        t[5] = cfg[C_W_CLEARANCE] * cost_terms[i, 4]
+        t[6] = cfg[C_W_EFFORT] * 0.5 * effort
+        t[7] = cfg[C_W_TIME]
+        t[8] = cfg[C_W_SUCCESS] if success[i] else 0.0
+        t[9] = cfg[C_W_FAILURE] if code != FAIL_NONE else 0.0
+        r = t[0]
+        for k in range(1, 8):
+            r -= t[k]
         if success[i]:
-            r += cfg[C_W_SUCCESS]
+            r += t[8]
         if code != FAIL_NONE:
-            r -= cfg[C_W_FAILURE]
+            r -= t[9]
+        for k in range(1, 8):
+            t[k] = -t[k]
+        t[9] = -t[9]
         reward[i] = r if math.isfinite(r) else -cfg[C_W_FAILURE]
         ep[i, E_POTENTIAL] = phi
 
@@ -115,6 +132,7 @@ def empty_arrays(n: int, n_obs: int) -> dict[str, np.ndarray]:
         "success": np.zeros(n, dtype=np.bool_),
         "failure": np.zeros(n, dtype=np.int64),
         "cost_terms": np.zeros((n, N_COSTS)),
+        "reward_terms": np.zeros((n, N_REWARD_TERMS)),
         "quantities": np.zeros((n, Q.NQ)),
         "potential": np.zeros(n),
         "goal_met": np.zeros(n, dtype=np.bool_),

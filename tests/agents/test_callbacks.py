@@ -31,7 +31,8 @@ class MeanLogger:
 
 def step_info(force: float, probe_cost: float = 0.0, **extra) -> dict:
     return {"probe_force_magnitude": force, "cost_probe_force": probe_cost, "cost_tire_sliding": 0.0,
-            "cost_travel_limit": 0.0, "cost_lock_side_load": 0.0, "cost_hangar_clearance": 0.0, **extra}
+            "cost_travel_limit": 0.0, "cost_lock_side_load": 0.0, "cost_hangar_clearance": 0.0,
+            "reward_time": -1.0, **extra}
 
 
 def test_task_scalars_per_episode_and_condition() -> None:
@@ -58,6 +59,8 @@ def test_task_scalars_per_episode_and_condition() -> None:
     assert v["heliman/cost/probe_force"] == [0.0, 2.0, 0.0] and v["heliman/cost/total"] == [0.0, 2.0, 0.0]
     assert v["heliman/episode_cost"] == [7.5]  # only where the env reports it
     assert v["heliman/failure/hangar_collision"] == [1.0, 0.0, 0.0]
+    assert v["heliman/reward/time"] == [-2.0, -3.0, -1.0]  # -1 per step (step_info's reward_time)
+    assert v["heliman/reward/progress"] == [0.0, 0.0, 0.0]  # absent from the infos: 0
 
 
 def test_wall_budget_boundary(monkeypatch) -> None:
@@ -110,5 +113,6 @@ def test_a_run_logs_the_task_scalars_to_tensorboard(tmp_path: Path) -> None:
     events.Reload()
     tags = set(events.Tags()["scalars"])
     for tag in ("heliman/success_rate", "heliman/success_rate/calm", "heliman/peak_probe_force_kN",
-                "heliman/cost/probe_force", "heliman/failure/off_deck", "rollout/ep_rew_mean"):
+                "heliman/cost/probe_force", "heliman/failure/off_deck", "rollout/ep_rew_mean",
+                "heliman/reward/progress", "heliman/reward/time"):
         assert tag in tags, sorted(tags)

@@ -321,3 +321,37 @@ def test_parallel_plant_step_gives_the_same_results_bit_for_bit():
         if "final_obs" in a[4]:
             assert all(u.tobytes() == v.tobytes() for u, v in zip(a[4]["final_obs"][a[4]["_final_obs"]],
                                                                 b[4]["final_obs"][b[4]["_final_obs"]]))
+
+
+def test_reward_terms_sum_to_the_reward_and_match_their_weights():
+    """info["reward_TERM"]: added in REWARD_TERMS' order they give the step's reward exactly; the time and
+    effort terms are the weights (per s) times the control period, the effort from the action given; the
+    failure term is -failure weight on a failing step, the success term 0 without a success."""
+    from heliman_env.envs.core import RewardWeights
+    from heliman_env.envs.kernels import REWARD_TERMS
+
+    w = RewardWeights()
+    env = TraverseVectorEnv(num_envs=4, max_episode_steps=60, **RANDOM_KW)
+    env.reset(seed=5)
+    period = env.core.control_period
+    failures = 0
+    for act in np.clip(_actions(200, 4, seed=2), -1.0, 1.0).astype(np.float32):  # the action space's dtype
+        _, reward, terminated, truncated, info = env.step(act)
+        ended = terminated | truncated
+
+        def at_step(key: str, info=info, ended=ended) -> np.ndarray:  # an ended env's from final_info
+            return np.where(ended, info["final_info"][key], info[key]) if ended.any() else info[key]
+
+        terms = {name: at_step(f"reward_{name}") for name in REWARD_TERMS}
+        total = np.zeros(4)
+        for name in REWARD_TERMS:
+            total = total + terms[name]
+        assert total.tobytes() == reward.tobytes()
+        np.testing.assert_allclose(terms["time"], -w.time * period, rtol=1e-12)
+        np.testing.assert_allclose(terms["effort"], -w.effort * period * 0.5 * (act[:, :2].astype(float) ** 2).sum(1),
+                                   rtol=1e-12)
+        failed = at_step("failure") != ""
+        np.testing.assert_array_equal(terms["failure"], np.where(failed, -w.failure, 0.0))
+        assert (terms["success"] == 0.0).all() and (terms["force"] <= 0).all() and (terms["sliding"] <= 0).all()
+        failures += int(failed.sum())
+    assert failures > 0  # the failure term was exercised
