@@ -21,12 +21,18 @@ from agents.training import (  # noqa: F401  (re-exported for scripts and tests)
     checkpoint_folders,
     critic_warmup_callback,
     curriculum_callback,
-    main,
     newest_valid_checkpoint,
     parse_args,
     run,
     write_learning_curve,
 )
+
+
+def main(argv: list[str] | None = None) -> int:  # a sweep's trials run this file
+    from agents.training import main as train_main
+
+    return train_main(argv, trainer=[str(Path(__file__).resolve())])
+
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -27,6 +27,7 @@ import os
 import shutil
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -271,7 +272,13 @@ def curriculum_callback(cfg: dict[str, Any], out: Path) -> Any:
     return Curriculum()
 
 
-def main(argv: list[str] | None = None, prog: str = "train.py") -> int:
+def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:
+    """Train (or, with --seeds/--grid/--ray, run a sweep of training runs: agents.sweep, docs/distributed.md,
+    each trial a child `python TRAINER ...`; TRAINER default `-m agents.training`)."""
+    from agents import sweep
+
+    if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):
+        return sweep.train_main(argv, trainer=list(trainer or ["-m", "agents.training"]), parse_train_args=parse_args)
     return run(parse_args(argv, prog), argv, prog)
 
 
@@ -368,13 +375,14 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
 
         seconds = 0.0
         saved_best = -float("inf")
-        def __init__(self, *args: Any, **kwargs: Any) -> None:
-            super().__init__(*args, **kwargs)
-            self.clock: list[tuple[int, float, float]] = []  # (env steps, wall s of this segment, eval s so far)
-
         def _on_training_start(self) -> None:
             super()._on_training_start()
             self.segment_start = time.perf_counter()
+            # (env steps, wall s of this segment, eval s so far); a resumed run keeps its earlier rows
+            self.clock: list[tuple[float, ...]] = []
+            if (out / "eval" / "clock.csv").is_file():
+                with open(out / "eval" / "clock.csv") as fh:
+                    self.clock = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
