@@ -18,6 +18,7 @@ nav:
   - Simulator: simulator.md
   - Validation: validation.md
   - Model: model.md
+  - Distributed campaigns and sweeps: distributed.md
   - Time-step convergence: convergence_table.md
   - Stability of the towed aircraft: stability_table.md
   - API reference:
