@@ -55,6 +55,9 @@ class OperatorController(PIDController):
 
     name = "operator"
     action_mode = "joystick"
+    # An operator's hand works the joystick continuously: the reaction, pulse and wait times above are counted
+    # in control periods of 0.1 s, so the harness builds this controller's env at 0.1 s, not the 0.5 s default.
+    env_settings = {"control_period": 0.1}  # noqa: RUF012 (read-only class data)
 
     def __init__(self, config: str | Path | None = None, gains: dict[str, Any] | None = None) -> None:
         super().__init__(config=None)

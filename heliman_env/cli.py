@@ -5,8 +5,13 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from importlib import metadata
 
 from .errors import HeliManInputError
+
+COMMAND_GROUP = "heliman.commands"
+"""Entry points of this group add sub-commands (an object with `name`, `help`, `add_arguments(parser)` and
+`run(args) -> int`): `heliman train` comes from agents/ this way, so that heliman_env imports no agent."""
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -51,11 +56,14 @@ def build_parser() -> argparse.ArgumentParser:
     src = sim.add_mutually_exclusive_group()
     src.add_argument("--controls", default=None, help="control table CSV (overrides the scenario's control)")
     src.add_argument("--controller", default=None,
-                     help="drive with a controller: a registered name (pid, lqr, operator, zero, random, ppo:RUN) "
+                     help="drive with a controller: a registered name (pid, lqr, operator, zero, random, ppo:RUN, "
+                          "sb3:ALGO:RUN) "
                           "or path/to/file.py:Class")
     sim.add_argument("--plot", action="store_true", default=True, help="write history.png (default)")
     sim.add_argument("--no-plot", action="store_true", help="skip the plots")
     sim.add_argument("--video", action="store_true", help="also write an animation of the top-down view")
+    sim.add_argument("--video-format", choices=("gif", "mp4"), default="gif",
+                     help="animation.gif (default) or animation.mp4 (H.264, imageio's ffmpeg writer)")
     sim.add_argument("--duration", type=float, default=None, help="override the scenario duration, s")
     sim.set_defaults(func=_simulate)
 
@@ -89,11 +97,36 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also write validation.md and img/validation/*.png into this folder (e.g. docs in a "
                           "source checkout; needs its docs/templates/validation); default: write only --out")
     val.set_defaults(func=_validate)
+    _add_plugin_commands(sub)
     return parser
 
 
 TRACEBACK_VARIABLE = "HELIMAN_TRACEBACK"
 """Set to 1 to get the traceback of an input error too (debugging)."""
+
+
+def _unavailable(message: str) -> object:
+    def fail(_args: argparse.Namespace) -> int:
+        raise HeliManInputError(message)
+
+    return fail
+
+
+def _add_plugin_commands(sub: argparse._SubParsersAction) -> None:
+    """The sub-commands of the installed distributions' COMMAND_GROUP entry points."""
+    for entry in sorted(metadata.entry_points(group=COMMAND_GROUP), key=lambda e: e.name):
+        if entry.name in sub.choices:
+            continue
+        try:
+            command = entry.load()
+        except ImportError as exc:  # its extra is not installed: say so when it is called
+            p = sub.add_parser(entry.name, help=f"(not available: {exc})")
+            p.set_defaults(func=_unavailable(f"heliman {entry.name} cannot be loaded ({exc}): install the "
+                                             "project's [rl] extra"))
+            continue
+        p = sub.add_parser(entry.name, help=command.help, description=command.help)
+        command.add_arguments(p)
+        p.set_defaults(func=command.run)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -56,8 +56,10 @@ def add_bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--task", default=None,
                    help="task (registry name; comma-separated for a campaign); required unless --campaign")
     p.add_argument("--controller", default=None,
-                   help=f"controller: a registered name ({', '.join(controller_names())}; ppo:RUN for a trained "
-                        "run folder) or path/to/file.py:Class; comma-separated for a campaign (default: pid)")
+                   help=f"controller: a registered name ({', '.join(controller_names())}); ppo:RUN for a trained "
+                        "run folder (RUN a path or pretrained/NAME), sb3:ALGO:RUN for a run of any SB3 algorithm "
+                        "(ppo, a2c, recurrent_ppo, sac, td3, tqc; a train.py or rl-zoo3 run folder); or "
+                        "path/to/file.py:Class; comma-separated for a campaign (default: pid)")
     p.add_argument("--suite", default=None,
                    help="condition: calm, windy or sea_state; comma-separated for a campaign (default: calm)")
     p.add_argument("--suite-version", default=DEFAULT_VERSION,

@@ -177,6 +177,7 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
     name = controller_name(ctrl, controller)
     kw = spec.env_kwargs()
     kw["actions"] = getattr(ctrl, "actions", "full")
+    kw.update(getattr(ctrl, "env_settings", None) or {})  # a trained policy's control period, action set, ...
     kw.update(env_kwargs or {})
     env = gym.make_vec(spec.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
     if getattr(ctrl, "action_mode", "velocity") == "joystick":

@@ -198,6 +198,7 @@ class TaskCore:
         self._all = np.arange(self.num_envs)
         self._randomised = False
         self.start_scale = 1.0  # < 1: start ranges shrunk about their middles (a training-side curriculum)
+        self.episode_condition = np.full(self.num_envs, self.condition.name, dtype=object)  # a mixture's draw
         self._refresh_scales()
 
     # ------------------------------------------------------------------ configuration
@@ -294,6 +295,7 @@ class TaskCore:
             heading = math.radians(rng.uniform(*self._start_range(start.heading_deg)))
             castor = math.radians(rng.uniform(*self._start_range(start.castor_deg)))
             drawn = self.condition.draw(rng, self.randomisation)
+            self.episode_condition[i] = drawn.condition
             randomised |= self._apply_parameters(int(i), drawn)
             x = options.get("x", x)
             y = options.get("y", y)
@@ -458,7 +460,7 @@ class TaskCore:
         self.task.goal_kernel(quantities, ids, b["potential"], b["goal_met"])
         K.finish_step(quantities, b["potential"], b["goal_met"], self.force_limit, self.n_tires, self.ep, self.cfg,
                       self.last_actions, ids, is_reset, b["reward"], b["terminated"], b["truncated"], b["success"],
-                      b["failure"], b["cost_terms"])
+                      b["failure"], b["cost_terms"], b["reward_terms"])
         if self.noise is not None:  # noise on what is observed only, from each env's own generator
             quantities = self.noise.apply(quantities, ids, self.rngs)
         observe(quantities, self.observation.quantity_index, self.observation.transform, self.obs_a, self.obs_b,
@@ -490,11 +492,13 @@ class TaskCore:
             "lock_side_load": p.lock_side_load[ids].copy(),
             "hangar_clearance": r[ids, Q.CLEARANCE].copy(),
             "wind_speed": np.hypot(r[ids, Q.WIND_X_H], r[ids, Q.WIND_Y_H]),
+            "condition": self.episode_condition[ids].copy(),
             "is_success": b["success"][ids].copy(),
             "failure": _FAILURE_NAMES[b["failure"][ids]],
             "cost": costs.sum(axis=1),
             "episode_cost": self.episode_cost[ids].copy(),
             **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(K.COST_NAMES)},
+            **{f"reward_{n}": b["reward_terms"][ids, k].copy() for k, n in enumerate(K.REWARD_TERMS)},
         }
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
