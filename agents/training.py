@@ -284,7 +284,7 @@ def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequenc
 
 def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "train.py") -> int:
     """Train from parsed options (train.py's main and `heliman train`); 2 on a user error."""
-    from agents.algos import algorithm_class, build_model, model_kwargs, policy_kwargs_data
+    from agents.algos import algorithm_class, model_kwargs
     from agents.callbacks import TensorBoardError, check_tensorboard
     from agents.config import ConfigError, load_config, load_run_config
 
@@ -314,6 +314,21 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     if out.exists() and not out.is_dir():
         print(f"{prog}: error: --out {str(out)!r} is a file, not a run folder", file=sys.stderr)
         return 2
+    from heliman_env.io import ClaimedFolder
+
+    try:
+        with ClaimedFolder(out):  # two runs never write one run folder at once: held until this run ends
+            return _run_claimed(args, argv, prog, cfg, out, tensorboard_dir)
+    except OutputError as exc:
+        print(f"{prog}: error: {exc.strerror}", file=sys.stderr)
+        return 2
+
+
+def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cfg: dict[str, Any], out: Path,
+                 tensorboard_dir: Path | None) -> int:
+    """The run, once its folder is claimed."""
+    from agents.algos import build_model, policy_kwargs_data
+
     resume_from = None
     if args.resume:
         norm_cfg = cfg["normalize"]

@@ -392,3 +392,23 @@ class RunFolder:
         os.rename(self.staging, aside)
         raise OutputExistsError(errno.EEXIST, f"output folder {str(self.path)!r} {why}: it is left untouched; this "
                                               f"run's outputs are in {aside}", str(self.path))
+
+
+class ClaimedFolder(RunFolder):
+    """A folder that a run writes in place rather than publishing it at the end (train.py: its checkpoints are
+    resumed from), claimed with RunFolder's lock file for the whole run: `with ClaimedFolder(out):` raises
+    OutputExistsError while another live run holds `out`; the lock frees itself when its process dies."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.requested = Path(path)
+        self.path = resolve_output_folder(path)
+        self.force = False
+        self._lock_fd = None
+        self.staging = None
+
+    def __enter__(self) -> Path:
+        self._claim()
+        return self.path
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> None:
+        self._release()

@@ -126,6 +126,17 @@ def test_existing_run_is_not_overwritten_without_force(run: Path, config: Path, 
     assert (run / "policy.pt").stat().st_mtime_ns == before
 
 
+def test_a_run_folder_being_written_by_another_run_is_refused(tmp_path: Path, config: Path, capsys) -> None:
+    from heliman_env.io import ClaimedFolder
+
+    out = tmp_path / "busy"
+    with ClaimedFolder(out):  # another live run holds the folder (the same lock a second train.py takes)
+        for extra in ((), ("--force",), ("--resume",)):
+            assert smoke(out, config, *extra, steps=256) == 2
+            assert "is being written by another run" in capsys.readouterr().err
+    assert not out.exists() or not any(out.iterdir())  # nothing was written into it
+
+
 def test_resume_skips_a_damaged_newest_checkpoint_and_refuses_one_without_normalization(
         tmp_path: Path, config: Path, capsys) -> None:
     out = tmp_path / "r"
