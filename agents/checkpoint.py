@@ -340,14 +340,16 @@ def restore_training(model: Any, vec_normalize: Any, folder: Path) -> int:
     """Load a checkpoint folder's weights, optimizer state and normalization into a freshly built model and
     VecNormalize; returns its timesteps."""
     manifest = read_manifest(folder, need=(POLICY_FILE, OPTIMIZER_FILE))
-    try:
-        model.policy.load_state_dict(_torch_load(Path(folder) / POLICY_FILE))
-        load_optimizer_state(model, _torch_load(Path(folder) / OPTIMIZER_FILE), Path(folder) / OPTIMIZER_FILE)
-    except (RuntimeError, KeyError, ValueError) as exc:  # another architecture than the config builds
-        if isinstance(exc, PolicyFileError):
+    loaders = ((POLICY_FILE, model.policy.load_state_dict),
+               (OPTIMIZER_FILE, lambda state: load_optimizer_state(model, state, Path(folder) / OPTIMIZER_FILE)))
+    for name, load in loaders:
+        try:
+            load(_torch_load(Path(folder) / name))
+        except PolicyFileError:
             raise
-        raise PolicyFileError(f"{folder}: does not fit the model of this run's config "
-                              f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
+        except (RuntimeError, KeyError, ValueError) as exc:  # another architecture than the config builds
+            raise PolicyFileError(f"{Path(folder) / name}: does not fit the model of this run's config "
+                                  f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''})") from None
     if vec_normalize is not None:
         if NORMALIZATION_FILE not in manifest["files"]:
             raise PolicyFileError(f"{folder}: no {NORMALIZATION_FILE}: a checkpoint of a normalized run without its "
