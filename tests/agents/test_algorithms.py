@@ -30,6 +30,7 @@ SMALL = {"ppo": {"n_steps": 16, "batch_size": 32, "net_arch": [16, 16]},
                  "top_quantiles_to_drop_per_net": 1}}  # fmt: skip
 
 
+
 def _saved(algo: str, folder: Path, control_period: float = 0.5):
     """A freshly built (untrained) model of `algo`, saved as data with a made-up normalisation."""
     from stable_baselines3.common.vec_env import VecNormalize
@@ -112,9 +113,12 @@ def test_another_task_version_or_observation_is_refused(tmp_path: Path) -> None:
 
 
 def test_configs_per_algorithm(tmp_path: Path) -> None:
-    for algo in ("sac", "tqc"):
-        cfg = load_config(None, "traverse", algo)
-        assert cfg["algo"] == algo and cfg["env"]["control_period"] == 0.5 and algo in cfg and "ppo" not in cfg
+    for algo in ("a2c", "recurrent_ppo", "sac", "td3", "tqc"):
+        for task in ("traverse", "straighten", "stow"):  # a shipped config per algorithm and task
+            assert (ROOT / "agents" / "configs" / algo / f"{task}.toml").is_file(), (algo, task)
+            cfg = load_config(None, task, algo)
+            assert cfg["algo"] == algo and cfg["env"]["control_period"] == 0.5 and algo in cfg
+            assert "ppo" not in cfg
     bad = tmp_path / "bad.toml"
     bad.write_text("[ppo]\nn_steps = 8\n")
     with pytest.raises(ConfigError, match=r"section \[ppo\] is for --algo ppo, this run is --algo sac"):
