@@ -314,6 +314,11 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     if out.exists() and not out.is_dir():
         print(f"{prog}: error: --out {str(out)!r} is a file, not a run folder", file=sys.stderr)
         return 2
+    blocked = next((p for p in out.parents if p.exists() and not p.is_dir()), None)
+    if blocked is not None:
+        print(f"{prog}: error: --out {str(out)!r}: cannot create the run folder ({str(blocked)!r} is a file)",
+              file=sys.stderr)
+        return 2
     from heliman_env.io import ClaimedFolder
 
     try:
