@@ -8,15 +8,11 @@ are agents/configs/ALGO/TASK.toml. agents/algos.py builds the SB3 model from the
 from __future__ import annotations
 
 import math
-import sys
 from copy import deepcopy
 from pathlib import Path
 from typing import Any
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover
-    import tomli as tomllib
+from heliman_env.model.params.schema import ParameterError, read_toml_file
 
 CONFIG_DIR = Path(__file__).parent / "configs"
 
@@ -119,10 +115,10 @@ def load_config(path: str | Path | None, task: str, algo: str = "ppo") -> dict[s
     path = Path(path) if path is not None else default_config_path(task, algo)
     if not path.is_file():
         raise ConfigError(f"--config {str(path)!r}: file does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: not valid TOML: {exc}") from None
+    try:  # the parameter files' reader: size, UTF-8 and nesting depth checked, the file named
+        data = read_toml_file(path, "training config")
+    except ParameterError as exc:
+        raise ConfigError(str(exc)) from None
     return resolve_config(data, str(path), algo)
 
 

@@ -33,7 +33,13 @@ from typing import Any
 
 import numpy as np
 
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
 from heliman_env.io import atomic_file, write_json
+from heliman_env.model.params.schema import ParameterError, read_toml_file
 
 from .stats import bootstrap_ci, iqm
 
@@ -371,7 +377,6 @@ def option_value(argv: Sequence[str], name: str) -> str | None:
 
 
 def _toml_values(raw: str) -> Any:
-    from .config import tomllib
 
     try:
         return tomllib.loads(f"v = {raw}")["v"]
@@ -383,18 +388,16 @@ def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
     """The config grid: each item a TOML file whose [grid] table maps dotted config keys to lists of values
     (and `config` to a list of base config files), or KEY=V1,V2 (values read as TOML; list values, such as
     net_arch, need the file form). Key -> values."""
-    from .config import tomllib
-
     grid: dict[str, list[Any]] = {}
     for item in items:
         if item.endswith(".toml") and "=" not in item:
             path = Path(item)
             if not path.is_file():
                 raise SweepError(f"--grid {item!r}: no such file")
-            try:
-                data = tomllib.loads(path.read_text())
-            except tomllib.TOMLDecodeError as exc:
-                raise SweepError(f"--grid {item}: not valid TOML: {exc}") from None
+            try:  # the parameter files' reader: size, UTF-8 and nesting depth checked, the file named
+                data = read_toml_file(path, "grid file")
+            except ParameterError as exc:
+                raise SweepError(f"--grid {item}: {exc}") from None
             if set(data) != {"grid"} or not isinstance(data["grid"], dict):
                 raise SweepError(f"--grid {item}: expected one table [grid] of key = [values]")
             entries = list(data["grid"].items())
@@ -461,7 +464,7 @@ def plan_trials(*, task: str, seeds: Sequence[int], grid: dict[str, list[Any]], 
                 sweep: Path, passthrough: Sequence[str], threads: int) -> tuple[list[dict[str, Any]], dict[str, str]]:
     """The trials (seed x grid point): each one's name, seed, grid point, run folder and train.py arguments;
     and the config files to write (path -> TOML text), one per grid point that changes the config."""
-    from .config import ConfigError, default_config_path, resolve_config, tomllib
+    from .config import ConfigError, default_config_path, resolve_config
 
     trials, configs = [], {}
     for point in grid_points(grid):
@@ -471,7 +474,10 @@ def plan_trials(*, task: str, seeds: Sequence[int], grid: dict[str, list[Any]], 
         if overrides or "config" in point:
             path = Path(base) if base is not None else default_config_path(task)
             if path.is_file():
-                data = tomllib.loads(path.read_text())
+                try:
+                    data = read_toml_file(path, "training config")
+                except ParameterError as exc:
+                    raise SweepError(f"--grid config: {exc}") from None
             elif base is None:
                 data = {}  # a task without a default config file: the defaults of agents/config.py
             else:

@@ -190,6 +190,13 @@ def test_bad_config_and_resume_without_checkpoint(tmp_path: Path, capsys) -> Non
     assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "r"),
                        "--config", str(bad)]) == 2
     assert "unknown key ppo.learning_rat" in capsys.readouterr().err
+    for text, message in (("a = " + "[" * 50_000 + "]" * 50_000 + "\n", "nested too deeply"),
+                          (b"x = '\xff'\n", "not UTF-8")):  # read like the parameter files: one line, the file named
+        bad.write_bytes(text if isinstance(text, bytes) else text.encode())
+        assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "r"),
+                           "--config", str(bad)]) == 2
+        err = capsys.readouterr().err
+        assert f"{bad}" in err and message in err and err.count("\n") == 1, err
     assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "empty"),
                        "--resume"]) == 2
     assert "no valid checkpoint" in capsys.readouterr().err

@@ -149,7 +149,8 @@ def test_serial_sweep_over_seeds_and_a_grid_then_resume(tmp_path: Path) -> None:
     names = sorted(p.name for p in (out / "runs").iterdir())
     assert names == ["traverse-learning_rate=0.0001-seed0", "traverse-learning_rate=0.0001-seed1",
                      "traverse-learning_rate=0.0003-seed0", "traverse-learning_rate=0.0003-seed1"]
-    from agents.config import default_config_path, tomllib
+    from agents.config import default_config_path
+    from agents.sweep import tomllib
 
     made = tomllib.loads((out / "configs" / "learning_rate=0.0001.toml").read_text())
     base = tomllib.loads(default_config_path("traverse").read_text())
@@ -183,7 +184,7 @@ def test_grid_forms_and_the_config_file_they_make(tmp_path: Path) -> None:
         "learning_rate=0.0001_config=t_r"
     data = {"ppo": {"learning_rate": 1e-4, "net_arch": [64, 64], "activation": "tanh"},
             "normalize": {"norm_obs": True}}
-    from agents.config import tomllib
+    from agents.sweep import tomllib
 
     assert tomllib.loads(sweep.toml_text(data)) == data
     assert sweep.parse_seeds("0-2,7") == [0, 1, 2, 7]
