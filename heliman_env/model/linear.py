@@ -151,6 +151,19 @@ class OperatingPoint:
         return lam[np.argsort(-lam.real)]
 
 
+def _one_aircraft(aircraft: Any, deck: Any, castor: str) -> tuple[Plant, Any, Any, bool]:
+    """A one-aircraft plant for an operating point (default SH-60B on the frigate) and whether the castor is
+    locked; checks the castor mode and, locked, that the aircraft has a lock angle."""
+    if castor not in CASTOR_MODES:
+        raise ValueError(f"castor={castor!r}: allowed {list(CASTOR_MODES)}")
+    aircraft = aircraft or load_aircraft("sh60b")
+    deck = deck or load_deck("frigate")
+    locked = castor == "locked"
+    if locked and not aircraft.lock_angles:
+        raise ValueError(f"castor='locked': aircraft {aircraft.name!r} has no lock angle")
+    return Plant(aircraft, deck, num_envs=1), aircraft, deck, locked
+
+
 def trim(speed: float, aircraft: Any = None, deck: Any = None, settle_time: float = 30.0, *,
          castor: str = "free", floated: bool = False) -> OperatingPoint:
     """Tow one aircraft straight at `speed` m/s (negative: aft) until steady (settle_time s of simulation):
@@ -158,14 +171,7 @@ def trim(speed: float, aircraft: Any = None, deck: Any = None, settle_time: floa
     held laterally by the claw or `floated`."""
     if abs(speed) < 1e-3:
         raise ValueError(f"speed={speed}: the linearisation needs a rolling tow (|V| > 0)")
-    if castor not in CASTOR_MODES:
-        raise ValueError(f"castor={castor!r}: allowed {list(CASTOR_MODES)}")
-    aircraft = aircraft or load_aircraft("sh60b")
-    deck = deck or load_deck("frigate")
-    plant = Plant(aircraft, deck, num_envs=1)
-    locked = castor == "locked"
-    if locked and not aircraft.lock_angles:
-        raise ValueError(f"castor='locked': aircraft {aircraft.name!r} has no lock angle")
+    plant, aircraft, deck, locked = _one_aircraft(aircraft, deck, castor)
     angle = aircraft.lock_angles[0] if locked else (0.0 if speed > 0 else math.pi)
     x0 = deck.rsd_travel_x[0] + 1.0 if speed > 0 else deck.rsd_travel_x[1] - 1.0
     plant.reset(x=x0, castor_angle=angle, castor_mode=1 if locked else 0, velocity=(speed, 0.0))
@@ -183,14 +189,7 @@ def trim(speed: float, aircraft: Any = None, deck: Any = None, settle_time: floa
 def rest_point(aircraft: Any = None, deck: Any = None, castor: str = "free") -> OperatingPoint:
     """One aircraft at rest on a level deck, claw under the probe, no wind, tires undeflected, castor
     trailing straight (free) or locked at the first lock angle: the equilibrium of a stationary aircraft."""
-    if castor not in CASTOR_MODES:
-        raise ValueError(f"castor={castor!r}: allowed {list(CASTOR_MODES)}")
-    aircraft = aircraft or load_aircraft("sh60b")
-    deck = deck or load_deck("frigate")
-    plant = Plant(aircraft, deck, num_envs=1)
-    locked = castor == "locked"
-    if locked and not aircraft.lock_angles:
-        raise ValueError(f"castor='locked': aircraft {aircraft.name!r} has no lock angle")
+    plant, aircraft, deck, locked = _one_aircraft(aircraft, deck, castor)
     angle = aircraft.lock_angles[0] if locked else 0.0
     plant.reset(castor_angle=angle, castor_mode=1 if locked else 0)
     return OperatingPoint(0.0, angle, float(plant.params[0, L.P_PROBE_X]), plant.num_tires,
