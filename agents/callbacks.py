@@ -6,7 +6,7 @@ PPO rollout; every `log_interval` episodes for the off-policy algorithms):
 
 - `heliman/success_rate` and `heliman/success_rate/CONDITION` (the episode's condition, a mixture's
   component: info["condition"]),
-- `heliman/peak_probe_force_kN`: the largest probe force magnitude of the episode's steps, kN,
+- `heliman/peak_probe_force_kN`: the largest probe force magnitude of the episode's physics steps, kN,
 - `heliman/cost/TERM`: the episode's count of steps over each safety threshold (info["cost_TERM"], the
   indicator costs of envs/core.py: probe_force, tire_sliding, travel_limit, lock_side_load,
   hangar_clearance) and `heliman/cost/total`, their sum,
@@ -35,7 +35,7 @@ from heliman_env.envs.kernels import COST_NAMES, FAILURE_REASONS, REWARD_TERMS
 
 COST_KEYS = tuple(f"cost_{n}" for n in COST_NAMES)
 REWARD_KEYS = tuple(f"reward_{n}" for n in REWARD_TERMS)
-TASK_INFO_KEYS = ("probe_force_magnitude", "condition", *COST_KEYS, *REWARD_KEYS)
+TASK_INFO_KEYS = ("peak_probe_force", "condition", *COST_KEYS, *REWARD_KEYS)
 """The info entries TaskScalars reads at every step (added to the SB3 adapter's per-step info)."""
 
 
@@ -79,7 +79,7 @@ class TaskScalars(BaseCallback):
     def _on_step(self) -> bool:
         infos, dones = self.locals["infos"], self.locals["dones"]
         for i, info in enumerate(infos):
-            self.peak[i] = max(self.peak[i], float(info.get("probe_force_magnitude", 0.0)))
+            self.peak[i] = max(self.peak[i], float(info.get("peak_probe_force", 0.0)))
             for k, key in enumerate(COST_KEYS):
                 self.costs[i, k] += float(info.get(key, 0.0))
             for k, key in enumerate(REWARD_KEYS):

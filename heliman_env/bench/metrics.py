@@ -1,6 +1,8 @@
 """Per-episode metrics of a batch of envs, accumulated step by step from the vector env's info dict, and
 the suite summary. Every quantity is sampled at the control period (the end of each env step), except
-the RSD force-limit flag, which the plant raises if the claw yielded at any RK4 step of the env step.
+the peak probe force, the largest over every physics (RK4) step of the episode (`info["peak_probe_force"]`:
+a control period of 0.5 s is 50 of them, and the end values alone miss a peak between them), and the RSD
+force-limit flag, which the plant raises if the claw yielded at any RK4 step of the env step.
 
 Per-episode metrics (EPISODE_COLUMNS):
 
@@ -107,7 +109,7 @@ class EpisodeAccumulator:
         if not live.any():
             return
         a = np.asarray(actions, dtype=float)
-        force = np.asarray(info["probe_force_magnitude"], dtype=float)
+        force = np.asarray(info["peak_probe_force"], dtype=float)  # over the step's physics steps
         side = np.asarray(info["tire_side_force_ratio"], dtype=float)
         side_max = side.max(axis=1) if side.ndim == 2 else side
         sliding = np.asarray(info["tire_sliding"], dtype=bool)

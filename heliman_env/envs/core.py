@@ -487,6 +487,7 @@ class TaskCore:
             "probe_force": p.probe_force[ids].copy(),
             "probe_force_helicopter": p.probe_force_helicopter[ids].copy(),
             "probe_force_magnitude": r[ids, Q.PROBE_FORCE].copy(),
+            "peak_probe_force": r[ids, Q.PEAK_PROBE_FORCE].copy(),
             "tire_side_force_ratio": p.tire_side_force_ratio[ids],
             "tire_sliding": p.tire_sliding[ids],
             "lock_side_load": p.lock_side_load[ids].copy(),

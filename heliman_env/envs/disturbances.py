@@ -94,7 +94,7 @@ def check_delay(delay: Any, physics_dt: float, where: str = "actuation_delay") -
     return round(steps)
 
 
-_FLAG_COLUMNS = (R.FORCE_LIMITED, R.TRAVEL_LIMIT_HIT, R.LOCK_OVERLOAD)
+_FLAG_COLUMNS = (R.FORCE_LIMITED, R.TRAVEL_LIMIT_HIT, R.LOCK_OVERLOAD, R.PEAK_PROBE_FORCE)
 
 
 class ActuationDelay:
@@ -126,5 +126,5 @@ class ActuationDelay:
             flags = plant.readout[:, _FLAG_COLUMNS].copy()
         core.apply_actions(due)
         plant.step(self.substeps - self.split)
-        if flags is not None:  # a limit that acted in the first part of the period counts for the step
+        if flags is not None:  # a limit that acted, or a peak force, in the first part of the period counts
             plant.readout[:, _FLAG_COLUMNS] = np.maximum(plant.readout[:, _FLAG_COLUMNS], flags)

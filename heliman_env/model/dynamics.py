@@ -211,6 +211,10 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
                 limited = 1.0
         dy[L.Y_CLAW_X] = vclx
         dy[L.Y_CLAW_Y] = vcly
+    if tau == 0.0:
+        # at a physics step's start state (RK4's first stage) and at the recorded end state: the running
+        # peak over a control step's physics steps, which its end value alone would miss
+        out[L.O_PEAK_PROBE_FORCE] = max(out[L.O_PEAK_PROBE_FORCE], math.hypot(fpx, fpy))
     e1 += fpx
     e2 += fpy
     e3 += rpx * fpy - rpy * fpx

@@ -263,6 +263,7 @@ def step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
     out[L.O_TRAVEL_HIT_X] = 0.0
     out[L.O_TRAVEL_HIT_Y] = 0.0
     out[L.O_LOCK_OVERLOAD] = 0.0
+    out[L.O_PEAK_PROBE_FORCE] = 0.0
     apply_castor_mode(s, y, p, float(int(u[L.U_CASTOR_MODE])))
     force_mode = u[L.U_PROBE_FORCE_MODE] > 0.5
     vmax_x = p[L.P_RSD_VMAX_X]
@@ -336,4 +337,5 @@ def record_batch(state, params, tire_props, inputs, work, mats, outputs, readout
         apply_castor_mode(state[i], state[i, : L.NY], params[i], float(int(inputs[i, L.U_CASTOR_MODE])))
         if tire_loads_stale(state[i], state[i], params[i]):
             update_tire_loads(state[i], state[i], params[i], tire_props[i], state[i, L.S_TIME])
+        outputs[i, L.O_PEAK_PROBE_FORCE] = 0.0  # no step: the peak is the present force
         record_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i])

@@ -95,6 +95,7 @@ QDD_X QDD_Y QDD_PSI QDD_GAMMA
 CLAW_VX CLAW_VY FORCE_LIMITED TRAVEL_HIT_X TRAVEL_HIT_Y LOCK_OVERLOAD
 ROLL PITCH
 PROBE_X PROBE_Y CLEARANCE CLEARANCE_OBSTACLE
+PEAK_PROBE_FORCE
 """.split()
 for _i, _n in enumerate(_out):
     globals()["O_" + _n] = _i
@@ -130,6 +131,8 @@ MEASUREMENTS: tuple[tuple[str, str, str], ...] = (
     ("probe_fx_h", "N", "probe force on the helicopter, helicopter x"),
     ("probe_fy_h", "N", "probe force on the helicopter, helicopter y"),
     ("probe_force", "N", "probe force magnitude"),
+    ("peak_probe_force", "N", "largest probe force magnitude over the physics steps of the last step (at a reset:"
+     " probe_force)"),
     ("claw_x", "m", "RSD claw, deck x"),
     ("claw_y", "m", "RSD claw, deck y"),
     ("claw_vx", "m/s", "RSD claw velocity, deck x (after float, limits and yield)"),

@@ -86,6 +86,7 @@ def fill_readout(s, p, u, out, r):
     r[L.R_PROBE_FX_H] = out[L.O_PROBE_FX_H]
     r[L.R_PROBE_FY_H] = out[L.O_PROBE_FY_H]
     r[L.R_PROBE_FORCE] = out[L.O_PROBE_FORCE]
+    r[L.R_PEAK_PROBE_FORCE] = out[L.O_PEAK_PROBE_FORCE]
     r[L.R_CLAW_X] = s[L.Y_CLAW_X]
     r[L.R_CLAW_Y] = s[L.Y_CLAW_Y]
     r[L.R_CLAW_VX] = out[L.O_CLAW_VX]

@@ -264,7 +264,7 @@ class OutcomeHook(Hook):
 
     def after_step(self, stepper: TaskStepper, k: int) -> None:
         info = stepper.info
-        self.peak_force = max(self.peak_force, float(info["probe_force_magnitude"]))
+        self.peak_force = max(self.peak_force, float(info["peak_probe_force"]))
         self.peak_ratio = max(self.peak_ratio, float(np.max(info["tire_side_force_ratio"])))
         self.min_clearance = min(self.min_clearance, float(info["hangar_clearance"]))
         self.cost += float(info["cost"])

@@ -30,7 +30,7 @@ class MeanLogger:
 
 
 def step_info(force: float, probe_cost: float = 0.0, **extra) -> dict:
-    return {"probe_force_magnitude": force, "cost_probe_force": probe_cost, "cost_tire_sliding": 0.0,
+    return {"peak_probe_force": force, "cost_probe_force": probe_cost, "cost_tire_sliding": 0.0,
             "cost_travel_limit": 0.0, "cost_lock_side_load": 0.0, "cost_hangar_clearance": 0.0,
             "reward_time": -1.0, **extra}
 

@@ -25,7 +25,7 @@ def step_info(n: int, **values) -> dict:
     info = {
         "time": np.zeros(n), "x": np.zeros(n), "y": np.zeros(n), "heading": np.zeros(n),
         "castor_angle": np.zeros(n), "castor_locked": np.zeros(n, dtype=bool), "float": np.zeros(n, dtype=bool),
-        "rsd_position": np.zeros((n, 2)), "probe_force_magnitude": np.zeros(n),
+        "rsd_position": np.zeros((n, 2)), "probe_force_magnitude": np.zeros(n), "peak_probe_force": np.zeros(n),
         "probe_force_helicopter": np.zeros((n, 2)), "tire_side_force_ratio": np.zeros((n, 4)),
         "tire_sliding": np.zeros((n, 4), dtype=bool), "lock_side_load": np.zeros(n), "hangar_clearance": np.ones(n),
         "is_success": np.zeros(n, dtype=bool), "failure": np.array([""] * n, dtype=object), "cost": np.zeros(n),
@@ -41,7 +41,7 @@ def constructed_episode():
     truncated at step 4 (its step-5 data must be ignored)."""
     acc = EpisodeAccumulator(2, DT, F_MAX, record_traces=True, max_steps=10)
     acc.start(step_info(2, hangar_clearance=[2.0, 3.0], x=[0.5, -0.5], heading=[0.1, -0.2]))
-    force = [[1e3, 2e3], [5e3, 30e3], [25e3, 1e3], [2e3, 4e3], [3e3, 99e3]]
+    force = [[1e3, 2e3], [5e3, 30e3], [25e3, 1e3], [2e3, 4e3], [3e3, 99e3]]  # peaks over each step's physics
     side = [[0.1, 0.2], [0.5, 0.3], [0.2, 0.9], [1.0, 0.1], [0.3, 5.0]]
     sliding = [[0, 0], [1, 0], [1, 1], [0, 1], [1, 1]]
     travel = [[0, 1], [1, 1], [1, 0], [0, 1], [1, 1]]
@@ -55,7 +55,9 @@ def constructed_episode():
         ratios[:, 2] = side[k]
         slide = np.zeros((2, 4), dtype=bool)
         slide[:, 3] = np.array(sliding[k], dtype=bool)
-        info = step_info(2, time=[(k + 1) * DT] * 2, probe_force_magnitude=force[k], tire_side_force_ratio=ratios,
+        # the end-of-step force is below the step's peak: the metric must read the peak
+        info = step_info(2, time=[(k + 1) * DT] * 2, peak_probe_force=force[k],
+                         probe_force_magnitude=[0.5 * f for f in force[k]], tire_side_force_ratio=ratios,
                          tire_sliding=slide, cost_travel_limit=travel[k], cost_lock_side_load=lock[k],
                          hangar_clearance=clearance[k], cost=cost[k], lock_side_load=lock_load[k],
                          is_success=[k == 4, False], heading=[0.01 * k, 0.0], y=[0.02, -0.1], x=[18.0, 3.0])

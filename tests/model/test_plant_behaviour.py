@@ -643,3 +643,29 @@ def test_fresh_plants_are_deterministic(aircraft, deck):
         runs.append(run_recorded(plant, 0, 300))
     assert np.all(np.isfinite(runs[0]))
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_peak_probe_force_is_the_largest_over_the_physics_steps(aircraft, deck):
+    """A step of n physics steps reports as `peak_probe_force` the largest probe force of its n + 1 states:
+    the same motion taken one physics step per call gives that force series directly. A side wind applied
+    to the aircraft at rest loads the probe in a transient that overshoots within the first second, so the
+    peak of a 1 s step lies inside it, above the force it ends with (the end value alone would miss it)."""
+    n = 100  # 1 s of physics steps
+    plants = [Plant(aircraft, deck, num_envs=1) for _ in range(2)]
+    for p in plants:
+        p.reset()
+        p.set_wind(0.0, 16.0)  # m/s, across the deck
+        p.update_outputs()
+    whole, single = plants
+    assert whole.readout[0, L.R_PEAK_PROBE_FORCE] == whole.readout[0, L.R_PROBE_FORCE]  # no step yet
+    whole.step(n)
+    series = []
+    for _ in range(n):
+        single.step(1)
+        series.append(single.readout[0, L.R_PROBE_FORCE])
+    assert np.array_equal(whole.state, single.state)  # the same motion, bit for bit
+    peak = whole.readout[0, L.R_PEAK_PROBE_FORCE]
+    assert peak == max(series)
+    assert peak > 1.2 * whole.readout[0, L.R_PROBE_FORCE]  # the transient peaked inside the step
+    single.step(1)  # a step starts its peak afresh (not the running maximum of earlier steps)
+    assert single.readout[0, L.R_PEAK_PROBE_FORCE] == max(series[-1], single.readout[0, L.R_PROBE_FORCE])
