@@ -25,32 +25,36 @@ PRECISION_BAND = 3.0  # tolerances over which the finish term rises from 0 to it
 @jit
 def alignment(q):
     """(|axle y| + 0.25 |probe y|) / 1 m + |heading error| / 120 deg + 0.1 (1 - cos castor) / 2 + 0.25 x the
-    largest tire side-force ratio + 0.5 x the finish term, dimensionless, of task quantity row q: what a
-    straightening removes.
+    largest tire side-force ratio, dimensionless, of task quantity row q: what a straightening removes
+    (Stow's potential counts it too).
 
     The aircraft pivots about its main wheels: towed aft it trails them like a trailer, and while the free
     castor swings round in the roll-out the heading and the probe swing with it but the main axle hardly
     moves. So the main axle's offset from the track measures the progress of a straightening, and the
-    probe's offset, the heading, the castor's angle and the tires' side forces finish it.
-
-    The finish term is 1 until the main axle is within 3 lateral tolerances (15 cm) of the track, and
-    there it blends into the mean of |heading error| / 3 deg and |probe y| / 15 cm, each capped at 1: near
-    the goal the heading and probe tolerances (1 deg, 5 cm) are where the last reward is, which the linear
-    terms alone weigh at a few hundredths (a degree of heading is 0.008 of them). It is gated by the axle
-    so that the aft tow, which first turns the heading away, does not fall in it."""
+    probe's offset, the heading, the castor's angle and the tires' side forces finish it."""
     lateral = abs(q[Q.AXLE_LATERAL]) + PROBE_WEIGHT * abs(q[Q.PROBE_LATERAL])
-    finish = 0.5 * (min(abs(q[Q.HEADING_ERROR]) / (PRECISION_BAND * HEADING_TOLERANCE), 1.0)
-                    + min(abs(q[Q.PROBE_LATERAL]) / (PRECISION_BAND * LATERAL_TOLERANCE), 1.0))
-    far = min(abs(q[Q.AXLE_LATERAL]) / (PRECISION_BAND * LATERAL_TOLERANCE), 1.0)
     return (lateral / LATERAL_SCALE + abs(q[Q.HEADING_ERROR]) / HEADING_SCALE
-            + CASTOR_WEIGHT * 0.5 * (1.0 - math.cos(q[Q.CASTOR_ANGLE])) + SIDE_FORCE_WEIGHT * q[Q.MAX_SIDE_FORCE_RATIO]
-            + PRECISION_WEIGHT * (far + (1.0 - far) * finish))
+            + CASTOR_WEIGHT * 0.5 * (1.0 - math.cos(q[Q.CASTOR_ANGLE])) + SIDE_FORCE_WEIGHT * q[Q.MAX_SIDE_FORCE_RATIO])
+
+
+@jit
+def finish(q):
+    """Straighten's finish term, dimensionless in [0, 1], of task quantity row q: 1 until the main axle is
+    within 3 lateral tolerances (15 cm) of the track, and there blending into the mean of |heading error| /
+    3 deg and |probe y| / 15 cm, each capped at 1. Near the goal the heading and probe tolerances (1 deg,
+    5 cm) are where the last reward is, which the linear terms of `alignment` weigh at a few hundredths (a
+    degree of heading is 0.008 of them). It is gated by the axle so that the aft tow, which first turns the
+    heading away, does not fall in it."""
+    near = 0.5 * (min(abs(q[Q.HEADING_ERROR]) / (PRECISION_BAND * HEADING_TOLERANCE), 1.0)
+                  + min(abs(q[Q.PROBE_LATERAL]) / (PRECISION_BAND * LATERAL_TOLERANCE), 1.0))
+    far = min(abs(q[Q.AXLE_LATERAL]) / (PRECISION_BAND * LATERAL_TOLERANCE), 1.0)
+    return far + (1.0 - far) * near
 
 
 @jit
 def straighten_potential(q):
-    """-alignment(q): dimensionless, 0 when straight."""
-    return -alignment(q)
+    """-(alignment(q) + 0.5 finish(q)): dimensionless, 0 when straight."""
+    return -(alignment(q) + PRECISION_WEIGHT * finish(q))
 
 
 @jit
@@ -75,8 +79,9 @@ VERSION_HISTORY = """- v1 (HeliMan-Gym 0.2): the episode lasts the task's time a
   travel, progress by the start distance); the observation gains `axle_lateral`; the joystick is the
   `JoystickActions` wrapper; gusts act continuously over the control period; Traverse starts with the
   tail wheel free (v0: locked); the default control period is 0.5 s (v0: 0.1 s); suites v2. Before the
-  0.2 release the potential gained its finish term (heading and probe offset near the tolerances, gated
-  by the main axle's offset), which changes Straighten-v1's returns, not its success or dynamics.
+  0.2 release Straighten's potential gained its finish term (heading and probe offset near the
+  tolerances, gated by the main axle's offset), which changes Straighten-v1's returns, not its success or
+  dynamics (Stow's potential is unchanged).
 - v0 (HeliMan-Gym 0.1): first release: rising-edge steer toggle, `castor_policy`, per-step penalties and
   no time cost, a TimeLimit of a fixed number of steps (episodes longer than the task's time at control
   periods above 0.1 s). Removed in 0.2."""
