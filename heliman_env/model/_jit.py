@@ -18,18 +18,19 @@ from pathlib import Path
 from numba import njit
 
 _PACKAGE = Path(__file__).resolve().parent.parent
-# The modules that hold @jit kernels or constants compiled into them, by folder.
-_COMPILED_SOURCES = {
-    "model": ("_jit", "layout", "tire", "castor", "probe", "aero", "deck_motion", "wind", "free_region", "geometry",
-              "readout", "dynamics", "integrator"),
-    "envs": ("kernels",),
-}
+# The folders whose modules hold @jit kernels or constants compiled into them. Every module of a folder is
+# hashed, not a list of them: a task module's kernel inlines functions of other task modules (Stow's
+# potential calls Straighten's alignment), and a module left off a list would keep its stale kernels.
+_COMPILED_FOLDERS = ("model", "envs")
+
+
+def _compiled_sources() -> list[Path]:
+    return [p for folder in _COMPILED_FOLDERS for p in sorted((_PACKAGE / folder).glob("*.py"))]
 
 
 def _invalidate_stale_caches() -> None:
-    files = [_PACKAGE / folder / f"{name}.py" for folder, names in _COMPILED_SOURCES.items() for name in names]
-    digest = hashlib.sha256(b"".join(p.read_bytes() for p in files)).hexdigest()[:16]
-    for folder in _COMPILED_SOURCES:
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in _compiled_sources())).hexdigest()[:16]
+    for folder in _COMPILED_FOLDERS:
         cache = _PACKAGE / folder / "__pycache__"
         stamp = cache / "numba-sources.sha"
         try:
