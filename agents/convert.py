@@ -46,9 +46,14 @@ def _zoo_source(src: Path) -> tuple[Path, Path | None, str, dict]:
     return run.model_zip, norm if norm is not None and norm.is_file() else None, run.algorithm, record
 
 
-def convert(src: Path, dst: Path, algorithm: str | None = "ppo", extra: dict | None = None) -> dict:
+def convert(src: Path, dst: Path, algorithm: str | None = "ppo", extra: dict | None = None, *,
+            trust_pickle: bool = False) -> dict:
     """Load SRC (TRUSTED: this unpickles) and save it as data into DST; returns DST's manifest. For an
-    rl-zoo3 run folder the algorithm is its own (`algorithm` None, or the same)."""
+    rl-zoo3 run folder the algorithm is its own (`algorithm` None, or the same). Refuses unless the caller
+    says it trusts SRC (`trust_pickle=True`, the command's --trust-pickle)."""
+    if not trust_pickle:
+        raise PolicyFileError(f"{src}: converting unpickles it, which can execute code: pass trust_pickle=True "
+                              "only for a folder you trust")
     import pickle
 
     from .checkpoint import algorithm_class
@@ -103,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"agents.convert: error: {dst} exists and is not empty", file=sys.stderr)
         return 2
     try:
-        manifest = convert(Path(args.src), dst, args.algo)
+        manifest = convert(Path(args.src), dst, args.algo, trust_pickle=True)
     except PolicyFileError as exc:
         print(f"agents.convert: error: {exc}", file=sys.stderr)
         return 2

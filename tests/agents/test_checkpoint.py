@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from agents.checkpoint import MANIFEST_FILE, POLICY_FILE, Normalization, PolicyFileError, read_manifest, save_model
+from agents.convert import convert
 from agents.convert import main as convert_main
 from agents.policy import load_policy
 
@@ -73,6 +74,9 @@ def test_pickles_are_refused_and_the_trusted_conversion_acts_the_same(sb3_model,
     dst = tmp_path / "converted"
     assert convert_main([str(folder), str(dst)]) == 2  # refused without the flag
     assert "execute code" in capsys.readouterr().err and not dst.exists()
+    with pytest.raises(PolicyFileError, match="execute code"):  # and from Python without trust_pickle
+        convert(folder, dst)
+    assert not dst.exists()
     assert convert_main([str(folder), str(dst), "--trust-pickle"]) == 0
     policy = load_policy(dst)
     obs = _obs()
