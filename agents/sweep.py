@@ -503,6 +503,8 @@ def plan_trials(*, task: str, seeds: Sequence[int], grid: dict[str, list[Any]], 
                 argv += ["--config", str(Path(config_arg).resolve())]
             if option_value(passthrough, "--torch-threads") is None:
                 argv += ["--torch-threads", str(threads)]
+            if option_value(passthrough, "--plant-threads") is None:
+                argv += ["--plant-threads", str(threads)]
             trials.append({"name": name, "seed": int(seed), "point": point, "out": str(out), "argv": argv})
     return trials, configs
 

@@ -68,6 +68,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-final-eval", action="store_true", help="skip the final bench evaluation")
     p.add_argument("--torch-threads", type=int, default=None,
                    help="torch threads (default 2 on 2 or more cores; 1 when two runs share 2 cores)")
+    p.add_argument("--plant-threads", type=int, default=None,
+                   help="threads sharing the plant step of the batched envs (default numba's thread count, "
+                        "NUMBA_NUM_THREADS, at most the cores and 2; 1: the serial plant)")
 
 
 def check_args(p: argparse.ArgumentParser, args: argparse.Namespace) -> argparse.Namespace:
@@ -76,6 +79,11 @@ def check_args(p: argparse.ArgumentParser, args: argparse.Namespace) -> argparse
         p.error(f"--wall-budget {args.wall_budget}: must be a positive number of seconds")
     if args.torch_threads is not None and args.torch_threads < 1:
         p.error(f"--torch-threads {args.torch_threads}: must be at least 1")
+    if args.plant_threads is not None:
+        pool = numba_threads()
+        if not 1 <= args.plant_threads <= pool:
+            p.error(f"--plant-threads {args.plant_threads}: allowed 1 to {pool} (numba's thread pool, "
+                    "NUMBA_NUM_THREADS)")
     if args.total_timesteps <= 0:
         p.error(f"--total-timesteps {args.total_timesteps}: must be positive")
     if args.n_envs < 1:
@@ -90,6 +98,19 @@ def check_args(p: argparse.ArgumentParser, args: argparse.Namespace) -> argparse
     if args.eval_episodes < 1:
         p.error(f"--eval-episodes {args.eval_episodes}: must be at least 1")
     return args
+
+
+def numba_threads() -> int:
+    """The size of numba's thread pool (NUMBA_NUM_THREADS, by default the cores)."""
+    import numba
+
+    return int(numba.config.NUMBA_NUM_THREADS)
+
+
+def plant_threads(requested: int | None) -> int:
+    """Threads for the plant step: as requested, else numba's pool capped at 2 (the env step and the learner
+    alternate, so both cores of a 2-core machine serve each in turn; more rarely pays for 32 envs)."""
+    return requested if requested is not None else max(1, min(2, numba_threads(), os.cpu_count() or 1))
 
 
 CHECKPOINTS = "checkpoints"
@@ -358,6 +379,13 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
 
     # The env step and the learner alternate in one process: two torch threads on this 2-core machine.
     torch.set_num_threads(args.torch_threads or max(1, min(2, os.cpu_count() or 1)))
+    # The plant step shares the batch among numba's threads (bit for bit the serial result, env by env):
+    # with the learner on two torch threads the cores serve the env step and the update in turn.
+    n_plant = plant_threads(args.plant_threads)
+    if n_plant > 1:
+        import numba
+
+        numba.set_num_threads(n_plant)
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
@@ -366,7 +394,7 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     from heliman_env.io import write_csv, write_json
     from heliman_env.sb3 import make_sb3_vec_env
 
-    env_kwargs = dict(cfg["env"])
+    env_kwargs = {**cfg["env"], "parallel": n_plant > 1}
     structure = AgentStructure.from_config(cfg)
 
     def agent_wrap(v: Any) -> Any:
@@ -508,7 +536,7 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
               "env_steps": steps, "steps_per_s": steps / wall if wall > 0 else 0.0,
               "env_steps_per_env_s": steps / timer.env_seconds if timer.env_seconds > 0 else 0.0,
               "total_timesteps": int(model.num_timesteps), "resumed_from": done_steps, "algo": algorithm,
-              "wall_budget_s": args.wall_budget}
+              "wall_budget_s": args.wall_budget, "torch_threads": torch.get_num_threads(), "plant_threads": n_plant}
     previous = out / "timing.json"
     if resume_from is not None and previous.is_file():
         timing["previous_segments"] = json.loads(previous.read_text())

@@ -6,11 +6,14 @@ a test):
    the exact cost of this policy's rollouts and updates);
 2. HeliMan's native vector env through the SB3 adapter with VecNormalize, as train.py runs it, serial and
    with the plant step shared between numba's two threads;
-3. the same task's single envs under SB3's DummyVecEnv (Gymnasium's SyncVectorEnv does the same job).
+3. the same task's single envs under SB3's DummyVecEnv (Gymnasium's SyncVectorEnv does the same job);
+4. what train.py runs by default on this machine: the plant on numba's threads and the learner on two torch
+   threads (the cores serve the env step and the update in turn), beside CartPole with two torch threads.
 
 Each figure is env steps per second of wall time over `--steps` env steps of `model.learn` after one
-warm-up rollout, with 1 torch thread (the learner of these runs is one thread; the second core serves the
-threaded plant). Printed as a table and, with --json, written to a file.
+warm-up rollout; rows 1-3 with 1 torch thread (the learner-bound limit as the learning issue defines it:
+the learner on one thread, the second core serving the threaded plant). Printed as a table and, with
+--json, written to a file.
 
     python benchmarks/throughput.py                          # the shipped Traverse config, 500,000 steps each
     python benchmarks/throughput.py --task straighten --steps 200000 --json runs/throughput.json
@@ -19,6 +22,7 @@ threaded plant). Printed as a table and, with --json, written to a file.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -132,10 +136,26 @@ def measure(task: str, config: str | None, steps: int, n_envs: int) -> dict[str,
     timer = TimedVecEnv()
     dummy = timer.wrap(make_vec_env(lambda: gym.make(env_id, **env_kwargs), n_envs=n_envs, seed=0))
     results["dummy_vec_env"] = _rate(VecMonitor(dummy), cfg, n_envs, min(steps, 100_000), timer)
+    # train.py's defaults: two torch threads, the plant on numba's threads (agents.training.plant_threads)
+    from agents.training import plant_threads
+
+    torch.set_num_threads(max(1, min(2, os.cpu_count() or 1)))
+    results["train_defaults"] = {"torch_threads": torch.get_num_threads(), "plant_threads": plant_threads(None)}
+    cart = make_vec_env("CartPole-v1", n_envs=n_envs, seed=0)
+    results["cartpole_train_threads"] = _rate(VecMonitor(cart), cfg, n_envs, steps)
+    timer = TimedVecEnv()
+    venv = timer.wrap(make_sb3_vec_env(task, n_envs, seed=0, parallel=plant_threads(None) > 1, **env_kwargs))
+    env = VecNormalize(VecMonitor(venv), norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
+                       clip_obs=norm["clip_obs"], gamma=norm["gamma"])
+    results["native_train_defaults"] = _rate(env, cfg, n_envs, steps, timer)
+    torch.set_num_threads(1)
     best = max(results["native"]["steps_per_s"], results["native_2_threads"]["steps_per_s"])
     results["ratios"] = {"best_native / cartpole": best / results["cartpole"]["steps_per_s"],
                          "best_native / null_env": best / results["null_env"]["steps_per_s"],
-                         "best_native / dummy_vec_env": best / results["dummy_vec_env"]["steps_per_s"]}
+                         "best_native / dummy_vec_env": best / results["dummy_vec_env"]["steps_per_s"],
+                         "native_train_defaults / cartpole_train_threads":
+                             results["native_train_defaults"]["steps_per_s"]
+                             / results["cartpole_train_threads"]["steps_per_s"]}
     return results
 
 
@@ -149,7 +169,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     r = measure(args.task, args.config, args.steps, args.n_envs)
     print(f"PPO throughput, {args.task} config {r['config']}: {r['n_envs']} envs, {r['ppo']}, {r['env']}")
-    for key in ("cartpole", "null_env", "native", "native_2_threads", "dummy_vec_env"):
+    for key in ("cartpole", "null_env", "native", "native_2_threads", "dummy_vec_env", "cartpole_train_threads",
+                "native_train_defaults"):
         m = r[key]
         share = f"  (env {100 * m['env_fraction']:.0f} % of wall)" if "env_fraction" in m else ""
         print(f"  {key:18s} {m['steps_per_s']:>10,.0f} env steps/s{share}")

@@ -173,6 +173,8 @@ def test_a_pickled_run_folder_is_refused_with_the_conversion_hint(tmp_path: Path
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--n-envs", "0"], "--n-envs"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--resume", "--force"], "exclude"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--torch-threads", "0"], "--torch-threads"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--plant-threads", "0"], "--plant-threads 0"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--plant-threads", "999"], "allowed 1 to"),
 ])  # fmt: skip
 def test_bad_options_give_clear_errors(args: list[str], message: str, capsys) -> None:
     with pytest.raises(SystemExit):

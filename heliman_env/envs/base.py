@@ -280,7 +280,8 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
         m = np.ones(self.num_envs, dtype=bool) if mask is None else mask
         out: dict[str, Any] = {}
         for k, v in arrays.items():
-            out[k] = v.copy() if mask is None else np.where(m.reshape(-1, *([1] * (v.ndim - 1))), v, np.zeros_like(v))
+            # info_arrays hands out fresh arrays, so they go out as they are
+            out[k] = v if mask is None else np.where(m.reshape(-1, *([1] * (v.ndim - 1))), v, np.zeros_like(v))
             out[f"_{k}"] = m.copy()
         return out
 

@@ -468,7 +468,8 @@ class TaskCore:
 
     # ------------------------------------------------------------------ info
     def info_arrays(self, env_ids: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Raw SI quantities, success, failure reason and safety costs for envs (vectorised)."""
+        """Raw SI quantities, success, failure reason and safety costs for envs (vectorised). Every array is a
+        fresh one, never a view of the plant's or the env's state: the vector env's infos hand them out."""
         ids = slice(None) if env_ids is None else env_ids
         p = self.plant
         b = self.buf

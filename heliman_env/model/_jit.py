@@ -15,7 +15,10 @@ import hashlib
 import os
 from pathlib import Path
 
-from numba import njit
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 _PACKAGE = Path(__file__).resolve().parent.parent
 # The folders whose modules hold @jit kernels or constants compiled into them. Every module of a folder is
@@ -55,3 +58,26 @@ if os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0"):
 
 jit = njit(cache=True, fastmath=False, error_model="numpy")
 """Scalar kernels: compiled, cached on disk, NumPy error model (no Python exceptions on x/0)."""
+
+
+@intrinsic
+def borrowed(typingctx, array):
+    """A view of `array` that carries no reference count (a NULL meminfo, as numba's carray views have).
+
+    numba counts references to every array view atomically: each slice, row and array argument of a
+    compiled call adds an atomic increment and decrement, which cannot be pruned across calls that may
+    raise. In the plant's step those were about a quarter of the run time. A batch kernel takes borrowed
+    views of the arrays its caller passed: the caller keeps them alive for the whole call, and nothing the
+    kernel does keeps a view after it returns."""
+    if not isinstance(array, types.Array):
+        return None
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        source = make_array(aryty)(context, builder, value=args[0])
+        view = make_array(aryty)(context, builder)
+        populate_array(view, data=source.data, shape=source.shape, strides=source.strides,
+                       itemsize=source.itemsize, meminfo=cgutils.get_null_value(source.meminfo.type))
+        return view._getvalue()
+
+    return array(array), codegen

@@ -19,7 +19,7 @@ import math
 from numba import njit, prange
 
 from . import layout as L
-from ._jit import jit
+from ._jit import borrowed, jit
 from .castor import wrap_angle
 from .dynamics import deck_gravity, derivatives, probe_kinematics, probe_spring
 from .geometry import record_clearance
@@ -306,6 +306,8 @@ def step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
 @jit
 def step_batch(state, params, tire_props, inputs, work, mats, outputs, readout, dt, n_substeps):
     """Advance all N aircraft (rows) by n_substeps RK4 steps, serially, in one compiled call."""
+    state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
+    work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
     for i in range(state.shape[0]):
         step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i], dt,
                  n_substeps)
@@ -314,6 +316,8 @@ def step_batch(state, params, tire_props, inputs, work, mats, outputs, readout, 
 @njit(cache=True, parallel=True)
 def step_batch_parallel(state, params, tire_props, inputs, work, mats, outputs, readout, dt, n_substeps):
     """As step_batch, with the envs shared among numba's threads (numba.set_num_threads)."""
+    state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
+    work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
     for i in prange(state.shape[0]):
         step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i], dt,
                  n_substeps)

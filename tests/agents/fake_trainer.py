@@ -25,7 +25,7 @@ except ImportError:  # Python 3.10
 
 def main() -> int:
     p = argparse.ArgumentParser()
-    for name in ("--task", "--out", "--config", "--torch-threads"):
+    for name in ("--task", "--out", "--config", "--torch-threads", "--plant-threads"):
         p.add_argument(name)
     p.add_argument("--seed", type=int)
     p.add_argument("--total-timesteps", type=int)
@@ -38,7 +38,7 @@ def main() -> int:
     out.mkdir(parents=True, exist_ok=True)
     with open(out / "calls.txt", "a") as fh:
         fh.write(f"resume={args.resume} threads={os.environ.get('OMP_NUM_THREADS')} "
-                 f"torch_threads={args.torch_threads}\n")
+                 f"torch_threads={args.torch_threads} plant_threads={args.plant_threads}\n")
     lr = 3e-4
     if args.config:
         lr = tomllib.loads(Path(args.config).read_text()).get("ppo", {}).get("learning_rate", lr)

@@ -156,7 +156,7 @@ def test_serial_sweep_over_seeds_and_a_grid_then_resume(tmp_path: Path) -> None:
     base = tomllib.loads(default_config_path("traverse").read_text())
     assert made == {**base, "ppo": {**base.get("ppo", {}), "learning_rate": 1e-4}}
     run = out / "runs" / names[0]
-    assert calls(run) == ["resume=False threads=1 torch_threads=1"]  # one CPU's share of threads
+    assert calls(run) == ["resume=False threads=1 torch_threads=1 plant_threads=1"]  # one CPU's share of threads
     # grouped by the grid's key; final success rate = seed / 10 + 1000 x learning rate
     means = {g["label"]: g["tasks"]["traverse"]["final_success_rate"]["mean"] for g in s["groups"]}
     assert means == {"ppo.learning_rate=0.0001": pytest.approx(0.15), "ppo.learning_rate=0.0003": pytest.approx(0.35)}
@@ -267,7 +267,7 @@ def test_ray_tune_sweep_resumes_after_the_driver_is_killed(tmp_path: Path, ray_l
         time.sleep(0.2)
     assert (out / "tune").is_dir() and not (out / "summary.json").exists()
     s = sweep.run_sweep(**kw, resume=True)
-    assert calls(runs / "traverse-seed0") == ["resume=False threads=1 torch_threads=1"]
+    assert calls(runs / "traverse-seed0") == ["resume=False threads=1 torch_threads=1 plant_threads=1"]
     assert [c.split()[0] for c in calls(runs / "traverse-seed1")] == ["resume=False", "resume=True"]
     assert json.loads((runs / "traverse-seed1" / "timing.json").read_text())["resumed_from"] == 512
     final = s["groups"][0]["tasks"]["traverse"]["final_success_rate"]
