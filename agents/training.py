@@ -441,11 +441,17 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
         def _on_training_start(self) -> None:
             super()._on_training_start()
             self.segment_start = time.perf_counter()
-            # (env steps, wall s of this segment, eval s so far); a resumed run keeps its earlier rows
+            # (env steps, wall s, eval s so far), counted over the run's segments: a resumed run keeps the
+            # rows up to the checkpoint it resumed from (the steps after it are trained again) and goes on
+            # from the wall and evaluation time of the last of them
             self.clock: list[tuple[float, ...]] = []
+            self.clock_offset = (0.0, 0.0)
             if (out / "eval" / "clock.csv").is_file():
                 with open(out / "eval" / "clock.csv") as fh:
-                    self.clock = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
+                    rows = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
+                self.clock = [r for r in rows if r[0] <= self.num_timesteps]
+                if self.clock:
+                    self.clock_offset = (self.clock[-1][1], self.clock[-1][2])
 
         def _on_step(self) -> bool:
             if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
@@ -461,7 +467,9 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
             finally:
                 self.seconds += time.perf_counter() - t
                 # wall clock at each evaluation, for the time to a success rate (docs/training.md)
-                self.clock.append((int(self.num_timesteps), time.perf_counter() - self.segment_start, self.seconds))
+                wall, evals = self.clock_offset
+                self.clock.append((int(self.num_timesteps), wall + time.perf_counter() - self.segment_start,
+                                   evals + self.seconds))
                 write_csv(out / "eval" / "clock.csv", ["timesteps", "wall_s", "eval_s"], self.clock)
 
     class SafeCheckpoint(BaseCallback):

@@ -84,10 +84,12 @@ def test_resume_continues_from_the_last_checkpoint(run: Path, config: Path) -> N
     # The evaluations of the first segment are kept in front of the resumed ones.
     steps = np.load(run / "eval" / "evaluations.npz")["timesteps"]
     assert list(steps) == [1024, 2048, 3072]
-    # So are their wall-clock rows (clock.csv: timesteps, wall s of the segment, eval s so far).
+    # So are their wall-clock rows (clock.csv: timesteps, wall s and eval s so far), and the resumed
+    # segment's clock goes on from the checkpoint's row: the time to a success rate spans the segments.
     clock = np.loadtxt(run / "eval" / "clock.csv", delimiter=",", skiprows=1)
     assert list(clock[:, 0]) == [1024, 2048, 3072]
-    assert clock[1, 1] > clock[0, 1] > 0 and clock[2, 1] > 0 and (clock[:, 2] > 0).all()
+    assert np.all(np.diff(clock[:, 1]) > 0) and np.all(np.diff(clock[:, 2]) > 0) and (clock[:, 2] > 0).all()
+    assert clock[2, 2] - clock[1, 2] == pytest.approx(timing["eval_s"], rel=1e-6)  # this segment's evaluations
 
 
 def test_policy_loads_into_the_harness(run: Path) -> None:
