@@ -49,8 +49,17 @@ def read_seed(runs: Path, bench: Path, task: str, seed: int) -> dict[str, Any] |
     row: dict[str, Any] = {"task": task, "seed": seed, "run": str(run)}
     timing = _json(run / "timing.json")
     if timing:
-        row.update({k: timing.get(k) for k in ("wall_s", "env_s", "learner_s", "eval_s", "total_timesteps",
-                                               "steps_per_s")})
+        # a resumed run's timing.json nests its earlier segments: the times are summed over them
+        segments = []
+        seg: dict[str, Any] | None = timing
+        while seg:
+            segments.append(seg)
+            seg = seg.get("previous_segments")
+        row.update({k: sum(float(g.get(k) or 0.0) for g in segments) for k in ("wall_s", "env_s", "learner_s",
+                                                                                  "eval_s")})
+        row["total_timesteps"] = timing.get("total_timesteps")
+        row["segments"] = len(segments)
+        row["steps_per_s"] = (sum(g.get("env_steps", 0) for g in segments) / row["wall_s"]) if row["wall_s"] else None
     curve = read_curve(run)
     if curve is not None:
         steps, success = curve["timesteps"], curve["success_rate"]
