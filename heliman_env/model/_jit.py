@@ -53,7 +53,8 @@ def _invalidate_stale_caches() -> None:
             pass
 
 
-if os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0"):
+_COMPILED = os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
+if _COMPILED:
     _invalidate_stale_caches()
 
 jit = njit(cache=True, fastmath=False, error_model="numpy")
@@ -61,7 +62,7 @@ jit = njit(cache=True, fastmath=False, error_model="numpy")
 
 
 @intrinsic
-def borrowed(typingctx, array):
+def _borrowed(typingctx, array):
     """A view of `array` that carries no reference count (a NULL meminfo, as numba's carray views have).
 
     numba counts references to every array view atomically: each slice, row and array argument of a
@@ -81,3 +82,11 @@ def borrowed(typingctx, array):
         return view._getvalue()
 
     return array(array), codegen
+
+
+def _same_array(array):
+    """Interpreted (NUMBA_DISABLE_JIT=1): no reference counts to skip, the array itself."""
+    return array
+
+
+borrowed = _borrowed if _COMPILED else _same_array
