@@ -1,0 +1,38 @@
+"""The campaign report (benchmarks/ppo_campaign.py) on a resumed run: the times of its segments are
+summed, and the time to 95 % is read from eval/clock.csv at the first evaluation reaching it."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+from pathlib import Path
+
+import numpy as np
+
+from tests import ROOT
+
+_spec = importlib.util.spec_from_file_location("ppo_campaign", ROOT / "benchmarks" / "ppo_campaign.py")
+PC = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(PC)
+
+
+def test_a_resumed_runs_segments_are_summed(tmp_path: Path) -> None:
+    run = tmp_path / "runs" / "straighten-s1"
+    (run / "eval").mkdir(parents=True)
+    (run / "config.json").write_text("{}")
+    first = {"wall_s": 100.0, "env_s": 70.0, "learner_s": 25.0, "eval_s": 5.0, "env_steps": 4000,
+             "total_timesteps": 4000, "resumed_from": 0}
+    second = {"wall_s": 60.0, "env_s": 40.0, "learner_s": 17.0, "eval_s": 3.0, "env_steps": 3000,
+              "total_timesteps": 6000, "resumed_from": 3000, "previous_segments": first}
+    (run / "timing.json").write_text(json.dumps(second))
+    steps = np.array([1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0])
+    successes = np.array([[0, 0], [0, 1], [1, 0], [1, 1], [1, 1], [1, 1]], dtype=float)
+    np.savez(run / "eval" / "evaluations.npz", timesteps=steps, results=np.zeros((6, 2)), successes=successes)
+    # the clock goes on across the resume (agents/training.py): the second segment from the 3000-step row
+    (run / "eval" / "clock.csv").write_text(
+        "timesteps,wall_s,eval_s\n1000,25,1\n2000,50,2\n3000,75,3\n4000,95,4\n5000,115,5\n6000,135,6\n")
+    row = PC.read_seed(tmp_path / "runs", tmp_path / "bench", "straighten", 1)
+    assert row["segments"] == 2 and row["total_timesteps"] == 6000
+    assert (row["wall_s"], row["env_s"], row["learner_s"], row["eval_s"]) == (160.0, 110.0, 42.0, 8.0)
+    assert row["steps_per_s"] == 7000 / 160.0
+    assert row["steps_to_95"] == 4000 and row["wall_to_95_s"] == 95.0
