@@ -126,12 +126,17 @@ def measure(task: str, config: str | None, steps: int, n_envs: int) -> dict[str,
     probe.close()
     results["null_env"] = _rate(null, cfg, n_envs, steps)
     norm = cfg["normalize"]
-    for label, parallel in (("native", False), ("native_2_threads", True)):
+
+    def native(parallel: bool) -> dict[str, float]:
+        """The native env as train.py wraps it (VecMonitor, VecNormalize), its env time measured apart."""
         timer = TimedVecEnv()
         venv = timer.wrap(make_sb3_vec_env(task, n_envs, seed=0, parallel=parallel, **env_kwargs))
         env = VecNormalize(VecMonitor(venv), norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
                            clip_obs=norm["clip_obs"], gamma=norm["gamma"])
-        results[label] = _rate(env, cfg, n_envs, steps, timer)
+        return _rate(env, cfg, n_envs, steps, timer)
+
+    results["native"] = native(False)
+    results["native_2_threads"] = native(True)
     env_id = get_task(task).env_id
     timer = TimedVecEnv()
     dummy = timer.wrap(make_vec_env(lambda: gym.make(env_id, **env_kwargs), n_envs=n_envs, seed=0))
@@ -143,11 +148,7 @@ def measure(task: str, config: str | None, steps: int, n_envs: int) -> dict[str,
     results["train_defaults"] = {"torch_threads": torch.get_num_threads(), "plant_threads": plant_threads(None)}
     cart = make_vec_env("CartPole-v1", n_envs=n_envs, seed=0)
     results["cartpole_train_threads"] = _rate(VecMonitor(cart), cfg, n_envs, steps)
-    timer = TimedVecEnv()
-    venv = timer.wrap(make_sb3_vec_env(task, n_envs, seed=0, parallel=plant_threads(None) > 1, **env_kwargs))
-    env = VecNormalize(VecMonitor(venv), norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
-                       clip_obs=norm["clip_obs"], gamma=norm["gamma"])
-    results["native_train_defaults"] = _rate(env, cfg, n_envs, steps, timer)
+    results["native_train_defaults"] = native(plant_threads(None) > 1)
     torch.set_num_threads(1)
     best = max(results["native"]["steps_per_s"], results["native_2_threads"]["steps_per_s"])
     results["ratios"] = {"best_native / cartpole": best / results["cartpole"]["steps_per_s"],

@@ -178,6 +178,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
     px, py, pvx, pvy, rpx, rpy = probe_kinematics(y, p)
     fpx = 0.0
     fpy = 0.0
+    force = -1.0  # |F_P| once known (the unclipped magnitude is reused bit for bit: it is the same hypot)
     limited = 0.0
     if u[L.U_PROBE_FORCE_MODE] > 0.5:
         fpx = u[L.U_PROBE_FX]
@@ -209,12 +210,16 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
                 fpx *= fmax / mag
                 fpy *= fmax / mag
                 limited = 1.0
+            else:
+                force = mag
         dy[L.Y_CLAW_X] = vclx
         dy[L.Y_CLAW_Y] = vcly
     if tau == 0.0:
         # at a physics step's start state (RK4's first stage) and at the recorded end state: the running
         # peak over a control step's physics steps, which its end value alone would miss
-        out[L.O_PEAK_PROBE_FORCE] = max(out[L.O_PEAK_PROBE_FORCE], math.hypot(fpx, fpy))
+        if force < 0.0:
+            force = math.hypot(fpx, fpy)
+        out[L.O_PEAK_PROBE_FORCE] = max(out[L.O_PEAK_PROBE_FORCE], force)
     e1 += fpx
     e2 += fpy
     e3 += rpx * fpy - rpy * fpx
@@ -382,7 +387,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
         out[L.O_PROBE_DY] = y[L.Y_CLAW_Y] - py
         out[L.O_PROBE_X] = px
         out[L.O_PROBE_Y] = py
-        out[L.O_PROBE_FORCE] = math.hypot(fpx, fpy)
+        out[L.O_PROBE_FORCE] = force if force >= 0.0 else math.hypot(fpx, fpy)
         out[L.O_JOINT_FX] = fbx
         out[L.O_JOINT_FY] = fby
         out[L.O_JOINT_MOMENT] = moment
