@@ -38,6 +38,13 @@ does not show. While the aircraft rolls slower than `compliance_speed`, with roo
 probe force over the larger of `compliance_limit` and the sustained force (low-pass, `compliance_filter`)
 plus `compliance_margin`: it yields to transients, not to standing loads.
 
+Shooting filter (baselines/shooting.py, `shooting_*` settings). In the first `shooting_start` s of an
+episode and while the measured probe force exceeds `shooting_force`, the lateral command is checked on the
+plant itself: candidate lateral claw speeds, and the command above, are simulated from the plant's measured
+state over `shooting_horizon` control periods with the wind and deck attitude of now held, and the one of
+least predicted peak probe force (above `shooting_floor`; the command above wins ties) is sent. It is what
+lowers the start transient: the claw moves with the aircraft as the load comes on, then stops it gently.
+
 Supervision. Phases, speed profile, castor and float are the PID baseline's (`baselines.pid`); the MPC sets
 both claw velocities in the moving phases (align, roll, tow) with the castor free. At rest, and with the
 castor locked (the PID then follows the aircraft's own path), the PID's commands go through unchanged.
@@ -61,6 +68,7 @@ from heliman_env.model.geometry import outline_box
 
 from .common import Measurements, build_dataclass, load_config
 from .pid import ALIGN, ROLL, TOW, PIDController, PIDGains
+from .shooting import ShootingFilter
 
 OUTPUTS = ("probe_y", "psi", "y_dot", "psi_dot", "claw_vy", "claw_vx", "probe_fx_h", "probe_fy_h", "claw_x",
            "claw_y", "y")
@@ -113,6 +121,15 @@ class MPCSettings:
     compliance_room: float = 1.0  # m: ... fully with this much outline clearance, not at all with half of it
     compliance_filter: float = 3.0  # s: a sustained lateral force (low-pass, this time constant) ...
     compliance_margin: float = 2e3  # N: ... raises the threshold to itself plus this (only transients give way)
+    # shooting filter (baselines/shooting.py): the lateral command checked on the plant itself
+    shooting: bool = True  # the shooting filter on (false: the QP's command and the compliance loop only)
+    shooting_start: float = 3.0  # s: acts in the first seconds of every episode ...
+    shooting_force: float = 9e3  # N: ... and while the measured probe force exceeds this
+    shooting_horizon: int = 8  # control periods simulated
+    shooting_levels: int = 9  # lateral claw speeds from -max to +max
+    shooting_holds: tuple[int, ...] = (1, 2, 4, 8)  # control periods a candidate holds its speed, then stops
+    shooting_floor: float = 8e3  # N: predicted peaks below this all count alike
+    shooting_offset_weight: float = 20.0  # kN per m of final claw lateral offset from the MPC's own plan
 
 
 def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | None = None) -> MPCSettings:
@@ -120,18 +137,27 @@ def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | Non
     data.update(overrides or {})
     if "speeds" in data:
         data["speeds"] = tuple(float(v) for v in data["speeds"])
+    if "shooting_holds" in data:
+        holds = data["shooting_holds"]
+        if not isinstance(holds, (list, tuple)) or not holds or any(
+                isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in holds):
+            raise ValueError(f"MPC config [mpc]: shooting_holds={holds!r}: a list of positive integers "
+                             "(control periods)")
+        data["shooting_holds"] = tuple(holds)
     s = build_dataclass(MPCSettings, data, "MPC config [mpc]")
     for f in fields(MPCSettings):
         v = getattr(s, f.name)
         if f.name == "speeds":
             if not v or any(not (0.0 < x <= 1.0) for x in v):
                 raise ValueError(f"MPC config [mpc]: speeds={list(v)!r}: positive design speeds, m/s")
-        elif f.name == "moves":
+        elif f.name in ("moves", "shooting_horizon", "shooting_levels"):
             if isinstance(v, bool) or not isinstance(v, int) or v < 2:
-                raise ValueError(f"MPC config [mpc]: moves={v!r}: an integer >= 2")
-        elif f.name == "feedforward":
+                raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: an integer >= 2")
+        elif f.name == "shooting_holds":
+            continue
+        elif f.name in ("feedforward", "shooting"):
             if not isinstance(v, bool):
-                raise ValueError(f"MPC config [mpc]: feedforward={v!r}: true or false")
+                raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: true or false")
         elif isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0:
             raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: a number >= 0")
     if s.block <= 0 or s.cutoff <= 0:
@@ -283,6 +309,11 @@ class MPCController(PIDController):
         self.door_x, self.half_door, self.half_hangar = d.hangar_door_x, d.hangar_door_width / 2, d.hangar_width / 2
         self.force_offset = np.zeros((self.num_envs, 2))
         self.solve_times = []
+        st = self.settings
+        self.shooting = ShootingFilter(
+            core.plant, core.control_period, start=st.shooting_start, force=st.shooting_force,
+            horizon=st.shooting_horizon, levels=st.shooting_levels, holds=st.shooting_holds, floor=st.shooting_floor,
+            offset_weight=st.shooting_offset_weight, clearance_margin=st.clearance_margin) if st.shooting else None
 
     def _setup_state(self, n: int) -> None:
         super()._setup_state(n)
@@ -303,8 +334,9 @@ class MPCController(PIDController):
             timing = {"solves": int(times.size), "solve_time_median_ms": float(np.median(times) * 1e3),
                       "solve_time_p99_ms": float(np.percentile(times, 99) * 1e3),
                       "solve_time_max_ms": float(times.max() * 1e3)}
+        shooting = self.shooting.describe() if getattr(self, "shooting", None) is not None else {}
         return {"config": str(self.mpc_config or "mpc.toml"), "settings": asdict(self.settings), **timing,
-                "supervisor": super().describe()}
+                "shooting": shooting, "supervisor": super().describe()}
 
     # ------------------------------------------------------------------ the MPC
     def _commands(self, m: Measurements, v: np.ndarray, w: np.ndarray, v_ff: np.ndarray, direction: np.ndarray,
@@ -350,6 +382,10 @@ class MPCController(PIDController):
         v_out = np.clip(v_out, -self.geo.vmax_x, self.geo.vmax_x)
         w_out = np.clip(w_out, -self.geo.vmax_y, self.geo.vmax_y)
         self.v_cmd = np.where(use, v_out, self.v_cmd)
+        if self.shooting is not None:
+            # in every phase: the start transient and the peaks of a rolling deck come at rest as well
+            ids = np.flatnonzero(self.shooting.active())
+            w_out[ids] = self.shooting(ids, v_out[ids], w_out[ids])
         return v_out, w_out
 
     def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:

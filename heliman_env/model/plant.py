@@ -352,6 +352,36 @@ class Plant:
                              self.params[ids].copy(), self.inputs[ids].copy(), self.outputs[ids].copy(),
                              self.readout[ids].copy())
 
+    def held_snapshot(self, env_ids: EnvIds = None) -> PlantSnapshot:
+        """A snapshot of some envs as a planning model: their state, on the nominal aircraft and deck this
+        plant was built with (no randomised parameter), with the disturbances of now held: the true wind
+        of now (the readout's apparent wind turned to the deck frame, plus the ship's velocity) as a steady
+        wind without gusts, and the deck roll and pitch of now as a fixed tilt (one sinusoid of zero
+        frequency at its crest). Restored into another plant (`restore`), it predicts without reading
+        anything of the disturbances' future (a controller's model, baselines/shooting.py)."""
+        snap = self.snapshot(env_ids)
+        r = snap.readout
+        heading = snap.state[:, L.Y_PSI]
+        c, s = np.cos(heading), np.sin(heading)
+        wind_x = c * r[:, L.R_WIND_X_H] - s * r[:, L.R_WIND_Y_H]  # apparent wind, deck frame
+        wind_y = s * r[:, L.R_WIND_X_H] + c * r[:, L.R_WIND_Y_H]
+        motion = snap.params[:, L.P_DECK_MOTION].copy()
+        row, tires = aircraft_parameter_row(self.aircraft, self.deck)
+        snap.params[:] = row
+        snap.tire_props[:] = tires
+        snap.inputs[:, L.U_WIND_X] = wind_x + row[L.P_SHIP_VX]
+        snap.inputs[:, L.U_WIND_Y] = wind_y + row[L.P_SHIP_VY]
+        snap.inputs[:, L.U_GUSTS] = 0.0
+        snap.params[:, L.P_DECK_MOTION] = motion
+        for column, amplitude, frequency, phase in ((L.R_ROLL, L.P_ROLL_A0, L.P_ROLL_W0, L.P_ROLL_P0),
+                                                    (L.R_PITCH, L.P_PITCH_A0, L.P_PITCH_W0, L.P_PITCH_P0)):
+            for first in (amplitude, frequency, phase):
+                snap.params[:, first : first + 3] = 0.0
+            now = r[:, column]
+            snap.params[:, amplitude] = np.abs(now)
+            snap.params[:, phase] = np.where(now < 0, -0.5 * math.pi, 0.5 * math.pi)
+        return snap
+
     def restore(self, snap: PlantSnapshot, env_ids: EnvIds = None) -> None:
         """Restore a snapshot into its own envs, or into `env_ids` (same count)."""
         ids = snap.env_ids if env_ids is None else self._ids(env_ids)
