@@ -1,7 +1,7 @@
 """The benchmark leaderboard: every controller on every task and suite condition, written to
 docs/benchmarks.md with plots in docs/img/.
 
-    python benchmarks/leaderboard.py                       # run everything (about 15 minutes on 2 cores)
+    python benchmarks/leaderboard.py                       # run everything (about 20 minutes on 2 cores)
     python benchmarks/leaderboard.py --from-json           # regenerate the page from the stored results
     python benchmarks/leaderboard.py --controllers pid --tasks traverse --suites calm --episodes 20
     python benchmarks/leaderboard.py --ray                 # the same campaign on a local Ray instance
