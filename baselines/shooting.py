@@ -4,17 +4,17 @@ The linear tow model of the MPC (baselines/mpc.py) does not show what makes the 
 suites: the aircraft starting at rest under a wind and deck load applied at t = 0, taking up the probe's
 clearance and striking its stiff range (docs/control.md), and the probe loads of a rolling deck. This filter
 simulates them. For the envs it acts on, it copies the plant's state (`Plant.held_snapshot`) into a
-planning plant of the nominal aircraft and deck, once per candidate, holds the measured disturbances over the horizon
-(the wind now, gusts frozen; the deck's roll and pitch now, as a fixed tilt: nothing of their future is
-read), and steps every candidate with the plant's own RK4 kernel for `horizon` control periods. Candidate 0
-holds the MPC's own lateral command; each other one holds a lateral claw speed (`levels` speeds from the
-RSD's -max to +max) for `holds[k]` periods, then stops the claw. The fore-aft command is the MPC's, held.
-Cost: the largest probe force over the horizon's physics steps, counted from `floor` up (below it every
-candidate is as good), plus `offset_weight` per metre of the candidate's final claw lateral position away
-from candidate 0's, so that the MPC's command stands unless another one lowers the predicted peak, plus a
-penalty far above any force saving for each metre the folded outline comes inside `clearance_margin` of
-the deck edges, door posts and hangar walls at the end of any period. The
-first period of the cheapest candidate is sent (receding horizon).
+planning plant of the nominal aircraft and deck, once per candidate, holds the measured disturbances over
+the horizon (the wind now, gusts frozen; the deck's roll and pitch now, as a fixed tilt: nothing of their
+future is read), and steps every candidate with the plant's own RK4 kernel for `horizon` control periods.
+Candidate 0 holds the MPC's own lateral command; each other one holds a lateral claw speed (`levels` speeds
+from the RSD's -max to +max) for `holds[k]` periods, then stops the claw. The fore-aft command is the
+MPC's, held. Cost: the largest probe force over the horizon's physics steps, counted from `floor` up (below
+it every candidate is as good), plus `offset_weight` per metre of the candidate's final claw lateral
+position away from candidate 0's, so that the MPC's command stands unless another one lowers the predicted
+peak, plus a penalty far above any force saving for each metre the folded outline comes inside
+`clearance_margin` of the deck edges, door posts and hangar walls at the end of any period. The first
+period of the cheapest candidate is sent (receding horizon).
 
 It acts in the first `start` s of every episode and whenever the measured probe force exceeds `force`.
 All envs that need it are simulated in one batched call per period (no Python per candidate)."""
