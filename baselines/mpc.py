@@ -46,8 +46,10 @@ least predicted peak probe force (above `shooting_floor`; the command above wins
 lowers the start transient: the claw moves with the aircraft as the load comes on, then stops it gently.
 
 Supervision. Phases, speed profile, castor and float are the PID baseline's (`baselines.pid`); the MPC sets
-both claw velocities in the moving phases (align, roll, tow) with the castor free. At rest, and with the
-castor locked (the PID then follows the aircraft's own path), the PID's commands go through unchanged.
+both claw velocities in the moving phases of `phases` (default: the aft tow and the tow) with the castor
+free, and the shooting filter also acts at rest. In the phases not listed (default: the straighten roll-out,
+which starts with the castor swung far from the models' trailing trim), and with the castor locked (the PID
+then follows the aircraft's own path), the PID's commands go through unchanged.
 """
 
 from __future__ import annotations
@@ -67,7 +69,7 @@ from heliman_env.model.deck_motion import gravity_in_deck_frame
 from heliman_env.model.geometry import outline_box
 
 from .common import Measurements, build_dataclass, load_config
-from .pid import ALIGN, ROLL, TOW, PIDController, PIDGains
+from .pid import ALIGN, PHASE_NAMES, ROLL, TOW, PIDController, PIDGains
 from .shooting import ShootingFilter
 
 OUTPUTS = ("probe_y", "psi", "y_dot", "psi_dot", "claw_vy", "claw_vx", "probe_fx_h", "probe_fy_h", "claw_x",
@@ -115,6 +117,10 @@ class MPCSettings:
     slack_quadratic: float = 1e4  # penalty on the square of each slack (kN, m or m/s)
     slack_linear: float = 1e3  # penalty on each slack
     feedforward: bool = False  # the measured drag and deck gravity enter the prediction
+    # supervisor phases (baselines/pid.py) in which the MPC acts (QP, compliance loop, shooting filter); in the
+    # others the supervisor's PID commands are sent. Not the roll-out: it starts with the castor swung far
+    # from the trailing trim of the linear models (docs/control.md)
+    phases: tuple[str, ...] = ("align", "tow", "stop", "hold")
     compliance: float = 3e-5  # m/s per N: lateral claw velocity given way per N of lateral probe force over the limit
     compliance_limit: float = 8e3  # N: lateral probe force above which the claw gives way
     compliance_speed: float = 0.1  # m/s: ... while the aircraft rolls slower than this (the tires barely roll)
@@ -137,6 +143,11 @@ def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | Non
     data.update(overrides or {})
     if "speeds" in data:
         data["speeds"] = tuple(float(v) for v in data["speeds"])
+    if "phases" in data:
+        ph = data["phases"]
+        if not isinstance(ph, (list, tuple)) or any(not isinstance(x, str) or x not in PHASE_NAMES for x in ph):
+            raise ValueError(f"MPC config [mpc]: phases={ph!r}: a list of supervisor phases from {list(PHASE_NAMES)}")
+        data["phases"] = tuple(dict.fromkeys(ph))
     if "shooting_holds" in data:
         holds = data["shooting_holds"]
         if not isinstance(holds, (list, tuple)) or not holds or any(
@@ -153,7 +164,7 @@ def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | Non
         elif f.name in ("moves", "shooting_horizon", "shooting_levels"):
             if isinstance(v, bool) or not isinstance(v, int) or v < 2:
                 raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: an integer >= 2")
-        elif f.name == "shooting_holds":
+        elif f.name in ("shooting_holds", "phases"):
             continue
         elif f.name in ("feedforward", "shooting"):
             if not isinstance(v, bool):
@@ -290,6 +301,7 @@ class MPCController(PIDController):
         self.mpc_config = config
         self.supervisor_tables = load_config(config, "mpc").get("supervisor", {})
         self.settings = load_mpc_settings(config, settings)
+        self.phase_ids = np.array([PHASE_NAMES.index(name) for name in self.settings.phases], dtype=int)
         self.solve_times: list[float] = []
         self.qp = _quadprog()
 
@@ -345,7 +357,8 @@ class MPCController(PIDController):
         moving = (ph == ALIGN) | (ph == ROLL) | (ph == TOW)
         side = np.where(ph == ALIGN, -1.0, np.where(ph == ROLL, 1.0, np.sign(np.where(np.abs(v) > 1e-3, v,
                                                                                       m.x_to_goal))))
-        use = moving & ~m.locked & (side != 0)
+        own = np.isin(ph, self.phase_ids)  # the phases the MPC acts in; the others keep the PID's commands
+        use = moving & ~m.locked & (side != 0) & own
         p = self.plant
         force_h = p.probe_force_helicopter
         claw_v = p.claw_velocity
@@ -384,9 +397,9 @@ class MPCController(PIDController):
         self.v_cmd = np.where(use, v_out, self.v_cmd)
         if self.shooting is not None:
             # in every phase: the start transient and the peaks of a rolling deck come at rest as well
-            ids = np.flatnonzero(self.shooting.active())
+            ids = np.flatnonzero(self.shooting.active() & own)
             w_out[ids] = self.shooting(ids, v_out[ids], w_out[ids])
-        return v_out, w_out
+        return np.where(own, v_out, v), np.where(own, w_out, w)
 
     def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:
         """Per env the drag of the current relative air (N, helicopter frame, model.aero) and the deck's

@@ -15,6 +15,7 @@ import gymnasium as gym
 
 import heliman_env  # noqa: F401
 from baselines.mpc import O_FY, MPCController, MPCSettings, TowModel, _zoh, load_mpc_settings
+from baselines.pid import ALIGN, ROLL
 from heliman_env.bench import run_bench
 from heliman_env.model import load_aircraft, load_deck
 
@@ -93,6 +94,10 @@ def test_mpc_settings_errors():
         load_mpc_settings(None, {"force_limit": -1})
     with pytest.raises(ValueError, match="feedforward='yes'"):
         load_mpc_settings(None, {"feedforward": "yes"})
+    with pytest.raises(ValueError, match=r"phases=\['rol'\]: a list of supervisor phases from \['align', 'roll'"):
+        load_mpc_settings(None, {"phases": ["rol"]})
+    with pytest.raises(ValueError, match="phases='tow'"):
+        load_mpc_settings(None, {"phases": "tow"})
     assert O_FY > 0
 
 
@@ -101,3 +106,33 @@ def test_mpc_traverses_and_reports_its_solve_times():
     assert all(e["success"] for e in r.episodes)
     s = r.summary["controller_settings"]
     assert s["solves"] > 200 and 0 < s["solve_time_median_ms"] <= s["solve_time_max_ms"]
+
+
+def test_mpc_outside_its_phases_sends_the_pids_commands():
+    """With no phase of its own the MPC is the PID, episode for episode (the PID is a separate code path);
+    by default it solves no QP in the straighten roll-out and does in the aft tow before it."""
+    kw = {"record_traces": False, "episodes": 2}
+    pid = run_bench("pid", "straighten", "sea_state", **kw).episodes
+    bare = run_bench("mpc", "straighten", "sea_state", options={"settings": {"phases": []}}, **kw).episodes
+    assert bare == pid
+    spec_env = gym.make_vec("HeliMan/Straighten-v1", num_envs=1, vectorization_mode="vector_entry_point")
+    c = MPCController()
+    c.setup(spec_env)
+    obs, info = spec_env.reset(seed=3)
+    c.reset(np.ones(1, dtype=bool))
+    solved = {ALIGN: 0, ROLL: 0}
+    steps = {ALIGN: 0, ROLL: 0}
+    for _ in range(200):
+        before = len(c.solve_times)
+        action = c(obs, info)
+        phase = int(c.phase[0])
+        if phase in solved:
+            steps[phase] += 1
+            solved[phase] += len(c.solve_times) - before
+        obs, _r, terminated, truncated, info = spec_env.step(action)
+        if terminated[0] or truncated[0]:
+            break
+    spec_env.close()
+    assert steps[ALIGN] > 5 and steps[ROLL] > 5
+    assert solved[ALIGN] > 0 and solved[ROLL] == 0
+
