@@ -325,7 +325,9 @@ class MPCController(PIDController):
         self.shooting = ShootingFilter(
             core.plant, core.control_period, start=st.shooting_start, force=st.shooting_force,
             horizon=st.shooting_horizon, levels=st.shooting_levels, holds=st.shooting_holds, floor=st.shooting_floor,
-            offset_weight=st.shooting_offset_weight, clearance_margin=st.clearance_margin) if st.shooting else None
+            offset_weight=st.shooting_offset_weight, clearance_margin=st.clearance_margin,
+            delay_steps=core.delay.steps if core.delay is not None else 0) if st.shooting else None
+        self.core = core
 
     def _setup_state(self, n: int) -> None:
         super()._setup_state(n)
@@ -398,8 +400,19 @@ class MPCController(PIDController):
         if self.shooting is not None:
             # in every phase: the start transient and the peaks of a rolling deck come at rest as well
             ids = np.flatnonzero(self.shooting.active() & own)
-            w_out[ids] = self.shooting(ids, v_out[ids], w_out[ids])
+            w_out[ids] = self.shooting(ids, v_out[ids], w_out[ids], self.v_target[ids],
+                                       self.gains.acceleration * dt, self._in_flight(ids))
         return np.where(own, v_out, v), np.where(own, w_out, w)
+
+    def _in_flight(self, ids: np.ndarray) -> np.ndarray | None:
+        """With an actuation delay of whole control periods, the claw velocities (m/s) already given that take
+        effect in the coming periods, soonest first (n, whole, 2); None without one."""
+        delay = self.core.delay
+        if delay is None or delay.whole == 0:
+            return None
+        # queue[k] was given k periods ago; in the coming period queue[whole - 1] takes effect
+        given = delay.queue[delay.whole - 1 :: -1, ids, :2]
+        return np.transpose(given, (1, 0, 2)) * self.core.speed_limit[ids, None, :2]
 
     def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:
         """Per env the drag of the current relative air (N, helicopter frame, model.aero) and the deck's

@@ -259,6 +259,7 @@ class PIDController(BaselineController):
             v = np.where(ph == ROLL, np.minimum(v, np.maximum(v_tow, 0.0)), v)  # never roll past the goal
         v = self._speed_limits(m, v)
         v = np.where((ph == STOP) | (ph == HOLD), 0.0, v)
+        self.v_target = v  # the profile's speed, which the ramp below approaches (read by the MPC's filter)
         dv = g.acceleration * geo.control_period
         v = np.clip(v, self.v_cmd - dv, self.v_cmd + dv)
         self.v_cmd = v

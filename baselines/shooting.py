@@ -8,15 +8,19 @@ planning plant of the nominal aircraft and deck, once per candidate, holds the m
 the horizon (the wind now, gusts frozen; the deck's roll and pitch now, as a fixed tilt: nothing of their
 future is read), and steps every candidate with the plant's own RK4 kernel for `horizon` control periods.
 Candidate 0 holds the MPC's own lateral command; each other one holds a lateral claw speed (`levels` speeds
-from the RSD's -max to +max) for `holds[k]` periods, then stops the claw. The fore-aft command is the
-MPC's, held. Cost: the largest probe force over the horizon's physics steps, counted from `floor` up (below
-it every candidate is as good), plus `offset_weight` per metre of the candidate's final claw lateral
+from the RSD's -max to +max) for `holds[k]` periods, then stops the claw. The fore-aft command starts at
+the MPC's and goes on by the supervisor's ramp towards its profile speed: what the supervisor will ask for
+(a take-up from rest sets the aircraft oscillating on the probe, which a held command does not show). Cost:
+the largest probe force over the horizon's physics steps, counted from `floor` up (below it every
+candidate is as good), plus `offset_weight` per metre of the candidate's final claw lateral
 position away from candidate 0's, so that the MPC's command stands unless another one lowers the predicted
 peak, plus a penalty far above any force saving for each metre the folded outline comes inside
 `clearance_margin` of the deck edges, door posts and hangar walls at the end of any period. The first
 period of the cheapest candidate is sent (receding horizon).
 
-It acts in the first `start` s of every episode and whenever the measured probe force exceeds `force`.
+With an actuation delay (an env option), the rollouts apply each command as late as the env does, the
+commands already in flight first. It acts in the first `start` s of every episode and whenever the measured
+probe force exceeds `force`.
 All envs that need it are simulated in one batched call per period (no Python per candidate)."""
 
 from __future__ import annotations
@@ -38,9 +42,12 @@ class ShootingFilter:
 
     def __init__(self, plant: Plant, control_period: float, *, start: float, force: float, horizon: int,
                  levels: int, holds: tuple[int, ...], floor: float, offset_weight: float,
-                 clearance_margin: float) -> None:
+                 clearance_margin: float, delay_steps: int = 0) -> None:
         self.plant = plant
         self.substeps = max(1, round(control_period / plant.dt))
+        # an actuation delay: a command takes effect `delay_split` physics steps into the period `delay_whole`
+        # periods after it is given (heliman_env/envs/disturbances.py); the rollouts apply them so
+        self.delay_whole, self.delay_split = divmod(int(delay_steps), self.substeps)
         self.start, self.force, self.horizon = float(start), float(force), int(horizon)
         self.floor, self.offset_weight = float(floor), float(offset_weight)
         self.clearance_margin = float(clearance_margin)
@@ -64,8 +71,12 @@ class ShootingFilter:
         force = np.hypot(p.probe_force[:, 0], p.probe_force[:, 1])
         return (p.time < self.start - 1e-9) | (force > self.force)
 
-    def __call__(self, ids: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
-        """The lateral claw command (m/s) of envs `ids`, given the MPC's commands vx, vy for them."""
+    def __call__(self, ids: np.ndarray, vx: np.ndarray, vy: np.ndarray, vx_target: np.ndarray | None = None,
+                 ramp: float = 0.0, in_flight: np.ndarray | None = None) -> np.ndarray:
+        """The lateral claw command (m/s) of envs `ids`, given the MPC's commands vx, vy for them. The fore-aft
+        command of the rollouts goes on from vx towards `vx_target` by `ramp` m/s per period (the supervisor's
+        ramp); without a target it is held. With an actuation delay of whole periods, `in_flight` (n, whole, 2)
+        are the claw velocities (m/s) already given that take effect in the coming periods, soonest first."""
         if not ids.size:
             return vy
         t0 = time.perf_counter()
@@ -79,12 +90,21 @@ class ShootingFilter:
         q.restore(snap.tiled(n), env_ids=np.arange(n))  # row c * n_env + j: candidate c of env j
         peak = np.zeros(n)
         room = np.full(n, np.inf)
-        vx_all = np.tile(vx, n_cand)
+        gap = np.zeros_like(vx) if vx_target is None else vx_target - vx
         vy_nominal = np.tile(vy, n_cand)
         for k in range(self.horizon):
-            col = np.repeat(self.candidates[:, k], n_env)
-            q.set_rsd_velocity(vx_all, np.where(np.isnan(col), vy_nominal, col))
-            q.step(self.substeps)
+            j = k - self.delay_whole  # the candidate's period that takes effect in period k
+            if j < 0:
+                vx_k, vy_k = np.tile(in_flight[:, k, 0], n_cand), np.tile(in_flight[:, k, 1], n_cand)
+            else:
+                col = np.repeat(self.candidates[:, j], n_env)
+                vx_k = np.tile(vx + np.clip(gap, -j * ramp, j * ramp), n_cand)
+                vy_k = np.where(np.isnan(col), vy_nominal, col)
+            if self.delay_split:
+                q.step(self.delay_split)  # the command due in the last period is still in force
+                np.maximum(peak, q.readout[:, R.PEAK_PROBE_FORCE], out=peak)
+            q.set_rsd_velocity(vx_k, vy_k)
+            q.step(self.substeps - self.delay_split)
             np.maximum(peak, q.readout[:, R.PEAK_PROBE_FORCE], out=peak)
             np.minimum(room, q.clearance, out=room)
         y_end = q.claw_position[:, 1].reshape(n_cand, n_env)

@@ -80,6 +80,40 @@ def test_filter_leaves_the_plant_untouched_and_the_command_standing_when_calm():
     env.close()
 
 
+def test_rollouts_continue_the_supervisors_fore_aft_ramp():
+    """The candidates' fore-aft command starts at the MPC's and steps towards the supervisor's target speed by
+    the ramp each period: 0.05 m/s now, towards 0.25 m/s at 0.05 m/s per period, is 0.05 + 3 x 0.05 = 0.2 m/s
+    in the 4th period (the RSD reaches each step within the period: 0.05 m/s at 0.25 m/s^2 takes 0.2 s)."""
+    env, *_ = _env("traverse", "calm")
+    plant = env.unwrapped.core.plant
+    f = _filter(plant)
+    f(np.array([0]), np.array([0.05]), np.array([0.0]), np.array([0.25]), 0.05)
+    np.testing.assert_allclose(f._planner.claw_velocity[:, 0], 0.2, atol=1e-9)
+    f(np.array([0]), np.array([0.05]), np.array([0.0]))  # no target: held
+    np.testing.assert_allclose(f._planner.claw_velocity[:, 0], 0.05, atol=1e-9)
+    env.close()
+
+
+def test_rollouts_apply_the_actuation_delay():
+    """From rest with nothing in flight, a fore-aft command vx that takes effect d s late moves the claw
+    vx * d less by the horizon's end (the RSD then runs the same acceleration and cruise, only later); with a
+    delay of a whole period and more, the commands in flight take effect first."""
+    env, *_ = _env("traverse", "calm")
+    plant = env.unwrapped.core.plant
+    vx, x0 = 0.05, float(plant.claw_position[0, 0])
+    moved = {}
+    for d_steps in (0, 20, 70):  # 0, 0.2 and 0.7 s at the 0.01 s physics step
+        f = _filter(plant, delay_steps=d_steps)
+        whole = d_steps // 50
+        flight = np.zeros((1, whole, 2)) if whole else None
+        f(np.array([0]), np.array([vx]), np.array([0.0]), in_flight=flight)
+        moved[d_steps] = float(f._planner.claw_position[0, 0]) - x0
+    dt = plant.dt
+    assert moved[0] - moved[20] == pytest.approx(vx * 20 * dt, abs=1e-6)
+    assert moved[0] - moved[70] == pytest.approx(vx * 70 * dt, abs=1e-6)
+    env.close()
+
+
 def test_filter_lowers_the_windy_start_peak():
     """Straighten/windy scenario 68 (suite v2): the MPC alone reaches about 19 kN in the first seconds."""
     peaks = {}
