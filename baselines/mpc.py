@@ -410,9 +410,7 @@ class MPCController(PIDController):
         delay = self.core.delay
         if delay is None or delay.whole == 0:
             return None
-        # queue[k] was given k periods ago; in the coming period queue[whole - 1] takes effect
-        given = delay.queue[delay.whole - 1 :: -1, ids, :2]
-        return np.transpose(given, (1, 0, 2)) * self.core.speed_limit[ids, None, :2]
+        return delay.pending(ids)[:, :, :2] * self.core.speed_limit[ids, None, :2]  # actions are fractions
 
     def _disturbances(self) -> tuple[np.ndarray, np.ndarray]:
         """Per env the drag of the current relative air (N, helicopter frame, model.aero) and the deck's

@@ -114,6 +114,12 @@ class ActuationDelay:
         """No command pending for freshly reset envs: their RSD holds still until their first one arrives."""
         self.queue[:, env_ids] = 0.0
 
+    def pending(self, env_ids: np.ndarray) -> np.ndarray:
+        """The actions given but not yet due, in the order they take effect (the first in the coming period,
+        `split` steps into it): shape (len(env_ids), whole, action_dim)."""
+        return np.transpose(self.queue[self.whole - 1 :: -1, env_ids], (1, 0, 2)) if self.whole else (
+            np.zeros((len(env_ids), 0, self.queue.shape[2])))
+
     def step(self, core: Any, actions: np.ndarray) -> None:
         """One control period of `core` with `actions` given now."""
         self.queue = np.roll(self.queue, 1, axis=0)

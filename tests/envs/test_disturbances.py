@@ -139,3 +139,29 @@ def test_episode_cost_is_the_control_period_sum_of_the_step_costs():
     assert done.all() and total.min() > 1.0
     np.testing.assert_allclose(info["final_info"]["episode_cost"], total, rtol=1e-12)
     assert np.all(info["episode_cost"] == 0.0)  # the new episodes start at zero
+
+
+def test_pending_actions_are_the_ones_the_next_periods_apply():
+    """With a 1.2 s delay at 0.5 s (2 whole periods and 20 steps), the action given 2 periods before a period
+    takes effect in it; the two given since are pending, the older first, and are applied next in that order."""
+    from heliman_env.envs.disturbances import ActuationDelay
+
+    class Core:  # records what the delay applies
+        def __init__(self):
+            self.applied = []
+            self.plant = type("P", (), {"step": lambda _self, n: None, "readout": np.zeros((1, 64))})()
+
+        def apply_actions(self, a):
+            self.applied.append(float(a[0, 0]))
+
+    delay, core = ActuationDelay(120, 50, 1, 4), Core()
+    for v in (0.1, 0.2, 0.3):
+        delay.step(core, np.full((1, 4), v))
+    assert core.applied == [0.0, 0.0, 0.1]  # nothing pending at the start: the RSD holds still
+    pending = delay.pending(np.array([0]))
+    assert pending.shape == (1, 2, 4)
+    np.testing.assert_array_equal(pending[0, :, 0], [0.2, 0.3])
+    for v in (0.4, 0.5):
+        delay.step(core, np.full((1, 4), v))
+    assert core.applied[-2:] == [0.2, 0.3]
+    assert ActuationDelay(20, 50, 1, 4).pending(np.array([0])).shape == (1, 0, 4)
