@@ -354,6 +354,46 @@ def test_backing_with_free_castor_is_directionally_stable(aircraft, deck):
     assert rate == pytest.approx(-0.25 / (X_MAIN - X_PROBE), rel=0.10)
 
 
+def backed_under_side_load(aircraft, deck, wind_y: float) -> float:
+    """Lateral probe force (helicopter frame, N) after backing 60 s at 0.25 m/s, castor free and trailing,
+    in a steady side wind `wind_y` (m/s) on `deck`: backing is directionally stable, so it settles."""
+    plant = Plant(aircraft, deck, num_envs=1)
+    plant.reset(x=15.0, castor_angle=math.pi)
+    plant.set_wind(0.0, wind_y)
+    plant.set_rsd_velocity(-0.25, 0.0)
+    plant.step(6000)
+    assert abs(plant.q[0, 2]) < 0.01  # still on its track: the moment arms are the body's
+    return float(plant.readout[0, L.R_PROBE_FY_H])
+
+
+AREA_Y, X_CP_Y, CM_HEIGHT = 30.0, -1.0, 1.6  # lateral C_D A m^2, its centre of pressure, c.m. height m
+
+
+def test_free_castor_probe_carries_the_side_drag_by_the_main_axle_lever(aircraft, deck):
+    """A rolling free castor carries no side load and the rolling main tires hold the main axle laterally, so
+    the probe alone balances the moment about the main axle: F_p = (x_m - x_cp) / (x_m - x_p) D_y =
+    2.50 / 1.40 x 0.5 rho w^2 A_y = 1.786 x 1837.5 N = 3281 N for a 10 m/s side wind: more than the whole
+    drag (the main tires push the other way). This is the floor of benchmarks/free_castor_floor.py."""
+    drag = 0.5 * RHO * 10.0**2 * AREA_Y
+    expected = -(X_MAIN - X_CP_Y) / (X_MAIN - X_PROBE) * drag
+    assert backed_under_side_load(aircraft, deck, 10.0) == pytest.approx(expected, rel=0.01)
+
+
+def test_free_castor_probe_carries_the_deck_roll_by_the_main_axle_lever(aircraft, deck):
+    """The same balance for the weight's side component on a deck rolled a steady 3 deg: the helicopter's at
+    the c.m., x_m / (x_m - x_p) = 1.071 of it; half the castor's at the pivot (its c.m. halfway from the
+    pivot to its tires), (x_m - x_B) / (x_m - x_p) = 3.45 of that; and the yaw moment of the rolling
+    resistances, mu_rr times the roll moment m g sin(phi) h, which the load transfer across the main track
+    makes (the castor swivels its own away), over the probe's arm: 4918 + 53 + 131 = 5102 N."""
+    phi = math.radians(3.0)
+    rolled = deck.replace(deck_motion=True, roll_amplitude=(phi,), roll_frequency=(0.0,), roll_phase=(math.pi / 2,))
+    side = G * math.sin(phi)
+    arm = X_MAIN - X_PROBE
+    expected = (X_MAIN / arm * M_HELI * side + 0.5 * (X_MAIN - X_PIVOT) / arm * M_CASTOR * side
+                + MU_RR * M_HELI * side * CM_HEIGHT / arm)
+    assert abs(backed_under_side_load(aircraft, rolled, 0.0)) == pytest.approx(expected, rel=0.01)
+
+
 # ======================================================================================= 4. castor lock
 def test_locked_castor_holds_exactly_under_side_load(aircraft, deck):
     plant = Plant(aircraft, deck, num_envs=1)
