@@ -138,41 +138,52 @@ class MPCSettings:
     shooting_offset_weight: float = 20.0  # kN per m of final claw lateral offset from the MPC's own plan
 
 
-def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | None = None) -> MPCSettings:
+def mpc_task_tables(config: str | Path | None) -> list[str]:
+    """The tasks with an [mpc.<task>] table in the MPC config."""
+    return [k for k, v in load_config(config, "mpc").get("mpc", {}).items() if isinstance(v, dict)]
+
+
+def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | None = None,
+                      task: str | None = None) -> MPCSettings:
+    """The settings of the MPC config's [mpc] table, updated by its [mpc.<task>] table for `task` (if any),
+    then by `overrides`."""
     data = dict(load_config(config, "mpc").get("mpc", {}))
+    task_tables = {k: data.pop(k) for k in list(data) if isinstance(data[k], dict)}
+    where = f"MPC config [mpc.{task}]" if task in task_tables else "MPC config [mpc]"
+    data.update(task_tables.get(task, {}) if task else {})
     data.update(overrides or {})
     if "speeds" in data:
         data["speeds"] = tuple(float(v) for v in data["speeds"])
     if "phases" in data:
         ph = data["phases"]
         if not isinstance(ph, (list, tuple)) or any(not isinstance(x, str) or x not in PHASE_NAMES for x in ph):
-            raise ValueError(f"MPC config [mpc]: phases={ph!r}: a list of supervisor phases from {list(PHASE_NAMES)}")
+            raise ValueError(f"{where}: phases={ph!r}: a list of supervisor phases from {list(PHASE_NAMES)}")
         data["phases"] = tuple(dict.fromkeys(ph))
     if "shooting_holds" in data:
         holds = data["shooting_holds"]
         if not isinstance(holds, (list, tuple)) or not holds or any(
                 isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in holds):
-            raise ValueError(f"MPC config [mpc]: shooting_holds={holds!r}: a list of positive integers "
+            raise ValueError(f"{where}: shooting_holds={holds!r}: a list of positive integers "
                              "(control periods)")
         data["shooting_holds"] = tuple(holds)
-    s = build_dataclass(MPCSettings, data, "MPC config [mpc]")
+    s = build_dataclass(MPCSettings, data, where)
     for f in fields(MPCSettings):
         v = getattr(s, f.name)
         if f.name == "speeds":
             if not v or any(not (0.0 < x <= 1.0) for x in v):
-                raise ValueError(f"MPC config [mpc]: speeds={list(v)!r}: positive design speeds, m/s")
+                raise ValueError(f"{where}: speeds={list(v)!r}: positive design speeds, m/s")
         elif f.name in ("moves", "shooting_horizon", "shooting_levels"):
             if isinstance(v, bool) or not isinstance(v, int) or v < 2:
-                raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: an integer >= 2")
+                raise ValueError(f"{where}: {f.name}={v!r}: an integer >= 2")
         elif f.name in ("shooting_holds", "phases"):
             continue
         elif f.name in ("feedforward", "shooting"):
             if not isinstance(v, bool):
-                raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: true or false")
+                raise ValueError(f"{where}: {f.name}={v!r}: true or false")
         elif isinstance(v, bool) or not isinstance(v, (int, float)) or v < 0:
-            raise ValueError(f"MPC config [mpc]: {f.name}={v!r}: a number >= 0")
+            raise ValueError(f"{where}: {f.name}={v!r}: a number >= 0")
     if s.block <= 0 or s.cutoff <= 0:
-        raise ValueError(f"MPC config [mpc]: block={s.block}, cutoff={s.cutoff}: must be positive")
+        raise ValueError(f"{where}: block={s.block}, cutoff={s.cutoff}: must be positive")
     return s
 
 
@@ -289,7 +300,8 @@ class TowModel:
 class MPCController(PIDController):
     """Constraint-aware MPC of both claw velocities under the PID baseline's supervision (module docstring).
 
-    Options: `config` (MPC TOML, default baselines/configs/mpc.toml), `pid_config` (the supervisory gains,
+    Options: `config` (MPC TOML, default baselines/configs/mpc.toml: [mpc], updated by [mpc.<task>] for the
+    env's task), `pid_config` (the supervisory gains,
     default pid.toml; the MPC file's [supervisor.<task>] tables override them), `settings` (dict overriding
     MPCSettings), `supervisor` (dict overriding the supervisory gains)."""
 
@@ -300,7 +312,10 @@ class MPCController(PIDController):
         super().__init__(config=pid_config, gains=supervisor)
         self.mpc_config = config
         self.supervisor_tables = load_config(config, "mpc").get("supervisor", {})
-        self.settings = load_mpc_settings(config, settings)
+        self.setting_overrides = dict(settings or {})
+        self.settings = load_mpc_settings(config, settings)  # set up again with the task's table
+        for task in mpc_task_tables(config):  # fail early on a bad value in any of them
+            load_mpc_settings(config, settings, task)
         self.phase_ids = np.array([PHASE_NAMES.index(name) for name in self.settings.phases], dtype=int)
         self.solve_times: list[float] = []
         self.qp = _quadprog()
@@ -311,6 +326,8 @@ class MPCController(PIDController):
         if table:
             build_dataclass(PIDGains, table, f"MPC config [supervisor.{self.geo.task}]")
             self.gains = replace(self.gains, **table)
+        self.settings = load_mpc_settings(self.mpc_config, self.setting_overrides, self.geo.task)
+        self.phase_ids = np.array([PHASE_NAMES.index(name) for name in self.settings.phases], dtype=int)
         core = env.unwrapped.core
         self.plant = core.plant
         self.aircraft, self.deck = core.aircraft, core.deck

@@ -136,3 +136,24 @@ def test_mpc_outside_its_phases_sends_the_pids_commands():
     assert steps[ALIGN] > 5 and steps[ROLL] > 5
     assert solved[ALIGN] > 0 and solved[ROLL] == 0
 
+
+
+def test_mpc_task_tables_override_the_mpc_table(tmp_path):
+    """[mpc.<task>] updates [mpc] for that task only; the `settings` option updates both; a bad value in a
+    task table is refused when the controller is made, naming the table."""
+    config = tmp_path / "mpc.toml"
+    config.write_text("[mpc]\nshooting_offset_weight = 20.0\nmoves = 12\n\n[mpc.stow]\nshooting_offset_weight = 7.0\n")
+    assert load_mpc_settings(config, task="stow").shooting_offset_weight == 7.0
+    assert load_mpc_settings(config, task="stow").moves == 12
+    assert load_mpc_settings(config, task="traverse").shooting_offset_weight == 20.0
+    assert load_mpc_settings(config).shooting_offset_weight == 20.0
+    assert load_mpc_settings(config, {"shooting_offset_weight": 3.0}, task="stow").shooting_offset_weight == 3.0
+    env = gym.make_vec("HeliMan/Stow-v1", num_envs=1, vectorization_mode="vector_entry_point")
+    c = MPCController(config=config)
+    c.setup(env)
+    env.close()
+    assert c.settings.shooting_offset_weight == 7.0 and c.shooting.offset_weight == 7.0
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[mpc]\n\n[mpc.stow]\nshooting_floor = -1\n")
+    with pytest.raises(ValueError, match=r"MPC config \[mpc.stow\]: shooting_floor=-1"):
+        MPCController(config=bad)
