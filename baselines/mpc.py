@@ -138,17 +138,22 @@ class MPCSettings:
     shooting_offset_weight: float = 20.0  # kN per m of final claw lateral offset from the MPC's own plan
 
 
+def _split_task_tables(table: dict[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """An [mpc] table's settings, and its [mpc.<task>] sub-tables by task."""
+    return ({k: v for k, v in table.items() if not isinstance(v, dict)},
+            {k: v for k, v in table.items() if isinstance(v, dict)})
+
+
 def mpc_task_tables(config: str | Path | None) -> list[str]:
     """The tasks with an [mpc.<task>] table in the MPC config."""
-    return [k for k, v in load_config(config, "mpc").get("mpc", {}).items() if isinstance(v, dict)]
+    return list(_split_task_tables(load_config(config, "mpc").get("mpc", {}))[1])
 
 
 def load_mpc_settings(config: str | Path | None, overrides: dict[str, Any] | None = None,
                       task: str | None = None) -> MPCSettings:
     """The settings of the MPC config's [mpc] table, updated by its [mpc.<task>] table for `task` (if any),
     then by `overrides`."""
-    data = dict(load_config(config, "mpc").get("mpc", {}))
-    task_tables = {k: data.pop(k) for k in list(data) if isinstance(data[k], dict)}
+    data, task_tables = _split_task_tables(load_config(config, "mpc").get("mpc", {}))
     where = f"MPC config [mpc.{task}]" if task in task_tables else "MPC config [mpc]"
     data.update(task_tables.get(task, {}) if task else {})
     data.update(overrides or {})
@@ -316,7 +321,6 @@ class MPCController(PIDController):
         self.settings = load_mpc_settings(config, settings)  # set up again with the task's table
         for task in mpc_task_tables(config):  # fail early on a bad value in any of them
             load_mpc_settings(config, settings, task)
-        self.phase_ids = np.array([PHASE_NAMES.index(name) for name in self.settings.phases], dtype=int)
         self.solve_times: list[float] = []
         self.qp = _quadprog()
 

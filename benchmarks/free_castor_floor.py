@@ -44,6 +44,8 @@ from heliman_env.bench.runner import bench_suite
 from heliman_env.controllers import controller_name, make_controller, setup_controller
 from heliman_env.io import write_json
 from heliman_env.model import readout as R
+from heliman_env.model.aero import drag_force
+from heliman_env.model.deck_motion import gravity_in_deck_frame
 
 
 def levers(aircraft: Any) -> dict[str, float]:
@@ -55,14 +57,15 @@ def levers(aircraft: Any) -> dict[str, float]:
 
 
 def floor_force(readout: np.ndarray, aircraft: Any, deck: Any) -> np.ndarray:
-    """The free-castor floor of the lateral probe force, helicopter frame, N, of readout rows (N,)."""
+    """The free-castor floor of the lateral probe force, helicopter frame, N, of readout rows (N,): the
+    plant's own deck gravity (deck_motion.gravity_in_deck_frame) and side drag (aero.drag_force, Eq 39)."""
     k = levers(aircraft)
-    g = deck.gravity
-    roll, pitch, psi = readout[:, R.ROLL], readout[:, R.PITCH], readout[:, R.HEADING]
-    gx, gy = g * np.sin(pitch), -g * np.cos(pitch) * np.sin(roll)  # deck frame (deck_motion.gravity_in_deck_frame)
-    gy_h = -np.sin(psi) * gx + np.cos(psi) * gy
-    wy = readout[:, R.WIND_Y_H]
-    drag_y = 0.5 * deck.air_density * wy * np.abs(wy) * aircraft.drag_area[1]
+    psi = readout[:, R.HEADING]
+    g_deck = np.array([gravity_in_deck_frame(roll, pitch, deck.gravity)[:2]
+                       for roll, pitch in readout[:, [R.ROLL, R.PITCH]]]).reshape(-1, 2)
+    gy_h = -np.sin(psi) * g_deck[:, 0] + np.cos(psi) * g_deck[:, 1]
+    drag_y = np.array([drag_force(w, deck.air_density, aircraft.drag_area[1])
+                       for w in readout[:, R.WIND_Y_H] - readout[:, R.SIDE_SPEED]])
     load = (k["weight"] * aircraft.helicopter_mass + k["castor_weight"] * aircraft.castor_mass) * gy_h
     return -(load + k["side_drag"] * drag_y)
 

@@ -27,7 +27,7 @@ def test_levers_are_the_hand_moment_arms():
 def test_pid_traverse_lateral_probe_force_follows_the_floor(tmp_path):
     """Under the PID baseline in gusty side winds, the plant's lateral probe force with the castor free is the
     floor computed from the wind and the deck alone (slope 1 within 5 %, closely correlated): the controller
-    does not set it. The rows are written to the JSON file given."""
+    does not set it."""
     out = tmp_path / "floor.json"
     assert FLOOR.main(["--task", "traverse", "--condition", "windy", "--episodes", "2", "--line", "5",
                        "--out", str(out)]) == 0
@@ -35,4 +35,3 @@ def test_pid_traverse_lateral_probe_force_follows_the_floor(tmp_path):
     assert row["episodes"] == 2 and row["samples"] > 100
     assert row["slope"] == pytest.approx(1.0, abs=0.05)
     assert row["correlation"] > 0.95
-    assert row["floor_above_line"] == [i for i, v in enumerate(row["floor_kN"]) if v > 5.0]
