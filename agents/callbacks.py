@@ -8,15 +8,15 @@ PPO rollout; every `log_interval` episodes for the off-policy algorithms):
   component: info["condition"]),
 - `heliman/peak_probe_force_kN`: the largest probe force magnitude of the episode's physics steps, kN,
 - `heliman/cost/TERM`: the episode's count of steps over each safety threshold (info["cost_TERM"], the
-  indicator costs of envs/core.py: probe_force, tire_sliding, travel_limit, lock_side_load,
-  hangar_clearance) and `heliman/cost/total`, their sum,
+  task's declared cost terms) and `heliman/cost/total`, their sum,
 - `heliman/episode_cost`: info["episode_cost"] at the episode's end, where the env reports it,
-- `heliman/failure/REASON`: the fraction of episodes ending in each failure (hangar_collision, off_deck,
-  numerical),
-- `heliman/reward/TERM`: the episode's sum of each reward term (info["reward_TERM"], envs/kernels.py
-  REWARD_TERMS: progress, force, sliding, travel, lock, clearance, effort, time, success, failure; the
+- `heliman/failure/REASON`: the fraction of episodes ending in each of the task's failures (numerical and
+  its declared ones),
+- `heliman/reward/TERM`: the episode's sum of each of the task's reward terms (info["reward_TERM"], the
   penalties negative), the env's reward before any normalisation; their total is SB3's
   `rollout/ep_rew_mean` of the same episodes.
+
+The term names are the task's own (its declarations, envs/terms.py), read from the training env.
 """
 
 from __future__ import annotations
@@ -31,12 +31,13 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from heliman_env.envs.kernels import COST_NAMES, FAILURE_REASONS, REWARD_TERMS
+from heliman_env.envs import Task
 
-COST_KEYS = tuple(f"cost_{n}" for n in COST_NAMES)
-REWARD_KEYS = tuple(f"reward_{n}" for n in REWARD_TERMS)
-TASK_INFO_KEYS = ("peak_probe_force", "condition", *COST_KEYS, *REWARD_KEYS)
-"""The info entries TaskScalars reads at every step (added to the SB3 adapter's per-step info)."""
+
+def task_info_keys(task: Task) -> tuple[str, ...]:
+    """The info entries TaskScalars reads at every step (added to the SB3 adapter's per-step info)."""
+    return ("peak_probe_force", "condition", *(f"cost_{c.name}" for c in task.costs),
+            *(f"reward_{t.name}" for t in task.reward))
 
 
 class TensorBoardError(ValueError):
@@ -72,17 +73,22 @@ class TaskScalars(BaseCallback):
 
     def _on_training_start(self) -> None:
         n = self.training_env.num_envs
+        self.cost_names = tuple(self.training_env.get_attr("cost_names", [0])[0])
+        self.reward_names = tuple(self.training_env.get_attr("reward_names", [0])[0])
+        self.failure_names = tuple(self.training_env.get_attr("task", [0])[0].failure_names[1:])
+        self.cost_keys = tuple(f"cost_{n}" for n in self.cost_names)
+        self.reward_keys = tuple(f"reward_{n}" for n in self.reward_names)
         self.peak = np.zeros(n)
-        self.costs = np.zeros((n, len(COST_KEYS)))
-        self.rewards = np.zeros((n, len(REWARD_KEYS)))
+        self.costs = np.zeros((n, len(self.cost_keys)))
+        self.rewards = np.zeros((n, len(self.reward_keys)))
 
     def _on_step(self) -> bool:
         infos, dones = self.locals["infos"], self.locals["dones"]
         for i, info in enumerate(infos):
             self.peak[i] = max(self.peak[i], float(info.get("peak_probe_force", 0.0)))
-            for k, key in enumerate(COST_KEYS):
+            for k, key in enumerate(self.cost_keys):
                 self.costs[i, k] += float(info.get(key, 0.0))
-            for k, key in enumerate(REWARD_KEYS):
+            for k, key in enumerate(self.reward_keys):
                 self.rewards[i, k] += float(info.get(key, 0.0))
             if dones[i]:
                 self._episode(i, info)
@@ -95,15 +101,15 @@ class TaskScalars(BaseCallback):
         if info.get("condition"):
             record(f"heliman/success_rate/{info['condition']}", success)
         record("heliman/peak_probe_force_kN", self.peak[i] / 1e3)
-        for k, name in enumerate(COST_NAMES):
+        for k, name in enumerate(self.cost_names):
             record(f"heliman/cost/{name}", self.costs[i, k])
         record("heliman/cost/total", float(self.costs[i].sum()))
         if "episode_cost" in info:
             record("heliman/episode_cost", float(info["episode_cost"]))
         failure = str(info.get("failure", "") or "")
-        for reason in FAILURE_REASONS[1:]:
+        for reason in self.failure_names:
             record(f"heliman/failure/{reason}", float(failure == reason))
-        for k, name in enumerate(REWARD_TERMS):
+        for k, name in enumerate(self.reward_names):
             record(f"heliman/reward/{name}", self.rewards[i, k])
         self.peak[i] = 0.0
         self.costs[i] = 0.0

@@ -407,10 +407,11 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     monitor = str(out / ("monitor.csv" if segment == 0 else f"resume{segment}.monitor.csv"))
     # env time includes the agent structure's base controller (it runs with the env, not the learner)
     wrap = agent_wrap if structure.active else None
-    from agents.callbacks import TASK_INFO_KEYS, TaskScalars, WallBudget
+    from agents.callbacks import TaskScalars, WallBudget, task_info_keys
+    from heliman_env.envs.registry import get_task
     from heliman_env.sb3 import STEP_INFO_KEYS
 
-    info_keys = (*STEP_INFO_KEYS, *TASK_INFO_KEYS) if tensorboard_dir else STEP_INFO_KEYS
+    info_keys = (*STEP_INFO_KEYS, *task_info_keys(get_task(args.task))) if tensorboard_dir else STEP_INFO_KEYS
     venv = make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, wrap=wrap,
                             info_keys=info_keys, **env_kwargs)
     from agents.checkpoint import env_record

@@ -18,7 +18,7 @@ Per-episode metrics (EPISODE_COLUMNS):
 - control_effort (integral of vx_cmd^2 + vy_cmd^2 over the episode, normalised commands, s)
 - cost (sum over steps of info["cost"], the count of constraint violations), return (sum of rewards)
 - (not in episodes.csv: costs.csv) episode_cost_s, the env's `info["episode_cost"]` at the episode's end
-  (seconds of constraint violation, each of the five terms counted), and its five terms cost_<term>_s
+  (seconds of constraint violation, each of the task's cost terms counted), and its terms cost_<term>_s
   (the harness's own sum of info["cost_<term>"] times the control period)
 - final_heading_deg, final_y_m, final_x_m, and the start conditions start_x_m, start_y_m,
   start_heading_deg, start_castor_deg, wind_speed_mps (mean wind over the deck at the start).
@@ -39,10 +39,19 @@ EPISODE_COLUMNS = (
     "start_x_m", "start_y_m", "start_heading_deg", "start_castor_deg", "wind_speed_mps",
 )  # fmt: skip
 
-COST_TERMS = ("probe_force", "tire_sliding", "travel_limit", "lock_side_load", "hangar_clearance")
-"""The constraint-cost terms of the env (info["cost_<term>"], heliman_env.envs.kernels.COST_NAMES)."""
-COST_COLUMNS = ("episode", "seed", "episode_cost_s", "over_budget", *(f"cost_{t}_s" for t in COST_TERMS))
-"""Columns of costs.csv: the safe-control view of each episode."""
+
+
+def cost_columns(cost_names: tuple[str, ...] | list[str]) -> tuple[str, ...]:
+    """Columns of costs.csv, the safe-control view of each episode, for a task's cost terms."""
+    return ("episode", "seed", "episode_cost_s", "over_budget", *(f"cost_{t}_s" for t in cost_names))
+
+
+def cost_names_of(episodes: list[dict[str, Any]]) -> list[str]:
+    """The cost terms the episode dicts carry (their cost_<term>_s keys, in order)."""
+    if not episodes:
+        return []
+    return [k[5:-2] for k in episodes[0] if k.startswith("cost_") and k.endswith("_s")]
+
 
 TRACE_FIELDS = (
     "t", "x", "y", "heading", "castor", "claw_x", "claw_y", "probe_force", "probe_fy_h", "side_force_ratio",
@@ -58,8 +67,9 @@ class EpisodeAccumulator:
     when envs end; `episodes()` gives one dict per finished env."""
 
     def __init__(self, num_envs: int, control_period: float, force_max: float, record_traces: bool = False,
-                 max_steps: int = 0) -> None:
+                 max_steps: int = 0, cost_names: tuple[str, ...] = ()) -> None:
         self.n = int(num_envs)
+        self.cost_names = tuple(cost_names)  # the task's cost terms (info["cost_<name>"])
         self.dt = float(control_period)
         self.force_max = float(force_max)
         n = self.n
@@ -74,7 +84,7 @@ class EpisodeAccumulator:
         self.min_clearance = np.full(n, np.inf)
         self.effort = np.zeros(n)
         self.cost = np.zeros(n)
-        self.cost_terms = np.zeros((n, len(COST_TERMS)))  # s of violation per term
+        self.cost_terms = np.zeros((n, len(self.cost_names)))  # s of violation per term
         self.episode_cost = np.full(n, np.nan)  # the env's info["episode_cost"] at the last step
         self.ret = np.zeros(n)
         self._travel_prev = np.zeros(n, dtype=bool)
@@ -114,8 +124,8 @@ class EpisodeAccumulator:
         side_max = side.max(axis=1) if side.ndim == 2 else side
         sliding = np.asarray(info["tire_sliding"], dtype=bool)
         sliding_any = sliding.any(axis=1) if sliding.ndim == 2 else sliding
-        travel = np.asarray(info["cost_travel_limit"], dtype=float) > 0.5
-        lock = np.asarray(info["cost_lock_side_load"], dtype=float) > 0.5
+        travel = np.asarray(info["travel_limit_hit"], dtype=bool)
+        lock = np.asarray(info["lock_overload"], dtype=bool)
         limited = force >= self.force_max * (1.0 - 1e-6)
         if force_limited is not None:
             limited = limited | np.asarray(force_limited, dtype=bool)
@@ -134,7 +144,7 @@ class EpisodeAccumulator:
                                       self.min_clearance)
         self.effort += self.dt * live * (a[:, 0] ** 2 + a[:, 1] ** 2)
         self.cost += live * np.asarray(info["cost"], dtype=float)
-        for k, term in enumerate(COST_TERMS):
+        for k, term in enumerate(self.cost_names):
             if f"cost_{term}" in info:
                 self.cost_terms[:, k] += self.dt * live * np.asarray(info[f"cost_{term}"], dtype=float)
         if "episode_cost" in info:
@@ -208,7 +218,7 @@ class EpisodeAccumulator:
                 "wind_speed_mps": float(self.start_conditions["wind"][i]),
                 "episode_cost_s": (float(self.episode_cost[i]) if math.isfinite(self.episode_cost[i])
                                    else float(self.cost_terms[i].sum())),
-                **{f"cost_{t}_s": float(self.cost_terms[i, k]) for k, t in enumerate(COST_TERMS)},
+                **{f"cost_{t}_s": float(self.cost_terms[i, k]) for k, t in enumerate(self.cost_names)},
             })  # fmt: skip
         return out
 
@@ -228,7 +238,7 @@ def constraint_violations(episodes: list[dict[str, Any]], budget: float | None) 
     cost = np.asarray([e.get("episode_cost_s", math.nan) for e in episodes], dtype=float)
     cost = np.where(np.isfinite(cost), cost, 0.0)
     terms = {}
-    for t in COST_TERMS:
+    for t in cost_names_of(episodes):
         v = np.asarray([e.get(f"cost_{t}_s", 0.0) for e in episodes], dtype=float)
         terms[t] = {"episodes": int((v > 0).sum()), "mean_s": float(v.mean()), "max_s": float(v.max())}
     out: dict[str, Any] = {"episode_cost_s": float(cost.mean()), "episode_cost_max_s": float(cost.max()),

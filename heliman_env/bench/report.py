@@ -12,7 +12,7 @@ import numpy as np
 
 from ..io import atomic_file, write_json
 from ..model.geometry import obstacle_segments, outline_corners
-from .metrics import COST_COLUMNS, COST_TERMS, EPISODE_COLUMNS
+from .metrics import EPISODE_COLUMNS, cost_columns, cost_names_of
 
 SUMMARY_ROWS = (
     ("success_rate", "success rate", "{:.0%}"),
@@ -60,12 +60,13 @@ def write_costs_csv(path: Path, episodes: list[dict[str, Any]], budget: float | 
     """costs.csv: per episode the episode cost (s), whether it is over the task's budget, and its terms."""
     with atomic_file(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(COST_COLUMNS)
+        names = cost_names_of(episodes)
+        w.writerow(cost_columns(names))
         for e in episodes:
             cost = e.get("episode_cost_s", 0.0)
             over = "" if budget is None else bool(cost > budget + 1e-9)
             w.writerow([e["episode"], e["seed"], f"{cost:.6g}", over,
-                        *(f"{e.get(f'cost_{t}_s', 0.0):.6g}" for t in COST_TERMS)])
+                        *(f"{e.get(f'cost_{t}_s', 0.0):.6g}" for t in names)])
 
 
 def violations_markdown(summary: dict[str, Any]) -> str:

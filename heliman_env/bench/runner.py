@@ -22,8 +22,8 @@ import numpy as np
 
 from .._version import __version__
 from ..controllers import ControllerError, controller_name, make_controller, setup_controller
-from ..envs.kernels import FAIL_NUMERICAL, FAILURE_REASONS
 from ..envs.registry import get_task
+from ..envs.terms import NUMERICAL
 from ..envs.wrappers import JoystickVectorActions
 from ..errors import HeliManInputError, NonFiniteError
 from ..model.params import ParameterError, integer, short_repr
@@ -31,7 +31,6 @@ from .metrics import TRACE_FIELDS, EpisodeAccumulator, summarise, worst_episode
 from .suite import DEFAULT_VERSION, Suite, load_suite
 
 DEFAULT_BATCH = 100
-NUMERICAL = FAILURE_REASONS[FAIL_NUMERICAL]
 
 
 @dataclass
@@ -192,7 +191,8 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
         obs, info = env.reset(seed=list(seeds) + pad)
         if hasattr(ctrl, "reset"):
             ctrl.reset(np.ones(n_envs, dtype=bool))
-        acc = EpisodeAccumulator(n_envs, core.control_period, force_max, record_traces, core.max_episode_steps)
+        acc = EpisodeAccumulator(n_envs, core.control_period, force_max, record_traces, core.max_episode_steps,
+                                 core.cost_names)
         acc.start(info)
         live = np.zeros(n_envs, dtype=bool)
         live[:real] = True

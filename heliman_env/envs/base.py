@@ -1,6 +1,6 @@
 """The Gymnasium classes shared by every task: a single `gymnasium.Env` and a native
-`gymnasium.vector.VectorEnv`, both thin layers over `TaskCore` (one batched plant). `register_task`
-(registry.py) makes one subclass of each per task, with the task as the class attribute `task`."""
+`gymnasium.vector.VectorEnv`, both thin layers over `TaskCore` (one batched plant). The registry
+(registry.register_task) makes one subclass of each per task, with the task as the class attribute `task`."""
 
 from __future__ import annotations
 
@@ -15,9 +15,8 @@ from gymnasium.vector.utils import batch_space
 
 from ..model.params import ParameterError, short_repr
 from .core import TaskCore, check_seed
-from .docs import env_docstring
 from .observation import OBS_BOUND
-from .registry import ENV_CLASSES, TASKS, Task
+from .task import Task
 
 RENDER_FPS = 10
 
@@ -313,27 +312,3 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
     @property
     def plant(self):
         return self.core.plant
-
-
-def register_task(task: Task, module: str) -> tuple[type, type]:
-    """Register a task: enter it in the registry (registry.TASKS), make its env classes (attributes of
-    `module`, so that they pickle by name) and register the Gymnasium id with its entry point and native
-    vector entry point. Returns the two classes."""
-    from gymnasium.envs.registration import register, registry
-
-    if task.env_id in TASKS and TASKS[task.env_id] is not task:
-        raise ValueError(f"task {task.env_id} is registered already")
-    doc = env_docstring(task)
-    single = type(f"{task.title}Env", (HeliManEnv,), {"task": task, "__module__": module,
-                                                      "__doc__": f"{task.summary} (single env)." + doc})
-    vector = type(f"{task.title}VectorEnv", (HeliManVectorEnv,), {
-        "task": task, "__module__": module,
-        "__doc__": f"{task.summary} Native vector env: N aircraft in one batched plant." + doc})
-    TASKS[task.env_id] = task
-    ENV_CLASSES[task.env_id] = (single, vector)
-    if task.env_id not in registry:
-        # No max_episode_steps: the env truncates itself at the episode time (its horizon follows the
-        # control period), and a TimeLimit counted in steps would not.
-        register(id=task.env_id, entry_point=f"{module}:{single.__name__}",
-                 vector_entry_point=f"{module}:{vector.__name__}")
-    return single, vector

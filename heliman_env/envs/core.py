@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +35,7 @@ from ..model.params import MAX_WIND_SPEED, Aircraft, Deck, ParameterError, finit
 from ..model.params.deck import SIDE_LOAD_ROLLING
 from . import kernels as K
 from . import quantities as Q
+from . import terms as T
 from .conditions import (
     Condition,
     EpisodeDisturbance,
@@ -45,9 +46,8 @@ from .conditions import (
 )
 from .disturbances import ActuationDelay, ObservationNoise, check_delay
 from .observation import ObservationSpec, observe
-from .registry import Task
+from .task import Task
 
-_FAILURE_NAMES = np.array(K.FAILURE_REASONS, dtype=object)
 ACTION_SETS = {"full": ("rsd_vx", "rsd_vy", "float", "steer"), "rsd": ("rsd_vx", "rsd_vy")}
 RESET_OPTIONS = ("x", "y", "heading_deg", "castor_deg", "castor_mode", "wind")
 SWITCH_ON, SWITCH_OFF = 0.5, -0.5  # switch positions that ask for on / off; between them the state holds
@@ -68,29 +68,6 @@ def check_seed(seed: Any, name: str = "seed") -> int | None:
     return n
 
 
-@dataclass(frozen=True)
-class RewardWeights:
-    """Reward terms (see docs/environments.md): potential-based progress, penalties as rates per second of
-    simulated time (so the reward does not change with the control period), terminal bonus and penalty."""
-
-    progress: float = 10.0  # times the change of the shaping potential
-    force: float = 10.0  # per s, times max(0, |F_P|/F_max - 0.7) / 0.3
-    sliding: float = 5.0  # per s, times the fraction of tires sliding
-    travel: float = 5.0  # per s with the claw stopped at a travel limit
-    lock: float = 10.0  # per s with the tail-wheel lock side load above its limit
-    clearance: float = 5.0  # per s with the outline clearance under the cost threshold
-    effort: float = 0.1  # per s, times 0.5 |a_rsd|^2
-    time: float = 0.05  # per s: a timeout is not free, stopping short costs the time it wastes
-    success: float = 50.0  # more than any run of time costs, so finishing beats stopping short
-    failure: float = 50.0  # larger than any run of penalties, so failing never pays
-
-
-FORCE_COST_FRACTION = 0.9
-"""A step costs 1 (`cost_probe_force`) when the probe force exceeds this fraction of the RSD limit."""
-CLEARANCE_COST = 0.1
-"""A step costs 1 (`cost_hangar_clearance`) when the outline's clearance is under this, m."""
-
-
 class TaskCore:
     """N envs of one task on one batched plant (see module docstring)."""
 
@@ -98,7 +75,7 @@ class TaskCore:
                  physics_dt: float = DEFAULT_DT, aircraft: str | Path | Aircraft = "sh60b",
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
-                 actions: str = "full", switch_time: float = 1.0, reward_weights: RewardWeights | dict | None = None,
+                 actions: str = "full", switch_time: float = 1.0, reward_weights: dict[str, float] | None = None,
                  max_episode_steps: int | None = None, parallel: bool = False,
                  side_load_rolling: str | None = None, observation_noise: dict[str, float] | None = None,
                  actuation_delay: float | None = None) -> None:
@@ -150,16 +127,7 @@ class TaskCore:
                                  "Randomisation or None")
         self.randomisation = randomisation or Randomisation()
         self._check_randomisation()
-        if isinstance(reward_weights, dict):
-            unknown = sorted(set(reward_weights) - {f.name for f in fields(RewardWeights)}, key=str)
-            if unknown:
-                raise ParameterError(f"reward_weights key {short_repr(unknown[0])}: allowed "
-                                     f"{[f.name for f in fields(RewardWeights)]}")
-            reward_weights = RewardWeights(**reward_weights)
-        elif reward_weights is not None and not isinstance(reward_weights, RewardWeights):
-            raise ParameterError(f"reward_weights={short_repr(reward_weights)}: give a dict of weights, a "
-                                 "RewardWeights or None")
-        self.reward_weights = reward_weights or RewardWeights()
+        self.reward_weights = T.reward_weights(task.reward, reward_weights)
         self.actions = actions
         self.action_names = ACTION_SETS[actions]
         self.action_dim = len(self.action_names)
@@ -186,8 +154,13 @@ class TaskCore:
         self.episode_cost = np.zeros(self.num_envs)  # s of constraint violation so far (info["episode_cost"])
         self.goal = np.zeros((self.num_envs, Q.NG))
         self.ep = np.zeros((self.num_envs, K.NE))
+        self.terms = T.compile_terms(task.reward, task.costs, task.failures, self.reward_weights, self.control_period,
+                                     self.plant.tire_names)
+        self.reward_names = tuple(t.name for t in task.reward)
+        self.cost_names = tuple(c.name for c in task.costs)
+        self._failure_names = np.array(task.failure_names, dtype=object)
         self.cfg = self._config()
-        self.buf = K.empty_arrays(self.num_envs, self.obs_dim)
+        self.buf = K.empty_arrays(self.num_envs, self.obs_dim, len(self.reward_names), len(self.cost_names))
         self.last_actions = np.zeros((self.num_envs, self.action_dim))
         self.float_on = np.zeros(self.num_envs, dtype=bool)  # the switches' states and the steps each has
         self.locked = np.zeros(self.num_envs, dtype=bool)  # asked to change for
@@ -236,24 +209,11 @@ class TaskCore:
                                          f"rolling_resistance = {rr:g}: {exc}") from None
 
     def _config(self) -> np.ndarray:
-        w = self.reward_weights
-        for f in fields(RewardWeights):
-            v = getattr(w, f.name)
-            if finite_number(v) is None:
-                raise ParameterError(f"reward_weights[{f.name!r}] = {short_repr(v)} is invalid: must be a finite "
-                                     "number")
         cfg = np.zeros(K.NC)
         cfg[K.C_MAX_STEPS] = self.max_episode_steps
         cfg[K.C_HOLD_STEPS] = max(1, round(self.task.hold_time / self.control_period))
         cfg[K.C_NOMINAL_STEPS] = max(1, round(self.task.episode_time / self.control_period))
-        for name, index in (("progress", K.C_W_PROGRESS), ("success", K.C_W_SUCCESS), ("failure", K.C_W_FAILURE)):
-            cfg[index] = getattr(w, name)
-        for name, index in (("force", K.C_W_FORCE), ("sliding", K.C_W_SLIDING), ("travel", K.C_W_TRAVEL),
-                            ("lock", K.C_W_LOCK), ("clearance", K.C_W_CLEARANCE), ("effort", K.C_W_EFFORT),
-                            ("time", K.C_W_TIME)):
-            cfg[index] = getattr(w, name) * self.control_period  # a rate per second, paid per step
-        cfg[K.C_FORCE_COST_FRACTION] = FORCE_COST_FRACTION
-        cfg[K.C_CLEARANCE_COST] = CLEARANCE_COST
+        cfg[K.C_NONFINITE_REWARD] = self.terms.nonfinite_reward
         return cfg
 
     def _refresh_scales(self) -> None:
@@ -456,10 +416,11 @@ class TaskCore:
     def _evaluate(self, ids: np.ndarray, is_reset: bool) -> None:
         b = self.buf
         quantities = b["quantities"]
-        Q.compute(self.plant.readout, self.goal, ids, quantities)
+        terms = self.terms
+        Q.compute(self.plant.readout, self.goal, self.force_limit, self.last_actions, ids, quantities)
         self.task.goal_kernel(quantities, ids, b["potential"], b["goal_met"])
-        K.finish_step(quantities, b["potential"], b["goal_met"], self.force_limit, self.n_tires, self.ep, self.cfg,
-                      self.last_actions, ids, is_reset, b["reward"], b["terminated"], b["truncated"], b["success"],
+        K.finish_step(quantities, b["potential"], b["goal_met"], self.ep, self.cfg, terms.reward, terms.costs,
+                      terms.failures, ids, is_reset, b["reward"], b["terminated"], b["truncated"], b["success"],
                       b["failure"], b["cost_terms"], b["reward_terms"])
         if self.noise is not None:  # noise on what is observed only, from each env's own generator
             quantities = self.noise.apply(quantities, ids, self.rngs)
@@ -492,15 +453,17 @@ class TaskCore:
             "tire_side_force_ratio": p.tire_side_force_ratio[ids],
             "tire_sliding": p.tire_sliding[ids],
             "lock_side_load": p.lock_side_load[ids].copy(),
+            "travel_limit_hit": r[ids, Q.TRAVEL_LIMIT_HIT] > 0.5,
+            "lock_overload": r[ids, Q.LOCK_OVERLOAD] > 0.5,
             "hangar_clearance": r[ids, Q.CLEARANCE].copy(),
             "wind_speed": np.hypot(r[ids, Q.WIND_X_H], r[ids, Q.WIND_Y_H]),
             "condition": self.episode_condition[ids].copy(),
             "is_success": b["success"][ids].copy(),
-            "failure": _FAILURE_NAMES[b["failure"][ids]],
+            "failure": self._failure_names[b["failure"][ids]],
             "cost": costs.sum(axis=1),
             "episode_cost": self.episode_cost[ids].copy(),
-            **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(K.COST_NAMES)},
-            **{f"reward_{n}": b["reward_terms"][ids, k].copy() for k, n in enumerate(K.REWARD_TERMS)},
+            **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(self.cost_names)},
+            **{f"reward_{n}": b["reward_terms"][ids, k].copy() for k, n in enumerate(self.reward_names)},
         }
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
@@ -509,7 +472,7 @@ class TaskCore:
 
     def describe(self) -> dict[str, Any]:
         return {"task": self.task.env_id, "episode_time": self.task.episode_time,
-                "reward_weights": asdict(self.reward_weights), "randomisation": asdict(self.randomisation),
+                "reward_weights": dict(self.reward_weights), "randomisation": asdict(self.randomisation),
                 "control_period": self.control_period, "physics_dt": self.plant.dt,
                 "disturbance": self.disturbance, "actions": self.actions, "switch_time": self.switch_time,
                 "max_episode_steps": self.max_episode_steps, "observation": list(self.observation.columns),

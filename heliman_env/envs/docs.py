@@ -10,7 +10,7 @@ from .core import DEFAULT_CONTROL_PERIOD
 from .observation import OBS_BOUND, ObservationSpec
 
 if TYPE_CHECKING:
-    from .registry import Task
+    from .task import Task
 
 ACTION_TABLE = [
     ("0", "rsd_vx", "fore-aft RSD claw velocity command (deck x)", "m/s", "x RSD max speed x (0.25 on the frigate)"),
@@ -58,32 +58,46 @@ def observation_space_doc(task: Task) -> str:
             + table(spec.table_rows(), ("index", "name", "meaning", "units before scaling", "scale")))
 
 
-REWARD_DOC = """Per step: `progress * (Phi' - Phi)` (potential-based shaping toward the goal), minus, as rates per
-second times the control period, `force * max(0, |F_P|/F_max - 0.7)/0.3`, `sliding * (fraction of tires
-sliding)`, `travel * (claw at a travel limit)`, `lock * (lock side load above its limit)`, `clearance *
-(outline clearance < 0.1 m)`, `effort * 0.5 |a_rsd|^2` and `time`; plus `success` on success and minus
-`failure` on failure. Weights: `RewardWeights` (progress 10; per second force 10, sliding 5, travel 5, lock
-10, clearance 5, effort 0.1, time 0.05; success 50, failure 50), overridable with `reward_weights={...}`. A
-timeout is not free (it has paid the time cost all along) and finishing pays more than any run of time
-costs. `info["cost"]` counts the constraint
-violations of the step (probe force above 90 % of the RSD limit, a tire sliding, a travel-limit hit, lock
-side load exceeded, clearance under 0.1 m), each also as `info["cost_<name>"]`, for safe RL;
-`info["episode_cost"]` is their sum times the control period so far (s of violation; at the last step the
-episode's total), to hold against the task's cost budget (docs/control.md). Each term of the step's reward
-is `info["reward_<term>"]` (progress, force, sliding, travel, lock, clearance, effort, time, success,
-failure; the penalties negative): they add up to the reward."""
+PAYS_TEXT = {"potential": "per step", "per_second": "per s",
+             "on_success": "once, on success", "on_failure": "once, on failure"}
+
+
+def reward_doc(task: Task) -> str:
+    """The reward section: one row per declared term (terms.py), then the costs and the failures."""
+    rows = [(f"`{t.name}`", "+" if t.sign > 0 else "-", f"{t.weight:g}", PAYS_TEXT[t.pays], t.formula(), t.meaning)
+            for t in task.reward]
+    costs = [(f"`cost_{c.name}`", f"`{c.condition.text()}`", c.meaning) for c in task.costs]
+    failures = [("`numerical`", "the plant state is not finite (checked first)")]
+    failures += [(f"`{f.name}`", f"`{f.condition.text()}`: {f.meaning}") for f in task.failures]
+    return ("The reward of a step is the sum of the task's terms, each its weight times its magnitude, added "
+            "(+) or subtracted (-); a per-second term is a rate of simulated time, so the reward does not "
+            "change with the control period. Each term of the step is `info[\"reward_<term>\"]`, signed: they "
+            "add up to the reward (a step whose sum is not finite pays minus the failure weight). Weights are "
+            "overridable by name with `reward_weights={...}`.\n\n"
+            + table(rows, ("term", "sign", "weight", "paid", "magnitude", "why"))
+            + "\n\nCosts (safe RL): `info[\"cost\"]` counts the constraint violations of the step, each also as "
+            "`info[\"cost_<name>\"]` (1 while its condition holds); `info[\"episode_cost\"]` is their sum times "
+            f"the control period so far (s of violation), to hold against the task's cost budget of "
+            f"{task.cost_budget:g} s (docs/control.md).\n\n"
+            + table(costs, ("info key", "1 while", "meaning"))
+            + "\n\nFailures, in the order they are checked (`info[\"failure\"]` names the first that holds):\n\n"
+            + table(failures, ("failure", "condition")))
+
+
+def conditions_doc() -> str:
+    """The `disturbance` argument's list, from the packaged conditions file."""
+    from .conditions import load_conditions
+
+    return "\n".join(f"  - \"{name}\": {c.description}" for name, c in load_conditions().items())
+
 
 ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; the vector env renders rgb_array frames).
 - `control_period` (the task's default, below): time between actions; `physics_dt` (0.01 s): RK4 step
   (control_period must be a whole multiple). The episode lasts the task's episode time whatever the
   control period.
 - `aircraft` ("sh60b"), `deck` ("frigate"): packaged names, .toml paths or `Aircraft`/`Deck` objects.
-- `disturbance`: a condition of heliman_env/data/conditions.toml (or of the file `conditions`): "calm",
-  "windy" (mean wind 5-15 m/s from a random direction with three-sinusoid gusts of about 15 %), "sea_state"
-  (windy plus deck roll 1-4 deg and pitch 0.3-1.5 deg, random periods and phases, deck friction 0.6-0.8),
-  "mixed" (each episode calm or windy with equal probability: for training one policy for both).
-  Suite v3 adds "noisy" (windy with sensor noise on the observation), "delayed" (windy with a 0.2 s
-  actuation delay) and "degraded" (sea_state with both).
+- `disturbance`: a condition of heliman_env/data/conditions.toml (or of the file `conditions`):
+{conditions}
 - `conditions`: a conditions TOML file of your own (default: the packaged one).
 - `observation_noise`: dict of observed task quantity -> standard deviation in its SI unit (e.g.
   `{"heading_error": 0.002}`): Gaussian noise on the observation only (not on `info`, the reward or the
@@ -95,7 +109,7 @@ ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; th
   and float off throughout); `switch_time` (1.0 s): how long a switch position must ask for a change.
 - `side_load_rolling` (None: the deck file's, "none"): rolling resistance growing with side load, "none",
   "axle" (Eq 42) or "quadratic" (c_q F_y^2 / N), with the deck file's coefficients (docs/model.md, "Tire").
-- `reward_weights`: dict overriding `RewardWeights`.
+- `reward_weights`: dict of reward term name -> weight, overriding the task's declared weights (Rewards).
 - `max_episode_steps`: truncation horizon (default: the task's episode time / control_period).
 - `parallel` (False): share the plant step among numba's threads (worth it for large N on an idle
   machine; results are the same bit for bit, each aircraft being computed independently).
@@ -124,7 +138,8 @@ def env_docstring(task: Task) -> str:
 {observation_space_doc(task)}
 
 ## Rewards
-{REWARD_DOC}
+{reward_doc(task)}
+
 The shaping potential is {d.potential.strip()}
 
 ## Starting State
@@ -135,7 +150,7 @@ The shaping potential is {d.potential.strip()}
 {period:g} s). `info["is_success"]` and `info["failure"]` tell which.
 
 ## Arguments
-{ARGUMENTS_DOC}
+{ARGUMENTS_DOC.replace("{conditions}", conditions_doc())}
 Defaults of this task: {", ".join(f"`{k}={v!r}`" for k, v in task.defaults.items()) or "none beyond the above"}.
 
 ## Version History

@@ -1,6 +1,7 @@
 """The compiled episode bookkeeping shared by every task: how long the goal has held, success, failure,
-truncation, the safety costs and the reward, one loop over envs with scalar arithmetic (identical for any
-batch size, so a sub-env of the vector env reproduces the single env bit for bit).
+truncation, the costs and the reward, composed from the terms the task declares (terms.py), one loop over
+envs with scalar arithmetic (identical for any batch size, so a sub-env of the vector env reproduces the
+single env bit for bit).
 
 Everything is read from the task quantities (quantities.py: the plant's readout and the goal-relative
 quantities) and from the task's own potential and goal flags (its goal kernel); nothing is recomputed
@@ -14,38 +15,73 @@ import math
 import numpy as np
 
 from ..model._jit import jit
-from ..model.geometry import OFF_DECK_OBSTACLES
 from . import quantities as Q
+from . import terms as T
 
 # per-env episode state
 E_STEPS, E_HOLD, E_POTENTIAL = 0, 1, 2
 NE = 3
 
-# global task configuration (one row for all envs): horizons in control steps (NOMINAL: the task's episode
-# time), the reward weights, the cost thresholds
-C_MAX_STEPS, C_HOLD_STEPS, C_NOMINAL_STEPS = 0, 1, 2
-(C_W_PROGRESS, C_W_FORCE, C_W_SLIDING, C_W_TRAVEL, C_W_LOCK, C_W_CLEARANCE, C_W_EFFORT, C_W_TIME, C_W_SUCCESS,
- C_W_FAILURE) = range(3, 13)
-C_FORCE_COST_FRACTION, C_CLEARANCE_COST = 13, 14
-NC = 15
+# task configuration (one row for all envs): horizons in control steps (NOMINAL: the task's episode time),
+# the reward of a step whose sum is not finite
+C_MAX_STEPS, C_HOLD_STEPS, C_NOMINAL_STEPS, C_NONFINITE_REWARD = range(4)
+NC = 4
 
-FAIL_NONE, FAIL_COLLISION, FAIL_OFF_DECK, FAIL_NUMERICAL = 0, 1, 2, 3
-FAILURE_REASONS = ("", "hangar_collision", "off_deck", "numerical")
-COST_NAMES = ("probe_force", "tire_sliding", "travel_limit", "lock_side_load", "hangar_clearance")
-N_COSTS = len(COST_NAMES)
-REWARD_TERMS = ("progress", "force", "sliding", "travel", "lock", "clearance", "effort", "time", "success",
-                "failure")
-"""The reward's terms (RewardWeights' names), each a signed contribution to the step's reward: they sum to
-it, except on a step whose reward is not finite (then -failure weight replaces the sum)."""
-N_REWARD_TERMS = len(REWARD_TERMS)
+FAIL_NONE, FAIL_NUMERICAL = 0, 1
+"""Failure codes: 0 none, 1 numerical, 2 + k the task's k-th declared failure."""
 
 
 @jit
-def finish_step(quantities, potential, goal_met, force_limit, n_tires, ep, cfg, actions, env_ids, is_reset,
-                reward, terminated, truncated, success, failure, cost_terms, reward_terms):
+def holds(v, operator, threshold):
+    """Whether `v operator threshold` holds (terms.OPERATORS)."""
+    if operator == T.GT:
+        return v > threshold
+    if operator == T.LT:
+        return v < threshold
+    if operator == T.GE:
+        return v >= threshold
+    return v <= threshold
+
+
+@jit
+def condition_holds(q, row):
+    """Whether the condition of a compiled row (terms.C_*) holds for task quantity row q."""
+    return holds(q[int(row[T.C_QUANTITY])], int(row[T.C_OPERATOR]), row[T.C_THRESHOLD])
+
+
+@jit
+def term_magnitude(q, row, progress, success, failed):
+    """The magnitude of a compiled reward term (terms.T_*) this step, its weight included."""
+    pays = int(row[T.T_PAYS])
+    w = row[T.T_WEIGHT]
+    if pays == T.PAYS_POTENTIAL:
+        return w * progress
+    if pays == T.PAYS_ON_SUCCESS:
+        return w if success else 0.0
+    if pays == T.PAYS_ON_FAILURE:
+        return w if failed else 0.0
+    transform = int(row[T.T_TRANSFORM])
+    if transform == T.CONSTANT:
+        return w
+    v = q[int(row[T.T_QUANTITY])]
+    if transform == T.LINEAR:
+        return w * v / row[T.T_SCALE]
+    if transform == T.MAGNITUDE:
+        return w * abs(v) / row[T.T_SCALE]
+    if transform == T.EXCESS:
+        return w * max(0.0, v - row[T.T_THRESHOLD]) / row[T.T_SCALE]
+    if transform == T.ABOVE:
+        return w * (1.0 if v > row[T.T_THRESHOLD] else 0.0)
+    return w * (1.0 if v < row[T.T_THRESHOLD] else 0.0)
+
+
+@jit
+def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_table, failure_table, env_ids,
+                is_reset, reward, terminated, truncated, success, failure, cost_terms, reward_terms):
     """Rows env_ids after a step (or, with is_reset, after a reset): the hold count and the step count
-    (written into the quantities' `elapsed` and `hold` columns), success, failure, truncation, the safety
-    costs, the reward and its terms (REWARD_TERMS)."""
+    (written into the quantities' `elapsed` and `hold` columns), success, failure (numerical first, then
+    the declared failures in order), truncation, the costs, the reward and its terms (each reported signed;
+    they sum to the reward, except on a step whose sum is not finite, which pays cfg[C_NONFINITE_REWARD])."""
     for i in env_ids:
         q = quantities[i]
         phi = potential[i]
@@ -58,25 +94,16 @@ def finish_step(quantities, potential, goal_met, force_limit, n_tires, ep, cfg, 
             truncated[i] = False
             success[i] = False
             failure[i] = FAIL_NONE
-            for k in range(N_COSTS):
+            for k in range(cost_table.shape[0]):
                 cost_terms[i, k] = 0.0
-            for k in range(N_REWARD_TERMS):
+            for k in range(reward_table.shape[0]):
                 reward_terms[i, k] = 0.0
             continue
-        fmax = force_limit[i]
-        force = q[Q.PROBE_FORCE]
-        clr = q[Q.CLEARANCE]
-        n_sliding = q[Q.TIRES_SLIDING]
         finite = q[Q.FINITE] > 0.5
+        for k in range(cost_table.shape[0]):
+            cost_terms[i, k] = 1.0 if condition_holds(q, cost_table[k]) else 0.0
 
-        # ---- safety costs
-        cost_terms[i, 0] = 1.0 if force > cfg[C_FORCE_COST_FRACTION] * fmax else 0.0
-        cost_terms[i, 1] = 1.0 if n_sliding > 0 else 0.0
-        cost_terms[i, 2] = 1.0 if q[Q.TRAVEL_LIMIT_HIT] > 0.5 else 0.0
-        cost_terms[i, 3] = 1.0 if q[Q.LOCK_OVERLOAD] > 0.5 else 0.0
-        cost_terms[i, 4] = 1.0 if clr < cfg[C_CLEARANCE_COST] else 0.0
-
-        # ---- success: the goal held for the task's hold time
+        # ---- success: the goal held for the task's hold time; failure: the first condition that holds
         ep[i, E_HOLD] = ep[i, E_HOLD] + 1.0 if goal_met[i] else 0.0
         ep[i, E_STEPS] += 1.0
         q[Q.ELAPSED] = ep[i, E_STEPS] / cfg[C_NOMINAL_STEPS]
@@ -85,44 +112,41 @@ def finish_step(quantities, potential, goal_met, force_limit, n_tires, ep, cfg, 
         code = FAIL_NONE
         if not finite:
             code = FAIL_NUMERICAL
-        elif clr <= 0.0:
-            code = FAIL_OFF_DECK if q[Q.CLEARANCE_OBSTACLE] < OFF_DECK_OBSTACLES else FAIL_COLLISION
+        else:
+            for k in range(failure_table.shape[0]):
+                if condition_holds(q, failure_table[k]):
+                    code = FAIL_NUMERICAL + 1 + k
+                    break
         failure[i] = code
         success[i] = done_ok and code == FAIL_NONE
         terminated[i] = success[i] or code != FAIL_NONE
         truncated[i] = (not terminated[i]) and ep[i, E_STEPS] >= cfg[C_MAX_STEPS]
 
-        # ---- reward
-        effort = 0.0
-        for k in range(2):
-            effort += actions[i, k] * actions[i, k]
-        # each term kept apart (the penalties as their magnitudes), summed in this order
-        t = reward_terms[i]
-        t[0] = cfg[C_W_PROGRESS] * (phi - ep[i, E_POTENTIAL]) if finite else 0.0
-        t[1] = cfg[C_W_FORCE] * max(0.0, force / fmax - 0.7) / 0.3
-        t[2] = cfg[C_W_SLIDING] * n_sliding / max(n_tires, 1)
-        t[3] = cfg[C_W_TRAVEL] * cost_terms[i, 2]
-        t[4] = cfg[C_W_LOCK] * cost_terms[i, 3]
-        t[5] = cfg[C_W_CLEARANCE] * cost_terms[i, 4]
-        t[6] = cfg[C_W_EFFORT] * 0.5 * effort
-        t[7] = cfg[C_W_TIME]
-        t[8] = cfg[C_W_SUCCESS] if success[i] else 0.0
-        t[9] = cfg[C_W_FAILURE] if code != FAIL_NONE else 0.0
-        r = t[0]
-        for k in range(1, 8):
-            r -= t[k]
-        if success[i]:
-            r += t[8]
-        if code != FAIL_NONE:
-            r -= t[9]
-        for k in range(1, 8):
-            t[k] = -t[k]
-        t[9] = -t[9]
-        reward[i] = r if math.isfinite(r) else -cfg[C_W_FAILURE]
+        # ---- reward: the declared terms in order, each kept apart (signed), summed in that order; a
+        # terminal term enters the sum only on its step
+        progress = phi - ep[i, E_POTENTIAL] if finite else 0.0
+        failed = code != FAIL_NONE
+        r = 0.0
+        first = True
+        for k in range(reward_table.shape[0]):
+            row = reward_table[k]
+            c = row[T.T_SIGN] * term_magnitude(q, row, progress, success[i], failed)
+            if row[T.T_PAYS] == T.PAYS_POTENTIAL and not finite:
+                c = 0.0
+            reward_terms[i, k] = c
+            pays = int(row[T.T_PAYS])
+            if (pays == T.PAYS_ON_SUCCESS and not success[i]) or (pays == T.PAYS_ON_FAILURE and not failed):
+                continue
+            if first:
+                r = c
+                first = False
+            else:
+                r += c
+        reward[i] = r if math.isfinite(r) else cfg[C_NONFINITE_REWARD]
         ep[i, E_POTENTIAL] = phi
 
 
-def empty_arrays(n: int, n_obs: int) -> dict[str, np.ndarray]:
+def empty_arrays(n: int, n_obs: int, n_reward_terms: int, n_costs: int) -> dict[str, np.ndarray]:
     """Preallocated per-step buffers for n envs."""
     return {
         "obs": np.zeros((n, n_obs), dtype=np.float32),
@@ -131,8 +155,8 @@ def empty_arrays(n: int, n_obs: int) -> dict[str, np.ndarray]:
         "truncated": np.zeros(n, dtype=np.bool_),
         "success": np.zeros(n, dtype=np.bool_),
         "failure": np.zeros(n, dtype=np.int64),
-        "cost_terms": np.zeros((n, N_COSTS)),
-        "reward_terms": np.zeros((n, N_REWARD_TERMS)),
+        "cost_terms": np.zeros((n, n_costs)),
+        "reward_terms": np.zeros((n, n_reward_terms)),
         "quantities": np.zeros((n, Q.NQ)),
         "potential": np.zeros(n),
         "goal_met": np.zeros(n, dtype=np.bool_),

@@ -3,8 +3,9 @@ from which the observation kernel's index arrays, the docs tables and `decode_ob
 
 Each feature is a transform of one task quantity (quantities.py): divided by a scale (a number, or a
 per-env plant limit such as the RSD's force limit), its sine or cosine, a 0/1 flag, or a claw position
-mapped over the RSD's travel to [-1, 1]. A task observes a tuple of feature names (`FEATURES` order by
-default); per-tire features expand to one column per tire. Observations are float32, never NaN or inf,
+mapped over the RSD's travel to [-1, 1]. A task declares the tuple of feature names it observes (part of
+its version: a new feature in the catalogue changes no task); per-tire features expand to one column per
+tire. Observations are float32, never NaN or inf,
 clipped to +-OBS_BOUND.
 """
 
@@ -94,9 +95,17 @@ FEATURES: tuple[Feature, ...] = (
     Feature("side_force", "side_force_ratio", "tire lateral force / (mu F_z), signed, one per tire", "-",
             per_tire=True),
 )
-"""The feature catalogue, in the default observation order."""
+"""The feature catalogue."""
 
 FEATURE_NAMES = tuple(f.name for f in FEATURES)
+
+HANDLING_OBSERVATION_V1 = (
+    "x_to_goal", "probe_lateral", "axle_lateral", "sin_heading_error", "cos_heading_error", "forward_speed",
+    "side_speed", "yaw_rate", "sin_castor", "cos_castor", "castor_rate", "probe_deflection_x", "probe_deflection_y",
+    "probe_force_x", "probe_force_y", "claw_vx", "claw_vy", "claw_x", "claw_y", "castor_locked", "lock_armed",
+    "float_on", "wind_x", "wind_y", "clearance", "time", "deck_roll", "deck_pitch", "hold", "side_force",
+)  # fmt: skip
+"""The observation of the v1 tasks (Straighten-v1, Traverse-v1, Stow-v1): 29 features + one per tire."""
 _BY_NAME = {f.name: f for f in FEATURES}
 
 

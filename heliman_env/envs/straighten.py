@@ -6,8 +6,9 @@ import math
 
 from ..model._jit import jit
 from . import quantities as Q
-from .base import register_task
-from .registry import Start, Task, TaskDocs, goal_straight_ahead
+from .observation import HANDLING_OBSERVATION_V1
+from .task import Start, Task, TaskDocs, goal_straight_ahead
+from .terms import HANDLING_COSTS_V1, HANDLING_FAILURES, HANDLING_REWARD_V1
 
 HEADING_TOLERANCE = math.radians(1.0)  # rad
 LATERAL_TOLERANCE = 0.05  # m, probe from the track
@@ -90,7 +91,8 @@ STRAIGHTEN = Task(
     name="straighten", version=1, summary="Straighten a yawed aircraft on the deck track", episode_time=120.0,
     start=Start(x=(-1.0, 1.0), y=(-1.0, 1.0), heading_deg=(-30.0, 30.0), castor_deg=(-180.0, 180.0), castor_mode=0),
     goal=goal_straight_ahead, goal_kernel=straighten_goal, hold_time=2.0, manoeuvre=("straighten",),
-    suite_seed=1_100_000, cost_budget=1.0,
+    suite_seed=1_100_000, observation=HANDLING_OBSERVATION_V1, reward=HANDLING_REWARD_V1, costs=HANDLING_COSTS_V1,
+    cost_budget=1.0, failures=HANDLING_FAILURES,
     docs=TaskDocs(
         description="""
 A helicopter has landed near the landing spot (x = 0) with a heading error and a lateral offset, its probe
@@ -118,4 +120,5 @@ touches the hangar face or walls ("hangar_collision").""",
     ),
 )  # fmt: skip
 
-StraightenEnv, StraightenVectorEnv = register_task(STRAIGHTEN, __name__)
+TASKS = (STRAIGHTEN,)
+"""The versions this file defines (registered by envs/registry.py)."""

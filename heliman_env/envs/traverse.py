@@ -6,9 +6,10 @@ import math
 
 from ..model._jit import jit
 from . import quantities as Q
-from .base import register_task
-from .registry import Start, Task, TaskDocs, goal_stow_pose
+from .observation import HANDLING_OBSERVATION_V1
 from .straighten import PROBE_WEIGHT, VERSION_HISTORY
+from .task import Start, Task, TaskDocs, goal_stow_pose
+from .terms import HANDLING_COSTS_V1, HANDLING_FAILURES, HANDLING_REWARD_V1
 
 POSITION_TOLERANCE = 0.15  # m, c.m. x and y from the stow pose
 HEADING_TOLERANCE = math.radians(1.0)  # rad
@@ -59,7 +60,8 @@ TRAVERSE = Task(
     episode_time=150.0,
     start=Start(x=(-0.5, 0.5), y=(-0.1, 0.1), heading_deg=(-1.0, 1.0), castor_deg=(0.0, 0.0), castor_mode=0),
     goal=goal_stow_pose, goal_kernel=traverse_goal, hold_time=0.0, manoeuvre=("traverse",), suite_seed=1_200_000,
-    cost_budget=1.0,
+    observation=HANDLING_OBSERVATION_V1, reward=HANDLING_REWARD_V1, costs=HANDLING_COSTS_V1, cost_budget=1.0,
+    failures=HANDLING_FAILURES,
     docs=TaskDocs(
         description="""
 The aircraft starts aligned on the track near the landing spot (small errors), tail wheel free and trailing,
@@ -85,4 +87,5 @@ door frame or a hangar wall ("hangar_collision") or leaves the deck ("off_deck")
     ),
 )  # fmt: skip
 
-TraverseEnv, TraverseVectorEnv = register_task(TRAVERSE, __name__)
+TASKS = (TRAVERSE,)
+"""The versions this file defines (registered by envs/registry.py)."""

@@ -14,6 +14,7 @@ import pytest
 
 from agents import callbacks
 from agents.callbacks import TaskScalars, TensorBoardError, WallBudget, check_tensorboard
+from heliman_env.envs import TraverseVectorEnv
 from tests import ROOT
 
 sys.path.insert(0, str(ROOT))
@@ -38,7 +39,12 @@ def step_info(force: float, probe_cost: float = 0.0, **extra) -> dict:
 def test_task_scalars_per_episode_and_condition() -> None:
     cb = TaskScalars()
     logger = MeanLogger()
-    cb.model = SimpleNamespace(logger=logger, get_env=lambda: SimpleNamespace(num_envs=2))
+    core = TraverseVectorEnv(num_envs=1).core  # the task's term names, as the training env gives them
+
+    def get_attr(name, indices=None):
+        return [getattr(core, name)]
+
+    cb.model = SimpleNamespace(logger=logger, get_env=lambda: SimpleNamespace(num_envs=2, get_attr=get_attr))
     cb._on_training_start()
     # env 0: a calm success over 3 steps (peak 9 kN, 2 steps over the force threshold), env 1: a windy
     # collision after 2 steps (peak 4 kN), then env 1 a calm timeout after 1 more step (peak 1 kN)

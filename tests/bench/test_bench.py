@@ -29,7 +29,7 @@ def step_info(n: int, **values) -> dict:
         "probe_force_helicopter": np.zeros((n, 2)), "tire_side_force_ratio": np.zeros((n, 4)),
         "tire_sliding": np.zeros((n, 4), dtype=bool), "lock_side_load": np.zeros(n), "hangar_clearance": np.ones(n),
         "is_success": np.zeros(n, dtype=bool), "failure": np.array([""] * n, dtype=object), "cost": np.zeros(n),
-        "cost_travel_limit": np.zeros(n), "cost_lock_side_load": np.zeros(n),
+        "travel_limit_hit": np.zeros(n, dtype=bool), "lock_overload": np.zeros(n, dtype=bool),
     }  # fmt: skip
     for k, v in values.items():
         info[k] = np.asarray(v)
@@ -58,7 +58,8 @@ def constructed_episode():
         # the end-of-step force is below the step's peak: the metric must read the peak
         info = step_info(2, time=[(k + 1) * DT] * 2, peak_probe_force=force[k],
                          probe_force_magnitude=[0.5 * f for f in force[k]], tire_side_force_ratio=ratios,
-                         tire_sliding=slide, cost_travel_limit=travel[k], cost_lock_side_load=lock[k],
+                         tire_sliding=slide, travel_limit_hit=np.array(travel[k], dtype=bool),
+                         lock_overload=np.array(lock[k], dtype=bool),
                          hangar_clearance=clearance[k], cost=cost[k], lock_side_load=lock_load[k],
                          is_success=[k == 4, False], heading=[0.01 * k, 0.0], y=[0.02, -0.1], x=[18.0, 3.0])
         live = np.array([True, k < 4])

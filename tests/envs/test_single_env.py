@@ -16,7 +16,7 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 from gymnasium.utils.env_match import check_environments_match
 
 import heliman_env
-from heliman_env.envs import StowEnv, StraightenEnv, TraverseEnv
+from heliman_env.envs import StowEnv, StraightenEnv, TraverseEnv, get_task
 from heliman_env.envs import kernels as K
 from heliman_env.model import load_aircraft, load_deck
 
@@ -30,9 +30,10 @@ RANDOM_KW = {"disturbance": "sea_state",
 STEP_INFO_KEYS = {
     "time", "x", "y", "heading", "castor_angle", "castor_mode", "castor_locked", "float", "rsd_position",
     "probe_force", "probe_force_helicopter", "probe_force_magnitude", "tire_side_force_ratio", "tire_sliding",
-    "lock_side_load", "hangar_clearance", "wind_speed", "is_success", "failure", "cost",
-    *(f"cost_{n}" for n in K.COST_NAMES),
+    "lock_side_load", "travel_limit_hit", "lock_overload", "hangar_clearance", "wind_speed", "is_success", "failure",
+    "cost", *(f"cost_{c.name}" for c in get_task("traverse").costs),
 }
+COST_NAMES = tuple(c.name for c in get_task("traverse").costs)  # the v1 tasks share their cost terms
 
 
 @contextlib.contextmanager
@@ -80,10 +81,10 @@ def test_registered_ids_and_horizons():
     assert set(expected) <= set(heliman_env.envs.TASKS)
     for env_id, seconds in expected.items():
         spec = gym.spec(env_id)
-        module = f"heliman_env.envs.{env_id.split('/')[1][:-3].lower()}"
+        stem = env_id.split("/")[1].replace("-v", "V")  # Traverse-v1 -> TraverseV1
         assert spec.max_episode_steps is None
-        assert spec.entry_point == f"{module}:{env_id.split('/')[1][:-3]}Env"
-        assert spec.vector_entry_point == f"{module}:{env_id.split('/')[1][:-3]}VectorEnv"
+        assert spec.entry_point == f"heliman_env.envs.registry:{stem}Env"
+        assert spec.vector_entry_point == f"heliman_env.envs.registry:{stem}VectorEnv"
         for period in (0.1, 0.5):
             env = gym.make(env_id, control_period=period)
             assert env.unwrapped.core.max_episode_steps == round(seconds / period)
@@ -304,7 +305,7 @@ def test_observations_finite_and_in_the_box_info_complete(env_id):
         assert obs.dtype == np.float32 and space.contains(obs), f"obs outside the box at step {t}"
         assert np.isfinite(obs).all()
         assert STEP_INFO_KEYS <= set(info), f"missing info keys {STEP_INFO_KEYS - set(info)}"
-        terms = [info[f"cost_{n}"] for n in K.COST_NAMES]
+        terms = [info[f"cost_{n}"] for n in COST_NAMES]
         assert info["cost"] == sum(terms)
         assert all(v in (0.0, 1.0) for v in terms)
         n_cost_steps += info["cost"] > 0
@@ -334,7 +335,7 @@ def test_cost_counts_simultaneous_violations():
     seen = set()
     for _ in range(60):
         _, reward, _, _, info = env.step(np.array([-1.0, 1.0, 0.0, 0.0], dtype=np.float32))
-        terms = {n: info[f"cost_{n}"] for n in K.COST_NAMES}
+        terms = {n: info[f"cost_{n}"] for n in COST_NAMES}
         assert info["cost"] == sum(terms.values())
         seen |= {n for n, v in terms.items() if v}
         if info["cost"] >= 2:

@@ -324,13 +324,15 @@ def test_parallel_plant_step_gives_the_same_results_bit_for_bit():
 
 
 def test_reward_terms_sum_to_the_reward_and_match_their_weights():
-    """info["reward_TERM"]: added in REWARD_TERMS' order they give the step's reward exactly; the time and
-    effort terms are the weights (per s) times the control period, the effort from the action given; the
+    """info["reward_TERM"]: added in the task's declared order they give the step's reward exactly; the time
+    and effort terms are the weights (per s) times the control period, the effort from the action given; the
     failure term is -failure weight on a failing step, the success term 0 without a success."""
-    from heliman_env.envs.core import RewardWeights
-    from heliman_env.envs.kernels import REWARD_TERMS
+    from types import SimpleNamespace
 
-    w = RewardWeights()
+    from heliman_env.envs import get_task
+
+    REWARD_TERMS = tuple(t.name for t in get_task("traverse").reward)
+    w = SimpleNamespace(**{t.name: t.weight for t in get_task("traverse").reward})
     env = TraverseVectorEnv(num_envs=4, max_episode_steps=60, **RANDOM_KW)
     env.reset(seed=5)
     period = env.core.control_period
