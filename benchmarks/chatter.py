@@ -62,11 +62,12 @@ def count_changes(
 
 def main(argv: list[str] | None = None) -> int:
     from agents.config import DEFAULTS
+    from heliman_env.envs.registry import task_names
 
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--std", type=float, action="append", help="exploration std (repeatable)")
     ap.add_argument("--control-period", type=float, default=None, help="default: the task's")
-    ap.add_argument("--tasks", default="straighten,traverse,stow")
+    ap.add_argument("--tasks", default=",".join(task_names()))
     args = ap.parse_args(argv)
     stds = args.std or [math.exp(DEFAULTS["ppo"]["log_std_init"]), 0.61]
     print(

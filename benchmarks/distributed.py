@@ -38,6 +38,7 @@ sys.path.insert(0, str(ROOT))
 
 from heliman_env.bench.campaign import BenchJob, execute_batch, jobs_from_product, run_campaign  # noqa: E402
 from heliman_env.bench.distributed import connect  # noqa: E402
+from heliman_env.bench.suite import DEFAULT_VERSION, tasks  # noqa: E402
 from heliman_env.io import write_json  # noqa: E402
 
 LEADERBOARD = ("pid", "lqr", "operator", "zero", "random")
@@ -179,7 +180,7 @@ def part_ab(work: Path, rounds: int, min_capacity: float = 0.0, timeout: float =
 
 
 def part_campaign(work: Path) -> dict[str, Any]:
-    jobs = [j for t in ("straighten", "traverse", "stow") for j in jobs_from_product(list(LEADERBOARD), [t])]
+    jobs = [j for t in tasks(DEFAULT_VERSION) for j in jobs_from_product(list(LEADERBOARD), [t])]
     cap = [capacity()]
     serial = _campaign(jobs, work / "lb_serial", None)
     cap.append(capacity())

@@ -45,8 +45,13 @@ from heliman_env.io import atomic_file  # noqa: E402
 
 CONTROLLERS = ("pid", "lqr", "mpc", "operator", "zero", "random")
 """The leaderboard's controllers, in its column order (the registry has more: ppo:RUN needs a run)."""
-TASKS = tuple(tasks(DEFAULT_VERSION))  # the registered tasks that the suite version scores
 SUITES = tuple(conditions(DEFAULT_VERSION))
+
+
+def leaderboard_tasks() -> tuple[str, ...]:
+    """The registered tasks that the suite version scores (the registry's, at the time of the call)."""
+    return tuple(tasks(DEFAULT_VERSION))
+
 TEMPLATE = ROOT / "docs" / "templates" / "benchmarks.md"
 DEFAULT_FORCE_LIMIT_KN = 25.0  # the RSD force limit of summaries that do not record it
 
@@ -103,7 +108,7 @@ def plot_leaderboard(summaries: list[dict[str, Any]], img_dir: Path) -> list[str
     import numpy as np
 
     names = []
-    tasks = [t for t in TASKS if any(s["task"] == t for s in summaries)]
+    tasks = [t for t in leaderboard_tasks() if any(s["task"] == t for s in summaries)]
     for task in tasks:
         rows = [s for s in summaries if s["task"] == task]
         ctrls = [c for c in CONTROLLERS if any(s["controller"] == c for s in rows)]
@@ -236,7 +241,7 @@ def pid_gains_text() -> str:
 def leaderboard_tables(summaries: list[dict[str, Any]], plots: list[str]) -> str:
     """One section per task that was run: its table and, if plotted, its leaderboard figure."""
     sections = []
-    for task in TASKS:
+    for task in leaderboard_tasks():
         if not any(s["task"] == task for s in summaries):
             continue
         section = f"### {task}\n\n{table(summaries, task)}"
@@ -343,7 +348,7 @@ def write_page(summaries: list[dict[str, Any]], path: Path, plots: list[str], lq
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="run the benchmark leaderboard and write docs/benchmarks.md")
     ap.add_argument("--controllers", default=",".join(CONTROLLERS))
-    ap.add_argument("--tasks", default=",".join(TASKS))
+    ap.add_argument("--tasks", default=",".join(leaderboard_tasks()))
     ap.add_argument("--suites", default=",".join(SUITES))
     ap.add_argument("--episodes", type=int, default=None, help="scenarios per suite (default: all)")
     ap.add_argument("--version", default=DEFAULT_VERSION, help="suite version")

@@ -32,7 +32,13 @@ sys.path.insert(0, str(ROOT))
 from agents.stats import iqm  # noqa: E402
 from agents.sweep import aggregate, mean_band, read_curve  # noqa: E402
 
-TASKS = ("traverse", "straighten", "stow")
+
+def campaign_tasks() -> list[str]:
+    """The tasks of the campaign: every registered task (the registry's, at the time of the call)."""
+    from heliman_env.envs.registry import task_names
+
+    return task_names()
+
 SUITES = ("calm", "windy")
 THRESHOLD = 0.95
 
@@ -97,13 +103,13 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """Per task and suite: per-seed success, IQM, its stratified-bootstrap interval, min and max; and across
     tasks (stratified by task) for the calm suite."""
     out: dict[str, Any] = {}
-    for task in TASKS:
+    for task in campaign_tasks():
         task_rows = [r for r in rows if r["task"] == task]
         for suite in SUITES:
             vals = [r[suite]["success_rate"] for r in task_rows if suite in r]
             if vals:
                 out[f"{task}/{suite}"] = {**aggregate(vals), "min": min(vals), "max": max(vals)}
-    calm = {t: [r["calm"]["success_rate"] for r in rows if r["task"] == t and "calm" in r] for t in TASKS}
+    calm = {t: [r["calm"]["success_rate"] for r in rows if r["task"] == t and "calm" in r] for t in campaign_tasks()}
     calm = {t: v for t, v in calm.items() if v}
     if calm:
         out["all/calm"] = aggregate(calm)
@@ -143,7 +149,7 @@ def markdown(rows: list[dict[str, Any]], summary: dict[str, Any], base: list[dic
         lines += ["", "## Against the baselines (same suites, 100 episodes)", "",
                   "| task / suite | controller | success | peak probe force (kN) | mean peak per episode (kN) "
                   "| mean time (s) |", "|---|---|---|---|---|---|"]
-        for task in TASKS:
+        for task in campaign_tasks():
             for suite in SUITES:
                 for b in base:
                     if b["task"] == task and b["suite"] == suite:
@@ -169,8 +175,8 @@ def plot(rows: list[dict[str, Any]], path: Path) -> dict[str, Any]:
     import matplotlib.pyplot as plt
 
     bands = {}
-    fig, axes = plt.subplots(1, len(TASKS), figsize=(4.2 * len(TASKS), 3.4), sharey=True)
-    for ax, task in zip(axes, TASKS, strict=True):
+    fig, axes = plt.subplots(1, len(campaign_tasks()), figsize=(4.2 * len(campaign_tasks()), 3.4), sharey=True)
+    for ax, task in zip(axes, campaign_tasks(), strict=True):
         curves = [r["curve"] for r in rows if r["task"] == task and "curve" in r]
         if not curves:
             continue
@@ -201,7 +207,7 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     from heliman_env.io import atomic_file, write_json
 
-    rows = [r for t in TASKS for s in range(args.seeds) if (r := read_seed(args.runs, args.bench, t, s))]
+    rows = [r for t in campaign_tasks() for s in range(args.seeds) if (r := read_seed(args.runs, args.bench, t, s))]
     if not rows:
         p.error(f"--runs {args.runs}: no run folders named TASK-sSEED")
     summary = summarise(rows)

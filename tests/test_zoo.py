@@ -26,22 +26,19 @@ pytest.importorskip("rl_zoo3", reason="rl-zoo3 is in the [zoo] extra")
 ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "vec_env_wrapper", "policy_kwargs"}
 
 
-def latest_env_ids() -> set[str]:
-    return {get_task(t.name).env_id for t in TASKS.values()}
-
-
 @pytest.mark.parametrize("algo", ZOO_ALGORITHMS)
-def test_the_shipped_hyperparameters_cover_every_task_with_keys_the_algorithm_takes(algo: str) -> None:
+def test_the_shipped_hyperparameters_name_registered_tasks_with_keys_the_algorithm_takes(algo: str) -> None:
+    """Every entry is a registered env id or `default` (which serves every task without an entry)."""
     from rl_zoo3.utils import ALGOS
 
     data = yaml.safe_load(hyperparams_file(algo).read_text())
-    assert set(data) == latest_env_ids()
+    assert "default" in data and set(data) - {"default"} <= set(TASKS)
     accepted = set(inspect.signature(ALGOS[algo].__init__).parameters)
     for env_id, h in data.items():
         assert set(h) - ZOO_KEYS <= accepted, (env_id, set(h) - ZOO_KEYS - accepted)
         assert h["vec_env_wrapper"] == "heliman_env.zoo.NativeVecEnv"
         assert h["env_kwargs"]["control_period"] == 0.5 and h["env_kwargs"]["actions"] == "full"
-        gym.make(env_id, **h["env_kwargs"]).close()  # the env takes its settings
+        gym.make(env_id if env_id != "default" else get_task("traverse").env_id, **h["env_kwargs"]).close()
 
 
 def test_the_native_hook_steps_as_rl_zoo3s_dummy_vec_env() -> None:

@@ -81,8 +81,8 @@ def test_the_campaign_file_is_the_leaderboard_and_the_page_regenerates_from_a_ca
     from heliman_env.bench.campaign import load_campaign, run_campaign
 
     jobs, _ = load_campaign(ROOT / "benchmarks" / "campaigns" / "leaderboard.toml")
-    expected = LB.leaderboard_jobs(list(LB.CONTROLLERS), list(LB.TASKS), list(LB.SUITES), None, "v2")
-    assert jobs == expected and len(jobs) == len(LB.CONTROLLERS) * len(LB.TASKS) * len(LB.SUITES) == 54
+    expected = LB.leaderboard_jobs(list(LB.CONTROLLERS), list(LB.leaderboard_tasks()), list(LB.SUITES), None, "v2")
+    assert jobs == expected and len(jobs) == len(LB.CONTROLLERS) * len(LB.leaderboard_tasks()) * len(LB.SUITES)
     campaign = tmp_path / "campaign"
     small = LB.leaderboard_jobs(["zero"], ["straighten"], ["calm"], 1, "v2")
     run_campaign(small, campaign, plots=False, echo=lambda _m: None)

@@ -35,8 +35,11 @@ def shipped_scenarios() -> list[str]:
 
 
 def bench_runs() -> list[tuple[str, str]]:
-    """(task, condition) of the golden bench runs: PID on each task's calm suite."""
-    return [(task, "calm") for task in ("straighten", "traverse", "stow")]
+    """(task, condition) of the golden bench runs: PID on the calm suite of each task the default suite
+    version scores (the registry's tasks)."""
+    from heliman_env.bench.suite import DEFAULT_VERSION, tasks
+
+    return [(task, "calm") for task in tasks(DEFAULT_VERSION)]
 
 
 def cpu_fingerprint() -> str:
