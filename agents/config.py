@@ -112,6 +112,9 @@ def load_config(path: str | Path | None, task: str, algo: str = "ppo") -> dict[s
     if path is None and not default_config_path(task, algo).is_file():
         name = default_config_path(task, algo).relative_to(CONFIG_DIR)
         return resolve_config({}, f"the defaults of agents/config.py (no agents/configs/{name})", algo)
+    # a shipped config is named by its place in the repository, not this machine's path to it
+    shipped = default_config_path(task, algo).relative_to(CONFIG_DIR)
+    source = str(path) if path is not None else f"agents/configs/{shipped}"
     path = Path(path) if path is not None else default_config_path(task, algo)
     if not path.is_file():
         raise ConfigError(f"--config {str(path)!r}: file does not exist")
@@ -119,7 +122,7 @@ def load_config(path: str | Path | None, task: str, algo: str = "ppo") -> dict[s
         data = read_toml_file(path, "training config")
     except ParameterError as exc:
         raise ConfigError(str(exc)) from None
-    return resolve_config(data, str(path), algo)
+    return resolve_config(data, source, algo)
 
 
 def load_run_config(run: str | Path, task: str, algo_given: str | None = None) -> dict[str, Any]:

@@ -83,7 +83,7 @@ def test_soak_64_envs_20000_random_steps(record_property):
     c = soak(venv, STEPS, seed=2024)
     for k, v in c.items():
         record_property(k, v)
-    print(f"\nsoak Stow-v0 {N_ENVS} envs x {STEPS} steps: {c['seconds']:.1f} s, "
+    print(f"\nsoak Stow-v1 {N_ENVS} envs x {STEPS} steps: {c['seconds']:.1f} s, "
           f"{c['steps_per_second']:.0f} env-steps/s, {c}")
     assert c["steps"] == N_ENVS * STEPS
     episodes = c["truncated"] + c["success"] + sum(c[f] for f in FAILURES)
