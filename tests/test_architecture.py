@@ -1,7 +1,8 @@
-"""The import graph of the project (from the source's AST, imports inside functions included) has no
-circle at run time and no import from a lower layer to a higher one, annotation imports included, the
-layers being the table of docs/architecture.md.
-Also: no file cites a document outside the repository."""
+"""The import graph of the project (from the source's AST, imports inside functions and under
+`if TYPE_CHECKING:` included) has no circle and no import from a lower layer to a higher one, the layers
+being the table of docs/architecture.md, where every module must be placed (no row catches modules it does
+not name). Dependencies by path (a compiled package's numba cache guard, heliman_env/model/_jit.py) point
+down the layers too. Also: no file cites a document outside the repository."""
 
 from __future__ import annotations
 
@@ -107,10 +108,18 @@ def _layers() -> list[tuple[int, str]]:
 
 
 def _layer(module: str, rows: list[tuple[int, str]]) -> int:
+    """The layer of the row whose name is the module's longest prefix. A name that other rows extend (the
+    top package `heliman_env`, whose subpackages have rows of their own) places only itself: a new module
+    must be placed, not caught."""
+    extended = {p for _, p in rows if any(q.startswith(p + ".") for _, q in rows)}
+    best = None
     for layer, prefix in rows:
-        if module == prefix or module.startswith(prefix + "."):
-            return layer
-    raise AssertionError(f"module {module} is in no layer of docs/architecture.md")
+        if module == prefix or (module.startswith(prefix + ".") and prefix not in extended):
+            if best is None or len(prefix) > len(best[1]):
+                best = (layer, prefix)
+    if best is None:
+        raise AssertionError(f"module {module} is in no layer of docs/architecture.md")
+    return best[0]
 
 
 def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
@@ -151,9 +160,9 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 def test_the_import_graph_has_no_circle():
-    """At run time (imports under `if TYPE_CHECKING:` are annotations only and may point back)."""
-    graph = _graph(type_checking=False)
-    assert "heliman_env.envs.registry" in graph["heliman_env.envs.core"]  # the graph was read
+    """Annotation imports (`if TYPE_CHECKING:`) count: a circle through them is a circle of the design."""
+    graph = _graph(type_checking=True)
+    assert "heliman_env.envs.task" in graph["heliman_env.envs.core"]  # the graph was read
     assert _cycles(graph) == []
 
 
@@ -169,10 +178,30 @@ def test_no_import_reaches_a_higher_layer():
 def test_the_checks_catch_a_circle_and_an_upward_import():
     """The two checks above can fail: a made-up graph with a circle and an upward edge."""
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
-    rows = [(1, "low"), (2, "high")]
-    assert _layer("low.x", rows) == 1 and _layer("high", rows) == 2
-    with pytest.raises(AssertionError, match="no layer"):
-        _layer("elsewhere", rows)
+    rows = [(1, "low"), (2, "high"), (3, "top"), (1, "top.base")]
+    assert _layer("low.x", rows) == 1 and _layer("high", rows) == 2 and _layer("top.base.y", rows) == 1
+    assert _layer("top", rows) == 3
+    for module in ("elsewhere", "top.new"):  # the top package's row does not catch a new module
+        with pytest.raises(AssertionError, match="no layer"):
+            _layer(module, rows)
+    tree = ast.parse("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import b\n")
+    assert len(_type_checking_nodes(tree)) == 2  # the annotation import is seen (and counted by the graph)
+
+
+def test_path_dependencies_point_down():
+    """A compiled package's cache guard hashes the folders its kernels inline from: never a higher layer's."""
+    import heliman_env  # noqa: F401  (the packages guard their folders on import)
+    from heliman_env.model import _jit
+
+    rows = _layers()
+
+    def layer_of(folder: Path) -> int:
+        return _layer(".".join(folder.relative_to(ROOT).parts), rows)
+
+    assert len(_jit.GUARDED) >= 2
+    for folder, depends in _jit.GUARDED.items():
+        if ROOT in folder.parents:
+            assert all(layer_of(d) <= layer_of(folder) for d in depends), (folder, depends)
 
 
 def test_nothing_outside_the_model_reads_the_plant_layout():

@@ -5,8 +5,12 @@ interpreted: that is how the compiled/interpreted ratio of ``heliman speed`` is 
 
 numba's on-disk cache checks only the source file of the function it caches, so a kernel that inlines a
 function from another file (integrator -> dynamics -> tire) would keep running stale code after that
-file is edited. On import, a hash of every compiled source file of the package is compared with the one
-stored beside the caches; on a mismatch the package's cache files are removed before anything compiles.
+file is edited. Each package that holds compiled kernels declares its folder and the folders its kernels
+inline from (`guard_compiled_folder`, called when the package is imported, before anything of it
+compiles): a hash of those folders' sources is compared with the one stored beside the package's caches,
+and on a mismatch its cache files are removed. The model's folder is guarded here; a package of a higher
+layer (heliman_env/envs, whose kernels inline the model's) guards its own, naming the model's folder as
+its dependency: the dependency points down the layers, as its imports do.
 """
 
 from __future__ import annotations
@@ -20,42 +24,49 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 from numba.np.arrayobj import make_array, populate_array
 
-_PACKAGE = Path(__file__).resolve().parent.parent
-# The folders whose modules hold @jit kernels or constants compiled into them. Every module of a folder is
-# hashed, not a list of them: a task module's kernel inlines functions of other task modules (Stow's
-# potential calls Straighten's alignment), and a module left off a list would keep its stale kernels.
-_COMPILED_FOLDERS = ("model", "envs")
-
-
-def _compiled_sources() -> list[Path]:
-    return [p for folder in _COMPILED_FOLDERS for p in sorted((_PACKAGE / folder).glob("*.py"))]
-
-
-def _invalidate_stale_caches() -> None:
-    digest = hashlib.sha256(b"".join(p.read_bytes() for p in _compiled_sources())).hexdigest()[:16]
-    for folder in _COMPILED_FOLDERS:
-        cache = _PACKAGE / folder / "__pycache__"
-        stamp = cache / "numba-sources.sha"
-        try:
-            if stamp.read_text() == digest:
-                continue
-        except OSError:
-            pass
-        for old in (*cache.glob("*.nbi"), *cache.glob("*.nbc")):
-            try:
-                old.unlink()
-            except OSError:
-                pass  # another process removed it, or a read-only install: numba then recompiles
-        try:
-            cache.mkdir(exist_ok=True)
-            stamp.write_text(digest)
-        except OSError:
-            pass
-
-
 _COMPILED = os.environ.get("NUMBA_DISABLE_JIT", "0") in ("", "0")
-if _COMPILED:
-    _invalidate_stale_caches()
+
+MODEL_FOLDER = Path(__file__).resolve().parent
+GUARDED: dict[Path, tuple[Path, ...]] = {}
+"""The guarded folders and the folders each one's kernels inline from."""
+
+
+def compiled_sources(folder: Path, depends_on: tuple[Path, ...] = ()) -> list[Path]:
+    """The source files a folder's kernels are compiled from: every module of it and of its dependencies (not
+    a list of modules: a kernel inlines functions of other modules, and a module left off a list would keep
+    its stale kernels)."""
+    return [p for f in (folder, *depends_on) for p in sorted(f.glob("*.py"))]
+
+
+def guard_compiled_folder(folder: Path, depends_on: tuple[Path, ...] = ()) -> None:
+    """Remove `folder`'s numba cache files if its sources or its dependencies' changed since they were made
+    (see the module docstring); a no-op with the JIT disabled."""
+    folder = Path(folder).resolve()
+    GUARDED[folder] = tuple(Path(d).resolve() for d in depends_on)
+    if not _COMPILED:
+        return
+    digest = hashlib.sha256(b"".join(p.read_bytes() for p in compiled_sources(folder, GUARDED[folder])))
+    stamp_text = digest.hexdigest()[:16]
+    cache = folder / "__pycache__"
+    stamp = cache / "numba-sources.sha"
+    try:
+        if stamp.read_text() == stamp_text:
+            return
+    except OSError:
+        pass
+    for old in (*cache.glob("*.nbi"), *cache.glob("*.nbc")):
+        try:
+            old.unlink()
+        except OSError:
+            pass  # another process removed it, or a read-only install: numba then recompiles
+    try:
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(stamp_text)
+    except OSError:
+        pass
+
+
+guard_compiled_folder(MODEL_FOLDER)
 
 jit = njit(cache=True, fastmath=False, error_model="numpy")
 """Scalar kernels: compiled, cached on disk, NumPy error model (no Python exceptions on x/0)."""

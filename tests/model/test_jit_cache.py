@@ -12,11 +12,34 @@ from heliman_env.model import _jit
 from tests import ROOT
 
 
-def test_every_module_with_a_kernel_is_hashed():
+def test_every_module_with_a_kernel_is_in_a_guarded_folder_and_dependencies_point_down():
+    import heliman_env.envs  # noqa: F401  (guards its folder on import)
+
     with_kernels = {p.resolve() for p in (ROOT / "heliman_env").rglob("*.py")
                     if "@jit" in p.read_text(encoding="utf-8") and p.name != "_jit.py"}
     assert with_kernels, "no kernels found"
-    assert with_kernels <= {p.resolve() for p in _jit._compiled_sources()}
+    guarded = {p.resolve() for folder in _jit.GUARDED for p in _jit.compiled_sources(folder)}
+    assert with_kernels <= guarded
+    # the task kernels inline the model's functions: the envs folder's hash covers the model's sources
+    envs = (ROOT / "heliman_env" / "envs").resolve()
+    assert _jit.GUARDED[envs] == (_jit.MODEL_FOLDER,) and _jit.GUARDED[_jit.MODEL_FOLDER] == ()
+
+
+def test_a_changed_dependency_removes_the_dependants_caches(tmp_path, monkeypatch):
+    low, high = tmp_path / "low", tmp_path / "high"
+    for folder in (low, high):
+        (folder / "__pycache__").mkdir(parents=True)
+        (folder / "m.py").write_text("x = 1\n")
+    monkeypatch.setattr(_jit, "_COMPILED", True)
+    _jit.guard_compiled_folder(high, depends_on=(low,))
+    cached = high / "__pycache__" / "m.f-1.py311.nbi"
+    cached.write_text("")
+    _jit.guard_compiled_folder(high, depends_on=(low,))
+    assert cached.exists()  # nothing changed
+    (low / "m.py").write_text("x = 2\n")
+    _jit.guard_compiled_folder(high, depends_on=(low,))
+    assert not cached.exists()
+    _jit.GUARDED.pop(high.resolve())
 
 
 @njit

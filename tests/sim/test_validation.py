@@ -68,7 +68,7 @@ def test_case1_float_dissipates_and_tires_balance(results: dict[int, V.CaseResul
 def test_every_check_says_what_it_tests(results: dict[int, V.CaseResult]) -> None:
     """Checks are labelled behaviour, hand, consistency or input; the ones that cannot fail on a wrong model
     (the float law, the scripted claw motion) are not labelled behaviour."""
-    from heliman_env.sim.validation.checks import KINDS
+    from heliman_env.sim.validation.cases import KINDS
 
     kinds = {c.text: c.kind for r in results.values() for c in r.checks}
     assert set(kinds.values()) <= set(KINDS) and set(kinds.values()) == set(KINDS)

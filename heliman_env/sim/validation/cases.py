@@ -11,7 +11,6 @@ import time
 from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,8 +20,24 @@ from ...model.params import Deck, ParameterError
 from ..scenario import ControlSpec, Scenario, load_scenario
 from ..simulate import build_plant, nonfinite_message, run_scenario
 
-if TYPE_CHECKING:
-    from .checks import Check
+KINDS = ("behaviour", "hand", "consistency", "input")
+"""The kinds of check, in the order the page lists them (module docstring)."""
+
+
+@dataclass
+class Check:
+    """One expectation from the paper's description, evaluated on the run, with what kind of test it is."""
+
+    text: str
+    value: str
+    passed: bool
+    kind: str = "behaviour"
+
+    def __post_init__(self) -> None:
+        self.passed = bool(self.passed)  # the expressions give numpy bools; summary.json wants JSON booleans
+        if self.kind not in KINDS:
+            raise ValueError(f"check kind {self.kind!r}: allowed {list(KINDS)}")
+
 
 CASES = (1, 2, 3, 4, 5, 6)
 SHORT_FRACTION = 0.1

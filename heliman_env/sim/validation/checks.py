@@ -16,32 +16,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
 from ...model import load_aircraft, load_deck
 from ...model.linear import trim
-from .cases import AXLE_FRICTION_MU, History, row_at, time_window, value_at
+from .cases import AXLE_FRICTION_MU, Check, History, row_at, time_window, value_at
 from .hand import hand_aircraft_tow_force, hand_static_loads, hand_tire_of_type
-
-KINDS = ("behaviour", "hand", "consistency", "input")
-"""The kinds of check, in the order the page lists them (module docstring)."""
-
-
-@dataclass
-class Check:
-    """One expectation from the paper's description, evaluated on the run, with what kind of test it is."""
-
-    text: str
-    value: str
-    passed: bool
-    kind: str = "behaviour"
-
-    def __post_init__(self) -> None:
-        self.passed = bool(self.passed)  # the expressions give numpy bools; summary.json wants JSON booleans
-        if self.kind not in KINDS:
-            raise ValueError(f"check kind {self.kind!r}: allowed {list(KINDS)}")
 
 
 def _mm(values: np.ndarray) -> str:

@@ -16,8 +16,7 @@ from ..._version import __version__
 from ...io import atomic_file, write_columns_csv, write_json
 from ...model.params import ParameterError
 from ...view.plots import plot_paper_figures
-from .cases import AXLE_FRICTION_MU, CASES, TITLES, CaseResult, History
-from .checks import KINDS
+from .cases import AXLE_FRICTION_MU, CASES, KINDS, TITLES, CaseResult, History
 from .discussion import discussion_values
 from .verification import VerificationRow
 
