@@ -34,3 +34,18 @@ def test_golden_outputs_are_unchanged(outputs, capsys):
                 problems.append(f"{key}: column {col} sums to {other!r}, golden {value!r}")
     capsys.readouterr()
     assert not problems, "\n".join(problems)
+
+
+def test_released_task_versions_declare_what_they_did():
+    """Observation, reward, costs and failures of every registered version are the recorded ones: a change
+    is a new task version (tests/golden/task_terms.py)."""
+    import json
+
+    from tests.golden.task_terms import RECORD, declarations
+
+    recorded = json.loads(RECORD.read_text())
+    now = json.loads(json.dumps(declarations()))
+    missing = sorted(set(now) - set(recorded))
+    assert not missing, f"record the new versions with python -m tests.golden.task_terms --update: {missing}"
+    changed = sorted(k for k in now if now[k] != recorded[k])
+    assert not changed, f"released task versions changed their declarations (make a new version): {changed}"
