@@ -1,6 +1,6 @@
 """A toy task in one file, as a new task is written: "park" (tow an aligned aircraft 3 m along the track and
 stop there). Its reward adds a term of its own to the v1 terms (a per-second penalty on the lateral offset
-of the probe), so the one file also shows a task-specific reward term. tests/envs/test_new_task.py adds it
+of the probe), so the one file also shows a task-specific reward term. tests/envs/test_registry.py adds it
 to the shipped set by the one registry line (registry.SHIPPED_TASK_MODULES)."""
 
 from __future__ import annotations

@@ -149,10 +149,15 @@ def test_human_render_survives_another_window_closing(monkeypatch):
     a = TraverseEnv(render_mode="human")
     b = TraverseEnv(render_mode="human")
     try:
+        import pygame
+
         a.reset(seed=0)
         b.reset(seed=1)
+        assert pygame.display.get_surface() is b._renderer._window  # one display per process: b's now
         b.close()
-        a.step(np.zeros(4, dtype=np.float32))  # renders into a's window
+        obs, *_ = a.step(np.zeros(4, dtype=np.float32))  # renders into a window of a's own
+        assert np.isfinite(obs).all() and pygame.display.get_init()
+        assert pygame.display.get_surface() is a._renderer._window  # reopened for a, not left closed
     finally:
         a.close()
         b.close()

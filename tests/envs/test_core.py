@@ -1,7 +1,7 @@
-"""Bad input caught where it enters the environments (issue 12): the env arguments when the env is built
-(randomisation over its whole box, conditions, reward weights, types), the reset options, the reset mask,
-the seeds, and stepping before the first reset. Each case of the campaign that was accepted or failed late
-before is here, with the message it must give."""
+"""The task core (envs/core.py) refuses bad input where it enters the environments: the env arguments when
+the env is built (randomisation over its whole box, conditions, reward weights, types), the reset options,
+the reset mask, the seeds, and stepping before the first reset. Each case of the input campaign that was
+accepted or failed late before is here, with the message it must give."""
 
 from __future__ import annotations
 
