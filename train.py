@@ -19,8 +19,6 @@ from agents.training import (  # noqa: F401  (re-exported for scripts and tests)
     TRAIN_SEED_STRIDE,
     TimedVecEnv,
     checkpoint_folders,
-    critic_warmup_callback,
-    curriculum_callback,
     newest_valid_checkpoint,
     parse_args,
     run,

@@ -1,5 +1,6 @@
 """Training callbacks of train.py for every algorithm: the task's own scalars for TensorBoard and the wall
-budget.
+budget; and those of a run's own (agents/training.py): the critic warm-up of a residual policy, the start
+curriculum, the evaluation on fixed scenarios and the checkpoints written as data.
 
 `TaskScalars` logs, per finished training episode and averaged by SB3's logger until each dump (every
 PPO rollout; every `log_interval` episodes for the off-policy algorithms):
@@ -21,17 +22,20 @@ PPO rollout; every `log_interval` episodes for the off-policy algorithms):
 
 from __future__ import annotations
 
+import csv
 import os
+import shutil
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
 from heliman_env.envs.kernels import COST_NAMES, FAILURE_REASONS, REWARD_TERMS
+from heliman_env.io import write_csv
 
 COST_KEYS = tuple(f"cost_{n}" for n in COST_NAMES)
 REWARD_KEYS = tuple(f"reward_{n}" for n in REWARD_TERMS)
@@ -128,4 +132,165 @@ class WallBudget(BaseCallback):
         if time.perf_counter() - self.t0 - self.excluded() >= self.seconds:
             self.stopped_at = int(self.num_timesteps)
             return False
+        return True
+
+
+class SaveModel(Protocol):
+    """How a callback saves the run's model: into `folder`, with the optimizer's state or without."""
+
+    def __call__(self, folder: Path, with_optimizer: bool) -> None: ...
+
+
+class CriticWarmup(BaseCallback):
+    """Holds the actor (policy layers, action head, log std) fixed for the first `steps` env steps while the
+    value function learns: a residual policy starts as its base controller, and policy gradients from an
+    untrained critic would only push it away from it."""
+
+    def __init__(self, steps: int) -> None:
+        super().__init__()
+        self.steps = steps
+
+    def _actor_parameters(self) -> list[Any]:
+        pol = self.model.policy
+        return [*pol.mlp_extractor.policy_net.parameters(), *pol.action_net.parameters(), pol.log_std]
+
+    def _on_rollout_end(self) -> None:
+        frozen = self.model.num_timesteps < self.steps
+        for param in self._actor_parameters():
+            param.requires_grad_(not frozen)
+
+    def _on_step(self) -> bool:
+        return True
+
+
+class Curriculum(BaseCallback):
+    """The training-side start curriculum ([curriculum] of the config): the training envs' start ranges
+    shrunk to `start_scale` of their width about their middles, widened by `step` whenever the success rate
+    of the last `window` training episodes reaches `success_rate`, up to the task's own distribution. The
+    scale and the rate are logged to `log` (the run's curriculum.csv; a resumed run continues from the last
+    scale). Evaluation and benchmark episodes always start from the task's full distribution."""
+
+    def __init__(self, log: Path, *, start_scale: float, step: float, window: int, success_rate: float) -> None:
+        super().__init__()
+        self.log = log
+        self.start_scale = float(start_scale)
+        self.scale_step = float(step)
+        self.window = int(window)
+        self.success_rate = success_rate
+
+    def _on_training_start(self) -> None:
+        self.scale = self.start_scale
+        if self.log.is_file():
+            rows = list(csv.DictReader(self.log.open()))
+            if rows:
+                self.scale = float(rows[-1]["start_scale"])
+        self.outcomes: list[bool] = []
+        self._apply()
+
+    def _apply(self) -> None:
+        self.training_env.env_method("set_start_scale", self.scale)
+        new = not self.log.is_file()
+        with self.log.open("a", newline="") as fh:
+            w = csv.writer(fh)
+            if new:
+                w.writerow(["timesteps", "start_scale", "train_success_rate"])
+            rate = sum(self.outcomes) / len(self.outcomes) if self.outcomes else float("nan")
+            w.writerow([self.num_timesteps, self.scale, rate])
+
+    def _on_step(self) -> bool:
+        for done, info in zip(self.locals["dones"], self.locals["infos"]):
+            if done:
+                self.outcomes.append(bool(info.get("is_success", False)))
+        window = self.window
+        if self.scale < 1.0 and len(self.outcomes) >= window:
+            if sum(self.outcomes[-window:]) / window >= self.success_rate:
+                self.scale = min(1.0, self.scale + self.scale_step)
+                self._apply()
+                self.outcomes = []
+        return True
+
+
+class FixedSuiteEval(EvalCallback):
+    """EvalCallback that replays the same evaluation scenarios each time (`eval_env` seeded with `eval_seed`
+    before each), counts its wall time apart (its env steps and policy calls are neither training env time
+    nor learner time) and keeps the policy best on them in FOLDER/best/ as data (`save`). `folder` is the
+    run's eval/ folder (also SB3's log_path: evaluations.npz), where clock.csv records the wall clock at
+    each evaluation; the other keyword arguments are EvalCallback's."""
+
+    def __init__(self, eval_env: Any, *, folder: Path, save: SaveModel, eval_seed: int, **kwargs: Any) -> None:
+        super().__init__(eval_env, log_path=str(folder), **kwargs)
+        self.folder = folder
+        self.save_model = save
+        self.eval_seed = eval_seed
+        self.seconds = 0.0
+        self.saved_best = -float("inf")
+
+    def keep_evaluations(self, done_steps: int) -> None:
+        """A resumed run keeps the earlier segments' evaluations up to `done_steps` (EvalCallback rewrites
+        evaluations.npz from its own lists)."""
+        previous = self.folder / "evaluations.npz"
+        if not previous.is_file():
+            return
+        with np.load(previous) as old:
+            keep = old["timesteps"] <= done_steps
+            self.evaluations_timesteps = [int(t) for t in old["timesteps"][keep]]
+            self.evaluations_results = [list(r) for r in old["results"][keep]]
+            self.evaluations_length = [list(r) for r in old["ep_lengths"][keep]]
+            if "successes" in old:
+                self.evaluations_successes = [list(r) for r in old["successes"][keep]]
+
+    def _on_training_start(self) -> None:
+        super()._on_training_start()
+        self.segment_start = time.perf_counter()
+        # (env steps, wall s, eval s so far), counted over the run's segments: a resumed run keeps the
+        # rows up to the checkpoint it resumed from (the steps after it are trained again) and goes on
+        # from the wall and evaluation time of the last of them
+        self.clock: list[tuple[float, ...]] = []
+        self.clock_offset = (0.0, 0.0)
+        if (self.folder / "clock.csv").is_file():
+            with open(self.folder / "clock.csv") as fh:
+                rows = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
+            self.clock = [r for r in rows if r[0] <= self.num_timesteps]
+            if self.clock:
+                self.clock_offset = (self.clock[-1][1], self.clock[-1][2])
+
+    def _on_step(self) -> bool:
+        if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
+            return super()._on_step()
+        self.eval_env.seed(self.eval_seed)
+        t = time.perf_counter()
+        try:
+            go_on = super()._on_step()
+            if self.best_mean_reward > self.saved_best:
+                self.saved_best = self.best_mean_reward
+                self.save_model(self.folder / "best", with_optimizer=False)
+            return go_on
+        finally:
+            self.seconds += time.perf_counter() - t
+            # wall clock at each evaluation, for the time to a success rate (docs/training.md)
+            wall, evals = self.clock_offset
+            self.clock.append((int(self.num_timesteps), wall + time.perf_counter() - self.segment_start,
+                               evals + self.seconds))
+            write_csv(self.folder / "clock.csv", ["timesteps", "wall_s", "eval_s"], self.clock)
+
+
+class SafeCheckpoint(BaseCallback):
+    """Every `freq` calls: the model, its optimizer and normalization as data in FOLDER/step_N/ (`folder`: the
+    run's checkpoints/), staged and renamed into place, each file read back and hashed (`save`:
+    agents/checkpoint.save_model)."""
+
+    def __init__(self, freq: int, folder: Path, save: SaveModel) -> None:
+        super().__init__()
+        self.freq = freq
+        self.folder = folder
+        self.save_model = save
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.freq == 0:
+            final = self.folder / f"step_{self.num_timesteps:012d}"
+            staging = self.folder / f".{final.name}.partial"
+            shutil.rmtree(staging, ignore_errors=True)
+            self.save_model(staging, with_optimizer=True)
+            shutil.rmtree(final, ignore_errors=True)
+            os.replace(staging, final)
         return True

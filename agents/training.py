@@ -6,8 +6,9 @@ this module's command.
         --out runs/NAME [--algo ppo] [--config agents/configs/TASK.toml] [--resume] [--force] \
         [--tensorboard [DIR]] [--wall-budget SECONDS]
 
-agents/algos.py builds the model from the config (agents/config.py), agents/callbacks.py logs the task's
-scalars to TensorBoard and holds the wall budget.
+agents/algos.py builds the model from the config (agents/config.py); agents/callbacks.py holds the callbacks
+(the critic warm-up, the start curriculum, the fixed-suite evaluation, the checkpoints, the task's TensorBoard
+scalars and the wall budget).
 
 The run folder receives: config.json (the resolved config and command), policy.pt, normalization.npz and
 manifest.json (the policy as weights, its observation/reward normalisation as numbers, and what they are:
@@ -22,14 +23,44 @@ suite). An existing run folder is never overwritten without --force.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import shutil
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numba
+import numpy as np
+
+from agents import sweep
+from agents.algos import algorithm_class, build_model, model_kwargs, policy_kwargs_data
+from agents.checkpoint import (
+    NORMALIZATION_FILE,
+    OPTIMIZER_FILE,
+    POLICY_FILE,
+    Normalization,
+    PolicyFileError,
+    env_record,
+    read_manifest,
+    restore_training,
+    save_model,
+)
+from agents.config import ALGORITHMS, ConfigError, load_config, load_run_config
+from agents.policy import load_policy
+from agents.residual import AgentStructure, ResidualVectorEnv
+from heliman_env.bench.report import write_outputs
+from heliman_env.bench.runner import run_bench
+from heliman_env.envs.registry import task_names
+from heliman_env.errors import OutputError
+from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+
+if TYPE_CHECKING:
+    from agents.callbacks import FixedSuiteEval, SaveModel
 
 EVAL_SEED = 900_000  # fixed evaluation scenarios (EvalCallback): disjoint from training and the bench suites
 TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <= 1000)
@@ -44,9 +75,6 @@ def parse_args(argv: list[str] | None = None, prog: str = "train.py") -> argpars
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """The training options (train.py and `heliman train`)."""
-    from agents.config import ALGORITHMS
-    from heliman_env.envs.registry import task_names
-
     p.add_argument("--task", required=True, choices=task_names(), help="a registered task")
     p.add_argument("--algo", default="ppo", choices=ALGORITHMS,
                    help="SB3 algorithm (default ppo; recurrent_ppo and tqc need the [contrib] extra)")
@@ -102,8 +130,6 @@ def check_args(p: argparse.ArgumentParser, args: argparse.Namespace) -> argparse
 
 def numba_threads() -> int:
     """The size of numba's thread pool (NUMBA_NUM_THREADS, by default the cores)."""
-    import numba
-
     return int(numba.config.NUMBA_NUM_THREADS)
 
 
@@ -130,8 +156,6 @@ def checkpoint_folders(out: Path) -> list[tuple[int, Path]]:
 def newest_valid_checkpoint(out: Path, need_normalization: bool, echo: Any = print) -> Path | None:
     """The newest checkpoint whose files are all there, unchanged, readable and complete (with its
     normalization when the run normalizes); each one skipped is reported with the reason."""
-    from agents.checkpoint import NORMALIZATION_FILE, OPTIMIZER_FILE, POLICY_FILE, PolicyFileError, read_manifest
-
     need = (POLICY_FILE, OPTIMIZER_FILE, *((NORMALIZATION_FILE,) if need_normalization else ()))
     for _steps, folder in checkpoint_folders(out):
         try:
@@ -169,12 +193,6 @@ class TimedVecEnv:
 
 def write_learning_curve(out: Path) -> None:
     """learning_curve.csv and .png from the evaluations and the training monitor files."""
-    import csv
-
-    import numpy as np
-
-    from heliman_env.io import atomic_file
-
     rows: list[tuple[float, float, float, float, float]] = []
     train_t: list[float] = []
     train_r: list[float] = []
@@ -201,7 +219,7 @@ def write_learning_curve(out: Path) -> None:
         w = csv.writer(fh)
         w.writerow(["timesteps", "eval_mean_return", "eval_std_return", "eval_success_rate", "train_mean_return_100"])
         w.writerows(rows)
-    import matplotlib
+    import matplotlib  # lazy: only a run that has trained plots (and pyplot takes a second to import)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -223,91 +241,23 @@ def write_learning_curve(out: Path) -> None:
     plt.close(fig)
 
 
-def critic_warmup_callback(steps: int) -> Any:
-    """A callback that holds the actor (policy layers, action head, log std) fixed for the first `steps` env
-    steps while the value function learns: a residual policy starts as its base controller, and policy
-    gradients from an untrained critic would only push it away from it."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class CriticWarmup(BaseCallback):
-        def _actor_parameters(self) -> list[Any]:
-            pol = self.model.policy
-            return [*pol.mlp_extractor.policy_net.parameters(), *pol.action_net.parameters(), pol.log_std]
-
-        def _on_rollout_end(self) -> None:
-            frozen = self.model.num_timesteps < steps
-            for param in self._actor_parameters():
-                param.requires_grad_(not frozen)
-
-        def _on_step(self) -> bool:
-            return True
-
-    return CriticWarmup()
-
-
-def curriculum_callback(cfg: dict[str, Any], out: Path) -> Any:
-    """The training-side start curriculum ([curriculum] of the config): the training envs' start ranges
-    shrunk to `start_scale` of their width about their middles, widened by `step` whenever the success rate
-    of the last `window` training episodes reaches `success_rate`, up to the task's own distribution. The
-    scale and the rate are logged to curriculum.csv (and a resumed run continues from the last scale).
-    Evaluation and benchmark episodes always start from the task's full distribution."""
-    import csv
-
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    c = cfg["curriculum"]
-    log = out / "curriculum.csv"
-
-    class Curriculum(BaseCallback):
-        def _on_training_start(self) -> None:
-            self.scale = float(c["start_scale"])
-            if log.is_file():
-                rows = list(csv.DictReader(log.open()))
-                if rows:
-                    self.scale = float(rows[-1]["start_scale"])
-            self.outcomes: list[bool] = []
-            self._apply()
-
-        def _apply(self) -> None:
-            self.training_env.env_method("set_start_scale", self.scale)
-            new = not log.is_file()
-            with log.open("a", newline="") as fh:
-                w = csv.writer(fh)
-                if new:
-                    w.writerow(["timesteps", "start_scale", "train_success_rate"])
-                rate = sum(self.outcomes) / len(self.outcomes) if self.outcomes else float("nan")
-                w.writerow([self.num_timesteps, self.scale, rate])
-
-        def _on_step(self) -> bool:
-            for done, info in zip(self.locals["dones"], self.locals["infos"]):
-                if done:
-                    self.outcomes.append(bool(info.get("is_success", False)))
-            window = int(c["window"])
-            if self.scale < 1.0 and len(self.outcomes) >= window:
-                if sum(self.outcomes[-window:]) / window >= c["success_rate"]:
-                    self.scale = min(1.0, self.scale + float(c["step"]))
-                    self._apply()
-                    self.outcomes = []
-            return True
-
-    return Curriculum()
-
-
 def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:
     """Train (or, with --seeds/--grid/--ray, run a sweep of training runs: agents.sweep, docs/distributed.md,
     each trial a child `python TRAINER ...`; TRAINER default `-m agents.training`)."""
-    from agents import sweep
-
     if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):
         return sweep.train_main(argv, trainer=list(trainer or ["-m", "agents.training"]), parse_train_args=parse_args)
     return run(parse_args(argv, prog), argv, prog)
 
 
+class RunRefused(Exception):
+    """A run that cannot start or continue: the message is one line after `PROG: error: `, exit status 2."""
+
+
 def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "train.py") -> int:
     """Train from parsed options (train.py's main and `heliman train`); 2 on a user error."""
-    from agents.algos import algorithm_class, model_kwargs
+    # agents.callbacks imports stable_baselines3 and with it torch (seconds): only once a run starts, so that
+    # `heliman --help` and `train.py --help` stay quick
     from agents.callbacks import TensorBoardError, check_tensorboard
-    from agents.config import ConfigError, load_config, load_run_config
 
     tensorboard_dir = None
     try:
@@ -324,58 +274,82 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     out = Path(args.out)
-    from heliman_env.errors import OutputError
-    from heliman_env.io import resolve_output_folder
-
     try:
-        resolve_output_folder(out)  # refuses the current folder (or one holding it) and a filesystem root
-    except OutputError as exc:
-        print(f"{prog}: error: {exc.strerror}", file=sys.stderr)
-        return 2
-    if out.exists() and not out.is_dir():
-        print(f"{prog}: error: --out {str(out)!r} is a file, not a run folder", file=sys.stderr)
-        return 2
-    blocked = next((p for p in out.parents if p.exists() and not p.is_dir()), None)
-    if blocked is not None:
-        print(f"{prog}: error: --out {str(out)!r}: cannot create the run folder ({str(blocked)!r} is a file)",
-              file=sys.stderr)
-        return 2
-    from heliman_env.io import ClaimedFolder
-
-    try:
+        check_run_folder(out)
         with ClaimedFolder(out):  # two runs never write one run folder at once: held until this run ends
             return _run_claimed(args, argv, prog, cfg, out, tensorboard_dir)
+    except RunRefused as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
     except OutputError as exc:
         print(f"{prog}: error: {exc.strerror}", file=sys.stderr)
         return 2
+
+
+def check_run_folder(out: Path) -> None:
+    """--out can be a run folder: not the current folder (or one holding it) nor a filesystem root, not a file,
+    and no file on its way."""
+    resolve_output_folder(out)  # raises OutputError
+    if out.exists() and not out.is_dir():
+        raise RunRefused(f"--out {str(out)!r} is a file, not a run folder")
+    blocked = next((p for p in out.parents if p.exists() and not p.is_dir()), None)
+    if blocked is not None:
+        raise RunRefused(f"--out {str(out)!r}: cannot create the run folder ({str(blocked)!r} is a file)")
 
 
 def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cfg: dict[str, Any], out: Path,
                  tensorboard_dir: Path | None) -> int:
-    """The run, once its folder is claimed."""
-    from agents.algos import build_model, policy_kwargs_data
+    """The run, once its folder is claimed: its steps in order (RunRefused: a user error, exit 2)."""
+    resume_from = prepare_run_folder(args, cfg, out)
+    n_plant = set_threads(args)
+    envs = make_envs(args, cfg, out, resume_from is not None, n_plant, tensorboard_dir is not None)
+    model = build_model(cfg, envs.train, seed=args.seed, n_envs=args.n_envs,
+                        tensorboard_log=str(tensorboard_dir) if tensorboard_dir else None)
+    done_steps = 0 if resume_from is None else restore(model, envs.train, resume_from, out)
+    save = model_saver(model, envs.train, cfg, {"task": args.task, **envs.trained_on})
+    write_json(out / "config.json", run_config(args, cfg, argv))
+    evaluator = make_evaluator(args, cfg, out, envs.evaluation, save)
+    if resume_from is not None:
+        evaluator.keep_evaluations(done_steps)
+    callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None)
+    wall = learn(model, callbacks, args.total_timesteps - done_steps, resumed=resume_from is not None)
+    save(out, with_optimizer=False)  # the final policy, each file written to a temporary name and renamed
+    timing = write_timing(args, cfg, out, model, envs.timer, evaluator, wall, done_steps, n_plant,
+                          resumed=resume_from is not None)
+    write_learning_curve(out)
+    envs.train.close()
+    envs.evaluation.close()
+    print(f"trained {args.task} ({cfg['algo']}): {model.num_timesteps} env steps, {wall:.0f} s wall "
+          f"({timing['steps_per_s']:.0f} steps/s; env {envs.timer.env_seconds:.0f} s, learner "
+          f"{timing['learner_s']:.0f} s, evaluation {evaluator.seconds:.0f} s) -> {out}")
+    if not args.no_final_eval:
+        final_evaluation(args, out)
+    return 0
 
+
+def prepare_run_folder(args: argparse.Namespace, cfg: dict[str, Any], out: Path) -> Path | None:
+    """The checkpoint to resume from (--resume), else None; a new run's folder emptied (--force) and made."""
     resume_from = None
     if args.resume:
         norm_cfg = cfg["normalize"]
         resume_from = newest_valid_checkpoint(out, norm_cfg["norm_obs"] or norm_cfg["norm_reward"])
         if resume_from is None:
-            print(f"{prog}: error: --resume: no valid checkpoint in {out}/{CHECKPOINTS} to resume from",
-                  file=sys.stderr)
-            return 2
+            raise RunRefused(f"--resume: no valid checkpoint in {out}/{CHECKPOINTS} to resume from")
     elif out.exists() and any(out.iterdir()):
         if not args.force:
-            print(f"{prog}: error: run folder {str(out)!r} exists and is not empty: use --force to overwrite "
-                  "it, --resume to continue it, or another --out", file=sys.stderr)
-            return 2
+            raise RunRefused(f"run folder {str(out)!r} exists and is not empty: use --force to overwrite it, "
+                             "--resume to continue it, or another --out")
         shutil.rmtree(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        print(f"{prog}: error: --out {str(out)!r}: cannot create the run folder ({exc.strerror})", file=sys.stderr)
-        return 2
+        raise RunRefused(f"--out {str(out)!r}: cannot create the run folder ({exc.strerror})") from None
+    return resume_from
 
-    import torch
+
+def set_threads(args: argparse.Namespace) -> int:
+    """torch's and the plant's threads for this process; returns the plant's."""
+    import torch  # lazy (seconds to import): the command line's help and option errors do without
 
     # The env step and the learner alternate in one process: two torch threads on this 2-core machine.
     torch.set_num_threads(args.torch_threads or max(1, min(2, os.cpu_count() or 1)))
@@ -383,16 +357,31 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     # with the learner on two torch threads the cores serve the env step and the update in turn.
     n_plant = plant_threads(args.plant_threads)
     if n_plant > 1:
-        import numba
-
         numba.set_num_threads(n_plant)
-    from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
+    return n_plant
+
+
+@dataclass
+class TrainingEnvs:
+    """The SB3 envs of a run: `train` (VecNormalize over VecMonitor over the timed native batched env),
+    `evaluation` (the fixed-suite evaluation's, normalised by `train`'s statistics), the timer of the training
+    env and the record of what it trains on (agents/checkpoint.env_record)."""
+
+    train: Any
+    evaluation: Any
+    timer: TimedVecEnv
+    trained_on: dict[str, Any]
+
+
+def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed: bool, n_plant: int,
+              task_scalars: bool) -> TrainingEnvs:
+    """The training and evaluation envs over the native batched env (heliman_env.sb3), with the config's agent
+    structure (agents/residual.py) and normalization; a new training monitor file for each segment."""
+    # heliman_env.sb3 and the vec env wrappers import stable_baselines3 (and torch): lazy, as in `run`
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.checkpoint import Normalization, PolicyFileError, restore_training, save_model
-    from agents.residual import AgentStructure, ResidualVectorEnv
-    from heliman_env.io import write_csv, write_json
-    from heliman_env.sb3 import make_sb3_vec_env
+    from agents.callbacks import TASK_INFO_KEYS
+    from heliman_env.sb3 import STEP_INFO_KEYS, make_sb3_vec_env
 
     env_kwargs = {**cfg["env"], "parallel": n_plant > 1}
     structure = AgentStructure.from_config(cfg)
@@ -403,138 +392,103 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
 
     timer = TimedVecEnv()
     # SB3 names monitor files *monitor.csv; one per training segment (the first, then each resume).
-    segment = 0 if resume_from is None else len(list(out.glob("*monitor.csv")))
+    segment = len(list(out.glob("*monitor.csv"))) if resumed else 0
     monitor = str(out / ("monitor.csv" if segment == 0 else f"resume{segment}.monitor.csv"))
     # env time includes the agent structure's base controller (it runs with the env, not the learner)
     wrap = agent_wrap if structure.active else None
-    from agents.callbacks import TASK_INFO_KEYS, TaskScalars, WallBudget
-    from heliman_env.sb3 import STEP_INFO_KEYS
-
-    info_keys = (*STEP_INFO_KEYS, *TASK_INFO_KEYS) if tensorboard_dir else STEP_INFO_KEYS
+    info_keys = (*STEP_INFO_KEYS, *TASK_INFO_KEYS) if task_scalars else STEP_INFO_KEYS
     venv = make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, wrap=wrap,
                             info_keys=info_keys, **env_kwargs)
-    from agents.checkpoint import env_record
-
     trained_on = env_record(venv.venv.unwrapped.core)  # task version, settings, observation columns
     venv = VecMonitor(timer.wrap(venv), filename=monitor)
     norm = cfg["normalize"]
     n_eval = int(cfg["eval"]["episodes"])
     eval_env = VecNormalize(VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs)), training=False,
                             norm_obs=norm["norm_obs"], norm_reward=False, clip_obs=norm["clip_obs"])
+    env = VecNormalize(venv, norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
+                       clip_obs=norm["clip_obs"], gamma=norm["gamma"])
+    return TrainingEnvs(env, eval_env, timer, trained_on)
+
+
+def restore(model: Any, env: Any, checkpoint: Path, out: Path) -> int:
+    """The model, its optimizer and the env's normalization from `checkpoint`; returns its env steps."""
+    try:
+        done_steps = restore_training(model, env, checkpoint)
+    except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
+        raise RunRefused(f"--resume: {exc}") from None
+    print(f"resuming {out} from {checkpoint.name} ({done_steps} steps)")
+    return done_steps
+
+
+def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any]) -> SaveModel:
+    """save(folder, with_optimizer): the model as data (agents/checkpoint.py), with the training env's
+    normalization and `extra` (the task and what it trains on) in its manifest."""
+    from stable_baselines3.common.vec_env import VecNormalize  # lazy, as in `run`
 
     algorithm = cfg["algo"]
     policy_data = policy_kwargs_data(cfg)
 
     def save(folder: Path, with_optimizer: bool) -> None:
-        """The model as data (agents/checkpoint.py), with the training env's normalization."""
         normalization = Normalization.of(env) if isinstance(env, VecNormalize) else None
         save_model(model, folder, algorithm=algorithm, policy_kwargs=policy_data, normalization=normalization,
-                   with_optimizer=with_optimizer, extra={"task": args.task, **trained_on})
+                   with_optimizer=with_optimizer, extra=extra)
 
-    class FixedSuiteEval(EvalCallback):
-        """EvalCallback that replays the same evaluation scenarios each time (seeded before each), counts its
-        wall time apart (its env steps and policy calls are neither training env time nor learner time) and
-        keeps the policy best on them in eval/best/ as data."""
+    return save
 
-        seconds = 0.0
-        saved_best = -float("inf")
-        def _on_training_start(self) -> None:
-            super()._on_training_start()
-            self.segment_start = time.perf_counter()
-            # (env steps, wall s, eval s so far), counted over the run's segments: a resumed run keeps the
-            # rows up to the checkpoint it resumed from (the steps after it are trained again) and goes on
-            # from the wall and evaluation time of the last of them
-            self.clock: list[tuple[float, ...]] = []
-            self.clock_offset = (0.0, 0.0)
-            if (out / "eval" / "clock.csv").is_file():
-                with open(out / "eval" / "clock.csv") as fh:
-                    rows = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
-                self.clock = [r for r in rows if r[0] <= self.num_timesteps]
-                if self.clock:
-                    self.clock_offset = (self.clock[-1][1], self.clock[-1][2])
 
-        def _on_step(self) -> bool:
-            if not (self.eval_freq > 0 and self.n_calls % self.eval_freq == 0):
-                return super()._on_step()
-            self.eval_env.seed(EVAL_SEED)
-            t = time.perf_counter()
-            try:
-                go_on = super()._on_step()
-                if self.best_mean_reward > self.saved_best:
-                    self.saved_best = self.best_mean_reward
-                    save(out / "eval" / "best", with_optimizer=False)
-                return go_on
-            finally:
-                self.seconds += time.perf_counter() - t
-                # wall clock at each evaluation, for the time to a success rate (docs/training.md)
-                wall, evals = self.clock_offset
-                self.clock.append((int(self.num_timesteps), wall + time.perf_counter() - self.segment_start,
-                                   evals + self.seconds))
-                write_csv(out / "eval" / "clock.csv", ["timesteps", "wall_s", "eval_s"], self.clock)
+def run_config(args: argparse.Namespace, cfg: dict[str, Any], argv: list[str] | None) -> dict[str, Any]:
+    """config.json: the resolved config, the run's options and its command line."""
+    return {**cfg, "task": args.task, "algo": cfg["algo"], "n_envs": args.n_envs, "seed": args.seed,
+            "total_timesteps": args.total_timesteps, "eval_seed": EVAL_SEED,
+            "train_env_seeds": [args.seed * TRAIN_SEED_STRIDE, args.seed * TRAIN_SEED_STRIDE + args.n_envs - 1],
+            "command": [sys.argv[0], *(argv if argv is not None else sys.argv[1:])]}
 
-    class SafeCheckpoint(BaseCallback):
-        """Every `freq` calls: the model, its optimizer and normalization as data in checkpoints/step_N/,
-        staged and renamed into place, each file read back and hashed (agents/checkpoint.save_model)."""
 
-        def __init__(self, freq: int) -> None:
-            super().__init__()
-            self.freq = freq
+def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eval_env: Any,
+                   save: SaveModel) -> FixedSuiteEval:
+    """The evaluation on the fixed scenarios every [eval] freq env steps, into eval/."""
+    from agents.callbacks import FixedSuiteEval  # lazy, as in `run`
 
-        def _on_step(self) -> bool:
-            if self.n_calls % self.freq == 0:
-                final = out / CHECKPOINTS / f"step_{self.num_timesteps:012d}"
-                staging = out / CHECKPOINTS / f".{final.name}.partial"
-                shutil.rmtree(staging, ignore_errors=True)
-                save(staging, with_optimizer=True)
-                shutil.rmtree(final, ignore_errors=True)
-                os.replace(staging, final)
-            return True
+    return FixedSuiteEval(eval_env, folder=out / "eval", save=save, eval_seed=EVAL_SEED,
+                          n_eval_episodes=int(cfg["eval"]["episodes"]),
+                          eval_freq=max(1, cfg["eval"]["freq"] // args.n_envs), best_model_save_path=None,
+                          deterministic=True, verbose=0)
 
-    env = VecNormalize(venv, norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
-                       clip_obs=norm["clip_obs"], gamma=norm["gamma"])
-    model = build_model(cfg, env, seed=args.seed, n_envs=args.n_envs,
-                        tensorboard_log=str(tensorboard_dir) if tensorboard_dir else None)
-    done_steps = 0
-    if resume_from is not None:
-        try:
-            done_steps = restore_training(model, env, resume_from)
-        except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
-            print(f"{prog}: error: --resume: {exc}", file=sys.stderr)
-            return 2
-        print(f"resuming {out} from {resume_from.name} ({done_steps} steps)")
-    run_config = {**cfg, "task": args.task, "algo": algorithm, "n_envs": args.n_envs, "seed": args.seed,
-                  "total_timesteps": args.total_timesteps, "eval_seed": EVAL_SEED,
-                  "train_env_seeds": [args.seed * TRAIN_SEED_STRIDE, args.seed * TRAIN_SEED_STRIDE + args.n_envs - 1],
-                  "command": [sys.argv[0], *(argv if argv is not None else sys.argv[1:])]}
-    write_json(out / "config.json", run_config)
-    evaluator = FixedSuiteEval(eval_env, n_eval_episodes=n_eval, eval_freq=max(1, cfg["eval"]["freq"] // args.n_envs),
-                               log_path=str(out / "eval"), best_model_save_path=None, deterministic=True, verbose=0)
-    previous_evals = out / "eval" / "evaluations.npz"
-    if resume_from is not None and previous_evals.is_file():
-        # Keep the earlier segments' evaluations (EvalCallback rewrites the file from its own lists).
-        import numpy as np
 
-        with np.load(previous_evals) as old:
-            keep = old["timesteps"] <= done_steps
-            evaluator.evaluations_timesteps = [int(t) for t in old["timesteps"][keep]]
-            evaluator.evaluations_results = [list(r) for r in old["results"][keep]]
-            evaluator.evaluations_length = [list(r) for r in old["ep_lengths"][keep]]
-            if "successes" in old:
-                evaluator.evaluations_successes = [list(r) for r in old["successes"][keep]]
-    callbacks = CallbackList([
-        *([critic_warmup_callback(int(cfg["agent"]["critic_warmup_steps"]))] if algorithm == "ppo" else []),
-        *([curriculum_callback(cfg, out)] if cfg["curriculum"]["enabled"] else []),
+def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, evaluator: FixedSuiteEval,
+                   save: SaveModel, task_scalars: bool) -> Any:
+    """The run's callbacks, in the order SB3 calls them: the critic warm-up (PPO), the start curriculum, the
+    evaluation, the checkpoints, the task's TensorBoard scalars and the wall budget."""
+    from stable_baselines3.common.callbacks import CallbackList  # lazy, as in `run`
+
+    from agents.callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
+
+    c = cfg["curriculum"]
+    return CallbackList([
+        *([CriticWarmup(int(cfg["agent"]["critic_warmup_steps"]))] if cfg["algo"] == "ppo" else []),
+        *([Curriculum(out / "curriculum.csv", start_scale=c["start_scale"], step=c["step"], window=c["window"],
+                      success_rate=c["success_rate"])] if c["enabled"] else []),
         evaluator,
-        SafeCheckpoint(max(1, cfg["checkpoint"]["freq"] // args.n_envs)),
-        *([TaskScalars()] if tensorboard_dir else []),
+        SafeCheckpoint(max(1, cfg["checkpoint"]["freq"] // args.n_envs), out / CHECKPOINTS, save),
+        *([TaskScalars()] if task_scalars else []),
         *([WallBudget(args.wall_budget, lambda: evaluator.seconds)] if args.wall_budget else []),
     ])  # fmt: skip
-    remaining = args.total_timesteps - done_steps
+
+
+def learn(model: Any, callbacks: Any, remaining: int, resumed: bool) -> float:
+    """Train `remaining` more env steps (none: nothing to do); returns the wall time, s."""
     t0 = time.perf_counter()
     if remaining > 0:
-        model.learn(remaining, callback=callbacks, progress_bar=True, reset_num_timesteps=resume_from is None)
-    wall = time.perf_counter() - t0
-    save(out, with_optimizer=False)  # the final policy, each file written to a temporary name and renamed
+        model.learn(remaining, callback=callbacks, progress_bar=True, reset_num_timesteps=not resumed)
+    return time.perf_counter() - t0
+
+
+def write_timing(args: argparse.Namespace, cfg: dict[str, Any], out: Path, model: Any, timer: TimedVecEnv,
+                 evaluator: FixedSuiteEval, wall: float, done_steps: int, n_plant: int,
+                 resumed: bool) -> dict[str, Any]:
+    """timing.json: env, learner and evaluation time apart (a resumed run's earlier segments kept in it)."""
+    import torch  # lazy, as in set_threads (imported there already)
+
     steps = int(model.num_timesteps) - done_steps
     eval_s = evaluator.seconds
     timing = {"wall_s": wall, "env_s": timer.env_seconds, "eval_s": eval_s,
@@ -543,32 +497,24 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
                                 "policy's rollout forward passes, the algorithm's updates, checkpoints and callbacks",
               "env_steps": steps, "steps_per_s": steps / wall if wall > 0 else 0.0,
               "env_steps_per_env_s": steps / timer.env_seconds if timer.env_seconds > 0 else 0.0,
-              "total_timesteps": int(model.num_timesteps), "resumed_from": done_steps, "algo": algorithm,
+              "total_timesteps": int(model.num_timesteps), "resumed_from": done_steps, "algo": cfg["algo"],
               "wall_budget_s": args.wall_budget, "torch_threads": torch.get_num_threads(), "plant_threads": n_plant}
     previous = out / "timing.json"
-    if resume_from is not None and previous.is_file():
+    if resumed and previous.is_file():
         timing["previous_segments"] = json.loads(previous.read_text())
     write_json(previous, timing)
-    write_learning_curve(out)
-    env.close()
-    eval_env.close()
-    print(f"trained {args.task} ({algorithm}): {model.num_timesteps} env steps, {wall:.0f} s wall "
-          f"({timing['steps_per_s']:.0f} steps/s; env {timer.env_seconds:.0f} s, learner "
-          f"{timing['learner_s']:.0f} s, evaluation {eval_s:.0f} s) -> {out}")
-    if not args.no_final_eval:
-        from agents.policy import load_policy
-        from heliman_env.bench.report import write_outputs
-        from heliman_env.bench.runner import run_bench
-        from heliman_env.io import RunFolder
+    return timing
 
-        with RunFolder(out / "evaluation", force=True) as staging:
-            result = run_bench(load_policy(out), args.task, args.eval_suite, episodes=args.eval_episodes,
-                               record_traces=True, progress=False)
-            write_outputs(staging, result, plots=True)
-        summary = result.summary
-        print(f"final evaluation ({args.eval_suite}, {args.eval_episodes} episodes): success rate "
-              f"{summary['success_rate']:.2f}, peak probe force {summary['peak_probe_force_kN']:.1f} kN")
-    return 0
+
+def final_evaluation(args: argparse.Namespace, out: Path) -> None:
+    """The trained policy on the bench suite --eval-suite, into evaluation/ (the files of `heliman bench`)."""
+    with RunFolder(out / "evaluation", force=True) as staging:
+        result = run_bench(load_policy(out), args.task, args.eval_suite, episodes=args.eval_episodes,
+                           record_traces=True, progress=False)
+        write_outputs(staging, result, plots=True)
+    summary = result.summary
+    print(f"final evaluation ({args.eval_suite}, {args.eval_episodes} episodes): success rate "
+          f"{summary['success_rate']:.2f}, peak probe force {summary['peak_probe_force_kN']:.1f} kN")
 
 
 class TrainCommand:

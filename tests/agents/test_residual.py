@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import heliman_env  # noqa: F401
+from agents.callbacks import CriticWarmup
 from agents.config import ConfigError, load_config
 from agents.residual import AgentStructure, ResidualVectorEnv
 from heliman_env.controllers import make_controller
@@ -105,7 +106,7 @@ def test_critic_warmup_holds_the_actor_and_trains_the_critic() -> None:
     actor = [p.detach().clone() for p in (*pol.mlp_extractor.policy_net.parameters(),
                                           *pol.action_net.parameters(), pol.log_std)]
     critic = [p.detach().clone() for p in pol.value_net.parameters()]
-    model.learn(256, callback=train.critic_warmup_callback(10**9))
+    model.learn(256, callback=CriticWarmup(10**9))
     after = [*pol.mlp_extractor.policy_net.parameters(), *pol.action_net.parameters(), pol.log_std]
     assert all(torch.equal(a, b) for a, b in zip(actor, after, strict=True))
     assert not all(torch.equal(a, b) for a, b in zip(critic, pol.value_net.parameters(), strict=True))
