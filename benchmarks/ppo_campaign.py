@@ -5,7 +5,7 @@ eval/clock.csv) and the `heliman bench` folders BENCH/TASK-sSEED-SUITE/summary.j
 the benchmark suites, and optionally the baselines' bench folders BASELINES/CONTROLLER-TASK-SUITE. Writes
 OUT/ppo_campaign.md (per-seed table, IQM with its 95 % stratified-bootstrap interval, spread, time to 95 %,
 the comparison with the baselines), OUT/ppo_campaign.json and OUT/learning_curves.png (mean evaluation
-success across seeds with the 95 % bootstrap interval of the mean as a band; agents/sweep.py).
+success across seeds with the 95 % bootstrap interval of the mean as a band; agents/stats.py).
 
 The time to 95 % is the wall time of the run at its first training-side evaluation (train.py's fixed
 scenarios: 32 episodes of the training conditions, deterministic policy) with a success rate of at least
@@ -29,8 +29,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from agents.stats import iqm  # noqa: E402
-from agents.sweep import aggregate, mean_band, read_curve  # noqa: E402
+from agents.runs import read_curve  # noqa: E402
+from agents.stats import aggregate, iqm, mean_band  # noqa: E402
 
 TASKS = ("traverse", "straighten", "stow")
 SUITES = ("calm", "windy")

@@ -1,5 +1,6 @@
 """agents.sweep summarize: per-seed results, IQM and stratified bootstrap intervals, and learning-curve
-bands of train.py run folders made by hand with known values."""
+bands of train.py run folders made by hand with known values (agents.runs, agents.report); the sweeps
+themselves (agents.trials, agents.launch) with a stand-in trainer."""
 
 from __future__ import annotations
 
@@ -11,6 +12,10 @@ import numpy as np
 import pytest
 
 from agents import sweep
+from agents.launch import run_sweep
+from agents.report import SUMMARY_FILES, summarise_runs
+from agents.runs import SweepError, expand_runs
+from agents.trials import grid_points, parse_grid, parse_seeds, plan_trials, point_name, toml_text
 
 
 def make_run(folder: Path, task: str, seed: int, final_success: float | None, *, lr: float = 3e-4,
@@ -49,7 +54,7 @@ def sweep_dir(tmp_path: Path) -> Path:
 
 
 def test_per_seed_results_iqm_and_intervals_against_hand_values(sweep_dir: Path) -> None:
-    s = sweep.summarise_runs(sweep.expand_runs([sweep_dir]))
+    s = summarise_runs(expand_runs([sweep_dir]))
     assert len(s["runs"]) == 9
     by_name = {r["name"]: r for r in s["runs"]}
     assert by_name["traverse-seed2"]["final_success_rate"] == 0.6 and by_name["traverse-seed2"]["seed"] == 2
@@ -75,7 +80,7 @@ def test_per_seed_results_iqm_and_intervals_against_hand_values(sweep_dir: Path)
 
 
 def test_curve_bands_use_the_runs_that_reached_each_step(sweep_dir: Path) -> None:
-    s = sweep.summarise_runs(sweep.expand_runs([sweep_dir]))
+    s = summarise_runs(expand_runs([sweep_dir]))
     band = s["groups"][0]["curves"]["straighten"]["success_rate"]
     assert band["timesteps"] == [1000.0, 2000.0]
     # at 1000 steps: three runs at 0.25 and the killed one at 0.75; at 2000 only the three at 1.0
@@ -89,17 +94,17 @@ def test_curve_bands_use_the_runs_that_reached_each_step(sweep_dir: Path) -> Non
 
 def test_group_by_a_config_key_splits_the_runs(tmp_path: Path) -> None:
     runs = [make_run(tmp_path / f"r{k}", "traverse", k % 2, 0.25 * k, lr=1e-4 if k < 2 else 3e-4) for k in range(4)]
-    s = sweep.summarise_runs(runs, ["ppo.learning_rate"])
+    s = summarise_runs(runs, ["ppo.learning_rate"])
     labels = {g["label"]: g["tasks"]["traverse"]["final_success_rate"]["mean"] for g in s["groups"]}
     assert labels == {"ppo.learning_rate=0.0001": pytest.approx(0.125),
                       "ppo.learning_rate=0.0003": pytest.approx(0.625)}
-    with pytest.raises(sweep.SweepError, match=r"--group-by 'ppo\.nope'.*top-level keys"):
-        sweep.summarise_runs(runs, ["ppo.nope"])
+    with pytest.raises(SweepError, match=r"--group-by 'ppo\.nope'.*top-level keys"):
+        summarise_runs(runs, ["ppo.nope"])
 
 
 def test_command_line_writes_the_summary_in_place_and_refuses_to_overwrite(sweep_dir: Path, capsys) -> None:
     assert sweep.main(["summarize", str(sweep_dir)]) == 0
-    for name in sweep.SUMMARY_FILES:
+    for name in SUMMARY_FILES:
         assert (sweep_dir / name).is_file(), name
     assert (sweep_dir / "learning_curves.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     data = json.loads((sweep_dir / "summary.json").read_text())
@@ -141,16 +146,16 @@ def test_serial_sweep_over_seeds_and_a_grid_then_resume(tmp_path: Path) -> None:
     import train
 
     out = tmp_path / "sweep"
-    grid = sweep.parse_grid(["ppo.learning_rate=1e-4,3e-4"])
+    grid = parse_grid(["ppo.learning_rate=1e-4,3e-4"])
     argv = [*BASE, "--seeds", "0,1", "--grid", "ppo.learning_rate=1e-4,3e-4", "--out", str(out)]
     kw = {"task": "traverse", "seeds": [0, 1], "out": out, "trainer": [str(FAKE)], "passthrough": argv,
           "grid": grid, "validate": train.parse_args, "echo": lambda _m: None}
-    s = sweep.run_sweep(**kw)
+    s = run_sweep(**kw)
     names = sorted(p.name for p in (out / "runs").iterdir())
     assert names == ["traverse-learning_rate=0.0001-seed0", "traverse-learning_rate=0.0001-seed1",
                      "traverse-learning_rate=0.0003-seed0", "traverse-learning_rate=0.0003-seed1"]
     from agents.config import default_config_path
-    from agents.sweep import tomllib
+    from agents.trials import tomllib
 
     made = tomllib.loads((out / "configs" / "learning_rate=0.0001.toml").read_text())
     base = tomllib.loads(default_config_path("traverse").read_text())
@@ -160,15 +165,15 @@ def test_serial_sweep_over_seeds_and_a_grid_then_resume(tmp_path: Path) -> None:
     # grouped by the grid's key; final success rate = seed / 10 + 1000 x learning rate
     means = {g["label"]: g["tasks"]["traverse"]["final_success_rate"]["mean"] for g in s["groups"]}
     assert means == {"ppo.learning_rate=0.0001": pytest.approx(0.15), "ppo.learning_rate=0.0003": pytest.approx(0.35)}
-    for name in (*sweep.SUMMARY_FILES, "sweep.json"):
+    for name in (*SUMMARY_FILES, "sweep.json"):
         assert (out / name).is_file(), name
     # a sweep folder is not overwritten; resume runs what is unfinished, from its checkpoint
-    with pytest.raises(sweep.SweepError, match="use --resume to finish it"):
-        sweep.run_sweep(**kw)
-    with pytest.raises(sweep.SweepError, match="the trials differ"):
-        sweep.run_sweep(**{**kw, "seeds": [0, 1, 2]}, resume=True)
+    with pytest.raises(SweepError, match="use --resume to finish it"):
+        run_sweep(**kw)
+    with pytest.raises(SweepError, match="the trials differ"):
+        run_sweep(**{**kw, "seeds": [0, 1, 2]}, resume=True)
     (out / "runs" / names[3] / "timing.json").unlink()  # as if killed after its first checkpoint
-    sweep.run_sweep(**kw, resume=True)
+    run_sweep(**kw, resume=True)
     assert calls(out / "runs" / names[3])[-1].startswith("resume=True")
     assert len(calls(out / "runs" / names[3])) == 2 and len(calls(run)) == 1
 
@@ -176,26 +181,26 @@ def test_serial_sweep_over_seeds_and_a_grid_then_resume(tmp_path: Path) -> None:
 def test_grid_forms_and_the_config_file_they_make(tmp_path: Path) -> None:
     f = tmp_path / "grid.toml"
     f.write_text('[grid]\n"ppo.net_arch" = [[64, 64], [128]]\nconfig = ["a.toml", "b.toml"]\n')
-    grid = sweep.parse_grid([str(f), "ppo.n_steps=256,512", "ppo.activation=tanh,relu"])
+    grid = parse_grid([str(f), "ppo.n_steps=256,512", "ppo.activation=tanh,relu"])
     assert grid == {"ppo.net_arch": [[64, 64], [128]], "config": ["a.toml", "b.toml"], "ppo.n_steps": [256, 512],
                     "ppo.activation": ["tanh", "relu"]}
-    assert len(sweep.grid_points({"a.x": [1, 2], "b.y": [3, 4, 5]})) == 6 and sweep.grid_points({}) == [{}]
-    assert sweep.point_name({"ppo.learning_rate": 1e-4, "config": "agents/configs/t_r.toml"}) == \
+    assert len(grid_points({"a.x": [1, 2], "b.y": [3, 4, 5]})) == 6 and grid_points({}) == [{}]
+    assert point_name({"ppo.learning_rate": 1e-4, "config": "agents/configs/t_r.toml"}) == \
         "learning_rate=0.0001_config=t_r"
     data = {"ppo": {"learning_rate": 1e-4, "net_arch": [64, 64], "activation": "tanh"},
             "normalize": {"norm_obs": True}}
-    from agents.sweep import tomllib
+    from agents.trials import tomllib
 
-    assert tomllib.loads(sweep.toml_text(data)) == data
-    assert sweep.parse_seeds("0-2,7") == [0, 1, 2, 7]
+    assert tomllib.loads(toml_text(data)) == data
+    assert parse_seeds("0-2,7") == [0, 1, 2, 7]
     for bad, message in (("x", "expected integers"), ("1,1", "each seed once")):
-        with pytest.raises(sweep.SweepError, match=message):
-            sweep.parse_seeds(bad)
+        with pytest.raises(SweepError, match=message):
+            parse_seeds(bad)
     for bad, message in ((["lr=1"], "SECTION.KEY"), (["nope"], "KEY=V1,V2"), ([str(tmp_path / "x.toml")], "no such")):
-        with pytest.raises(sweep.SweepError, match=message):
-            sweep.parse_grid(bad)
-    with pytest.raises(sweep.SweepError, match=r"ppo\.gamma = 2\.0: must be in \(0, 1\]"):
-        sweep.plan_trials(task="traverse", seeds=[0], grid={"ppo.gamma": [2.0]}, base_config=None,
+        with pytest.raises(SweepError, match=message):
+            parse_grid(bad)
+    with pytest.raises(SweepError, match=r"ppo\.gamma = 2\.0: must be in \(0, 1\]"):
+        plan_trials(task="traverse", seeds=[0], grid={"ppo.gamma": [2.0]}, base_config=None,
                           sweep=tmp_path / "s", passthrough=BASE, threads=1)
 
 
@@ -247,7 +252,7 @@ def test_ray_tune_sweep_resumes_after_the_driver_is_killed(tmp_path: Path, ray_l
     address = ray_local.get_runtime_context().gcs_address
     kw = {"task": "traverse", "seeds": [0, 1], "out": out, "trainer": [str(FAKE)], "passthrough": BASE,
           "ray_address": address}
-    code = f"from agents import sweep; sweep.run_sweep(**{kw!r})".replace("PosixPath", "str")
+    code = f"from agents import launch; launch.run_sweep(**{kw!r})".replace("PosixPath", "str")
     driver = subprocess.Popen([sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL)
     runs = out / "runs"
@@ -266,7 +271,7 @@ def test_ray_tune_sweep_resumes_after_the_driver_is_killed(tmp_path: Path, ray_l
         assert time.monotonic() < deadline, "the killed sweep's training process is still running"
         time.sleep(0.2)
     assert (out / "tune").is_dir() and not (out / "summary.json").exists()
-    s = sweep.run_sweep(**kw, resume=True)
+    s = run_sweep(**kw, resume=True)
     assert calls(runs / "traverse-seed0") == ["resume=False threads=1 torch_threads=1 plant_threads=1"]
     assert [c.split()[0] for c in calls(runs / "traverse-seed1")] == ["resume=False", "resume=True"]
     assert json.loads((runs / "traverse-seed1" / "timing.json").read_text())["resumed_from"] == 512
