@@ -26,8 +26,8 @@ from ..model.params import ParameterError
 from .controls import ControlCommand, joystick_velocity, write_joystick_table
 from .loop import Hook, PlantStepper, RecorderHook, run_loop
 from .recorder import HistoryRecorder
-from .scenario import check_duration, load_scenario
-from .simulate import build_plant, command_line_record, nonfinite_message, print_summary, write_outputs
+from .scenario import build_plant, check_duration, load_scenario
+from .simulate import command_line_record, nonfinite_message, print_summary, write_outputs
 
 
 @dataclass

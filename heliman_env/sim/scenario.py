@@ -2,6 +2,10 @@
 
 A scenario is TOML (see heliman_env/data/scenarios/steady-tow.toml and default.toml, and docs/simulator.md,
 for every key). Errors name the file, the field, the value and what is allowed.
+
+From a loaded scenario: its aircraft and deck files read (`scenario_aircraft`, `scenario_deck`), its initial
+state checked against them and its one-env plant (`build_plant`), what a controller run refuses
+(`check_controller_run`), and its length in control periods (`control_steps`, `effective_duration`).
 """
 
 from __future__ import annotations
@@ -13,9 +17,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..envs.registry import task_names
-from ..model import DT_RANGE
-from ..model.params import MAX_WIND_SPEED, ParameterError, check_value, read_toml, short_repr
+from ..model import DT_RANGE, Plant, load_aircraft, load_deck
+from ..model.params import MAX_WIND_SPEED, Aircraft, Deck, ParameterError, check_value, read_toml, short_repr
 from ..model.params.deck import SIDE_LOAD_ROLLING
 from ..model.params.schema import key_text
 
@@ -233,3 +239,91 @@ def load_scenario(name_or_path: str | Path = "default") -> Scenario:
         # Paths inside a packaged scenario (control tables) are relative to the packaged folder.
         return parse_scenario(data, source, Path(str(resources.files("heliman_env") / "data" / "scenarios")))
     return parse_scenario(data, source, Path(name_or_path).parent)
+
+
+def scenario_aircraft(scenario: Scenario) -> Aircraft:
+    """The scenario's aircraft; an error in finding or reading it also names the scenario file."""
+    try:
+        return load_aircraft(scenario.resolve(scenario.aircraft))
+    except ParameterError as exc:
+        raise ParameterError(f"{scenario.source}: aircraft = {scenario.aircraft!r}: {exc}") from None
+
+
+def scenario_deck(scenario: Scenario) -> Deck:
+    """The scenario's deck file, with its side-load rolling-resistance model when the scenario selects one; an
+    error in finding or reading it also names the scenario file."""
+    try:
+        deck = load_deck(scenario.resolve(scenario.deck))
+    except ParameterError as exc:
+        raise ParameterError(f"{scenario.source}: deck = {scenario.deck!r}: {exc}") from None
+    if scenario.side_load_rolling is not None:
+        deck = deck.replace(side_load_rolling=scenario.side_load_rolling)
+    return deck
+
+
+def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck | None = None) -> Plant:
+    """A one-env plant set to the scenario's initial state and wind (aircraft, deck: override the
+    scenario's files; the scenario's side_load_rolling, when given, overrides the deck's). The initial state is
+    checked against the aircraft and deck first: lock angles, one deflection per tire (each within the tire's
+    width), the c.m. on the deck and the claw inside the RSD's travel."""
+    aircraft = aircraft or scenario_aircraft(scenario)
+    deck = deck or scenario_deck(scenario)
+    plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)
+    s = scenario.initial
+    src = scenario.source
+    check_initial_pose(scenario, aircraft, deck)
+    if s.tire_deflections and len(s.tire_deflections) != plant.num_tires:
+        raise ParameterError(f"{src}: initial.tire_deflections has {len(s.tire_deflections)} values, the aircraft "
+                             f"has {plant.num_tires} tires {list(plant.tire_names)} (one value each, m)")
+    for tire, d in zip(aircraft.tires, s.tire_deflections):
+        if abs(d) > tire.tire.width:
+            raise ParameterError(f"{src}: initial.tire_deflections: {d!r} m for tire {tire.name!r} is invalid: at most "
+                                 f"the tire's width, {tire.tire.width} m, either way")
+    plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode,
+                claw_offset=s.claw_offset, tire_deflections=np.array(s.tire_deflections) if s.tire_deflections else 0.0)
+    claw = plant.claw_position[0]
+    (x0, x1), (y0, y1) = deck.rsd_travel_x, deck.rsd_travel_y
+    if not (x0 <= claw[0] <= x1 and y0 <= claw[1] <= y1):
+        where = "with initial.claw_offset " if s.claw_offset is not None else "under the probe "
+        raise ParameterError(f"{src}: the RSD claw starts {where}at ({claw[0]:.3f}, {claw[1]:.3f}) m, outside its "
+                             f"travel x in [{x0}, {x1}], y in [{y0}, {y1}] of the deck {deck.name!r}: move the initial "
+                             "pose or the claw offset")
+    plant.set_wind(*scenario.wind)
+    plant.set_tail_probe(s.tail_probe)
+    return plant
+
+
+def check_initial_pose(scenario: Scenario, aircraft: Aircraft, deck: Deck) -> None:
+    """The scenario's initial castor mode against the aircraft's lock angles, and its c.m. in the deck's free
+    region (Deck.contains, model/free_region.py)."""
+    s, src = scenario.initial, scenario.source
+    n_locks = len(aircraft.lock_angles)
+    if s.castor_mode > n_locks:
+        raise ParameterError(f"{src}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft {aircraft.name!r} "
+                             f"has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
+    if not deck.contains(s.x, s.y):
+        raise ParameterError(f"{src}: initial.x, initial.y = ({s.x}, {s.y}) m is invalid: the c.m. must lie in the "
+                             f"free region of the deck {deck.name!r} ({deck.region_text()})")
+
+
+def check_controller_run(scenario: Scenario, label: str) -> None:
+    """A controller run (`label`: where the controller came from) cannot honour some [initial] keys: refuse a
+    scenario that sets them, rather than ignore them."""
+    s = scenario.initial
+    given = {"claw_offset": s.claw_offset is not None, "tire_deflections": bool(s.tire_deflections),
+             "tail_probe": s.tail_probe}
+    unused = [k for k in CONTROLLER_IGNORES if given[k]]
+    if unused:
+        raise ParameterError(f"{scenario.source}: initial.{unused[0]} cannot be honoured by {label} (the task env "
+                             "starts at rest with the claw under the probe and the tail probe out): remove it from the "
+                             "scenario, or run it with its table or constant commands")
+
+
+def control_steps(scenario: Scenario, duration: float | None) -> int:
+    """The control periods a run takes: those of the duration (--duration or the scenario's), at least one."""
+    return max(1, round((duration if duration is not None else scenario.duration) / scenario.control_period))
+
+
+def effective_duration(scenario: Scenario, duration: float | None) -> float:
+    """The simulated time a run asks for, s: whole control periods of the duration (--duration or the scenario's)."""
+    return control_steps(scenario, duration) * scenario.control_period

@@ -6,7 +6,8 @@ the start of every control period: constant commands, a table file (controls.Con
 interactive joystick (`heliman play`). A controller or trained policy (`--controller NAME`, or a scenario
 with `control.type = "controller"`) drives the task environment named by `control.task` instead, whose
 observations it reads; the run then also ends when the task does (success or failure). Either way one loop
-(loop.run_loop) runs it and the same hooks record it.
+(loop.run_loop) runs it and the same hooks record it. sim/scenario.py reads the scenario and builds its
+plant.
 """
 
 from __future__ import annotations
@@ -24,13 +25,24 @@ import numpy as np
 from .._version import __version__
 from ..errors import NonFiniteError
 from ..io import RunFolder, write_json
-from ..model import Plant, load_aircraft, load_deck
-from ..model.params import Aircraft, Deck, ParameterError
+from ..model import Plant
+from ..model.params import ParameterError
 from ..view.plots import plot_history
 from .controls import ControlCommand, ControlTable
 from .loop import ControlSource, Hook, OutcomeHook, PlantStepper, ProgressHook, RecorderHook, TaskStepper, run_loop
 from .recorder import HistoryRecorder
-from .scenario import CONTROLLER_IGNORES, Scenario, check_duration, load_scenario
+from .scenario import (
+    Scenario,
+    build_plant,
+    check_controller_run,
+    check_duration,
+    check_initial_pose,
+    control_steps,
+    effective_duration,
+    load_scenario,
+    scenario_aircraft,
+    scenario_deck,
+)
 
 
 class ConstantSource:
@@ -58,84 +70,6 @@ class TableSource:
         return self.table.command(t, (float(limits[0]), float(limits[1])), self.tail_probe)
 
 
-def scenario_aircraft(scenario: Scenario) -> Aircraft:
-    """The scenario's aircraft; an error in finding or reading it also names the scenario file."""
-    try:
-        return load_aircraft(scenario.resolve(scenario.aircraft))
-    except ParameterError as exc:
-        raise ParameterError(f"{scenario.source}: aircraft = {scenario.aircraft!r}: {exc}") from None
-
-
-def scenario_deck(scenario: Scenario) -> Deck:
-    """The scenario's deck file, with its side-load rolling-resistance model when the scenario selects one; an
-    error in finding or reading it also names the scenario file."""
-    try:
-        deck = load_deck(scenario.resolve(scenario.deck))
-    except ParameterError as exc:
-        raise ParameterError(f"{scenario.source}: deck = {scenario.deck!r}: {exc}") from None
-    if scenario.side_load_rolling is not None:
-        deck = deck.replace(side_load_rolling=scenario.side_load_rolling)
-    return deck
-
-
-def build_plant(scenario: Scenario, aircraft: Aircraft | None = None, deck: Deck | None = None) -> Plant:
-    """A one-env plant set to the scenario's initial state and wind (aircraft, deck: override the
-    scenario's files; the scenario's side_load_rolling, when given, overrides the deck's). The initial state is
-    checked against the aircraft and deck first: lock angles, one deflection per tire (each within the tire's
-    width), the c.m. on the deck and the claw inside the RSD's travel."""
-    aircraft = aircraft or scenario_aircraft(scenario)
-    deck = deck or scenario_deck(scenario)
-    plant = Plant(aircraft, deck, num_envs=1, dt=scenario.dt)
-    s = scenario.initial
-    src = scenario.source
-    check_initial_pose(scenario, aircraft, deck)
-    if s.tire_deflections and len(s.tire_deflections) != plant.num_tires:
-        raise ParameterError(f"{src}: initial.tire_deflections has {len(s.tire_deflections)} values, the aircraft "
-                             f"has {plant.num_tires} tires {list(plant.tire_names)} (one value each, m)")
-    for tire, d in zip(aircraft.tires, s.tire_deflections):
-        if abs(d) > tire.tire.width:
-            raise ParameterError(f"{src}: initial.tire_deflections: {d!r} m for tire {tire.name!r} is invalid: at most "
-                                 f"the tire's width, {tire.tire.width} m, either way")
-    plant.reset(x=s.x, y=s.y, heading=s.heading, castor_angle=s.castor_angle, castor_mode=s.castor_mode,
-                claw_offset=s.claw_offset, tire_deflections=np.array(s.tire_deflections) if s.tire_deflections else 0.0)
-    claw = plant.claw_position[0]
-    (x0, x1), (y0, y1) = deck.rsd_travel_x, deck.rsd_travel_y
-    if not (x0 <= claw[0] <= x1 and y0 <= claw[1] <= y1):
-        where = "with initial.claw_offset " if s.claw_offset is not None else "under the probe "
-        raise ParameterError(f"{src}: the RSD claw starts {where}at ({claw[0]:.3f}, {claw[1]:.3f}) m, outside its "
-                             f"travel x in [{x0}, {x1}], y in [{y0}, {y1}] of the deck {deck.name!r}: move the initial "
-                             "pose or the claw offset")
-    plant.set_wind(*scenario.wind)
-    plant.set_tail_probe(s.tail_probe)
-    return plant
-
-
-def check_initial_pose(scenario: Scenario, aircraft: Aircraft, deck: Deck) -> None:
-    """The scenario's initial castor mode against the aircraft's lock angles, and its c.m. in the deck's free
-    region (Deck.contains, model/free_region.py)."""
-    s, src = scenario.initial, scenario.source
-    n_locks = len(aircraft.lock_angles)
-    if s.castor_mode > n_locks:
-        raise ParameterError(f"{src}: initial.castor_mode = 'lock{s.castor_mode}' but the aircraft {aircraft.name!r} "
-                             f"has {n_locks} lock angle(s): allowed 'free' or lock1..lock{n_locks}")
-    if not deck.contains(s.x, s.y):
-        raise ParameterError(f"{src}: initial.x, initial.y = ({s.x}, {s.y}) m is invalid: the c.m. must lie in the "
-                             f"free region of the deck {deck.name!r} ({deck.region_text()})")
-
-
-def check_controller_run(scenario: Scenario, label: str) -> None:
-    """A controller run (`label`: where the controller came from) cannot honour some [initial] keys: refuse a
-    scenario that sets them, rather than ignore them."""
-    s = scenario.initial
-    given = {"claw_offset": s.claw_offset is not None, "tire_deflections": bool(s.tire_deflections),
-             "tail_probe": s.tail_probe}
-    unused = [k for k in CONTROLLER_IGNORES if given[k]]
-    if unused:
-        raise ParameterError(f"{scenario.source}: initial.{unused[0]} cannot be honoured by {label} (the task env "
-                             "starts at rest with the claw under the probe and the tail probe out): remove it from the "
-                             "scenario, or run it with its table or constant commands")
-
-
 def source_for(scenario: Scenario, controls: str | Path | None = None, plant: Plant | None = None) -> ControlSource:
     """The scenario's own control source, or a table file given on the command line (checked against the
     plant's RSD, when given: a probe-force table's forces at most PROBE_FORCE_FACTOR times its force limit)."""
@@ -155,6 +89,20 @@ def source_for(scenario: Scenario, controls: str | Path | None = None, plant: Pl
 VIDEO_FORMATS = ("gif", "mp4")
 
 
+def check_video(video_format: str, packages: bool = True) -> None:
+    """The video format is known and, with `packages`, what writes it is installed (checked before the run, so
+    a missing package costs no simulation time)."""
+    if video_format not in VIDEO_FORMATS:
+        raise ParameterError(f"--video-format {video_format!r}: allowed {list(VIDEO_FORMATS)}")
+    if not packages:
+        return
+    needed = ("pygame", "imageio", *(("imageio_ffmpeg",) if video_format == "mp4" else ()))
+    missing = [m.replace("_", "-") for m in needed if importlib.util.find_spec(m) is None]
+    if missing:
+        raise ParameterError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
+                             "project's [render] extra)")
+
+
 class VideoHook(Hook):
     """Frames of the top-down view every `interval` s of simulated time, written as an animated GIF
     (`video_format="gif"`, the default) or an H.264 MP4 (`"mp4"`, imageio's ffmpeg writer, the
@@ -162,15 +110,7 @@ class VideoHook(Hook):
 
     def __init__(self, plant: Plant, label: str, interval: float = 0.5, size: tuple[int, int] = (640, 480),
                  video_format: str = "gif") -> None:
-        if video_format not in VIDEO_FORMATS:
-            raise ParameterError(f"--video-format {video_format!r}: allowed {list(VIDEO_FORMATS)}")
-        # Checked before the run, so a missing package costs no simulation time.
-        needed = ("pygame", "imageio", *(("imageio_ffmpeg",) if video_format == "mp4" else ()))
-        missing = [m for m in needed if importlib.util.find_spec(m) is None]
-        if missing:
-            names = [m.replace("_", "-") for m in missing]
-            raise ParameterError(f"--video needs {' and '.join(names)}: pip install {' '.join(names)} (or the "
-                                 "project's [render] extra)")
+        check_video(video_format)
         self.video_format = video_format
         from ..view.render import TopDownRenderer
 
@@ -205,15 +145,6 @@ class VideoHook(Hook):
         return path
 
 
-def _n_steps(scenario: Scenario, duration: float | None) -> int:
-    return max(1, round((duration if duration is not None else scenario.duration) / scenario.control_period))
-
-
-def effective_duration(scenario: Scenario, duration: float | None) -> float:
-    """The simulated time a run asks for, s: whole control periods of the duration (--duration or the scenario's)."""
-    return _n_steps(scenario, duration) * scenario.control_period
-
-
 def run_scenario(scenario: Scenario, source: ControlSource | None = None, duration: float | None = None,
                  progress: bool = True, plant: Plant | None = None, video: VideoHook | None = None,
                  extra_hooks: tuple[Hook, ...] = (), history: Path | None = None) -> tuple[Plant, HistoryRecorder]:
@@ -222,7 +153,7 @@ def run_scenario(scenario: Scenario, source: ControlSource | None = None, durati
     plant = plant or build_plant(scenario)
     stepper = PlantStepper(plant, source or source_for(scenario, plant=plant), scenario.control_period)
     rec = HistoryRecorder(plant, path=history)
-    n_steps = _n_steps(scenario, duration)
+    n_steps = control_steps(scenario, duration)
     hooks: list[Hook] = [RecorderHook(rec, round(scenario.output_interval / scenario.control_period))]
     if video is not None:
         hooks.append(video)
@@ -258,7 +189,7 @@ def run_controller(scenario: Scenario, controller: str | Any, duration: float | 
     if writer is not None:
         hooks.append(writer)
     try:
-        run_loop(stepper, _n_steps(scenario, duration), hooks)
+        run_loop(stepper, control_steps(scenario, duration), hooks)
     finally:
         rec.close()
     return stepper.plant, rec, outcome.outcome, writer
@@ -343,14 +274,7 @@ def run_simulate_cli(args: argparse.Namespace) -> int:
     if controller is not None:
         check_controller_run(scenario, f"--controller {controller}" if args.controller else "a controller")
     video_format = getattr(args, "video_format", "gif")
-    if video_format not in VIDEO_FORMATS:
-        raise ParameterError(f"--video-format {video_format!r}: allowed {list(VIDEO_FORMATS)}")
-    if args.video:  # before the output folder is claimed
-        needed = ("pygame", "imageio", *(("imageio_ffmpeg",) if video_format == "mp4" else ()))
-        missing = [m.replace("_", "-") for m in needed if importlib.util.find_spec(m) is None]
-        if missing:
-            raise ParameterError(f"--video needs {' and '.join(missing)}: pip install {' '.join(missing)} (or the "
-                                 "project's [render] extra)")
+    check_video(video_format, packages=args.video)  # before the output folder is claimed
     t0 = time.perf_counter()
     with RunFolder(args.out, force=args.force) as out:
         history = out / "history.csv"

@@ -23,8 +23,8 @@ from heliman_env.errors import HeliManInputError
 from heliman_env.model import ParameterError
 from heliman_env.model.params import parse_aircraft, parse_deck, tomllib
 from heliman_env.model.params.schema import read_toml_file
-from heliman_env.sim.scenario import parse_scenario
-from heliman_env.sim.simulate import build_plant, run_scenario, source_for
+from heliman_env.sim.scenario import build_plant, parse_scenario
+from heliman_env.sim.simulate import run_scenario, source_for
 from tests.fuzz.strategies import VALUES, fuzz_settings, number_like
 
 DATA = Path(str(resources.files("heliman_env") / "data"))

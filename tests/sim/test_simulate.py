@@ -20,8 +20,8 @@ import pytest
 from heliman_env.cli import main
 from heliman_env.model.params import ParameterError
 from heliman_env.sim.controls import ControlTable, ControlTableError
-from heliman_env.sim.scenario import load_scenario
-from heliman_env.sim.simulate import build_plant, run_scenario, source_for
+from heliman_env.sim.scenario import build_plant, load_scenario
+from heliman_env.sim.simulate import run_scenario, source_for
 
 A_RSD = 0.25  # m/s^2, RSD claw acceleration limit (deck file)
 V_X, V_Y = 0.25, 0.10  # m/s, RSD speeds

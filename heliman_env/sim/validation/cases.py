@@ -18,8 +18,8 @@ import numpy as np
 from ...errors import NonFiniteError
 from ...model import load_aircraft, load_deck
 from ...model.params import Deck, ParameterError
-from ..scenario import ControlSpec, Scenario, load_scenario
-from ..simulate import build_plant, nonfinite_message, run_scenario
+from ..scenario import ControlSpec, Scenario, build_plant, load_scenario
+from ..simulate import nonfinite_message, run_scenario
 
 if TYPE_CHECKING:
     from .checks import Check
