@@ -14,7 +14,7 @@ import pytest
 pytest.importorskip("pygame")
 
 from heliman_env.model import Plant, load_aircraft, load_deck
-from heliman_env.view import render
+from heliman_env.view import draw
 from heliman_env.view.render import TopDownRenderer
 from tests import ROOT
 
@@ -66,8 +66,8 @@ def test_claw_and_stow_target_drawn_where_the_plant_says(plant, renderer):
     view = renderer._overview  # the fixed main view starts at pixel (0, 0)
     cx, cy = view.pt(*plant.claw_position[1])
     patch = frame[cy - 8 : cy + 9, cx - 8 : cx + 9].reshape(-1, 3)
-    assert np.any(np.all(patch == render.CLAW, axis=1)), "claw marker at the plant's claw position"
-    assert np.any(np.all(frame.reshape(-1, 3) == render.STOW, axis=1)), "stow target outline"
+    assert np.any(np.all(patch == draw.CLAW, axis=1)), "claw marker at the plant's claw position"
+    assert np.any(np.all(frame.reshape(-1, 3) == draw.STOW, axis=1)), "stow target outline"
 
 
 def test_panel_reports_castor_mode_float_and_probe_force(aircraft_deck, renderer):
@@ -188,4 +188,4 @@ def test_angles_are_wrapped_for_display(aircraft_deck):
     text = [t for block in TopDownRenderer(*aircraft_deck)._text_blocks(p, 0, []) for t, _ in block]
     assert any(t.startswith("heading") and t.endswith("170.00 deg") for t in text), text
     assert any(t.startswith("castor") and " 0.00 deg" in t and "-360" not in t for t in text), text
-    assert render.wrap_degrees(math.radians(540.0)) == pytest.approx(-180.0)
+    assert draw.wrap_degrees(math.radians(540.0)) == pytest.approx(-180.0)
