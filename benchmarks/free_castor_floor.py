@@ -15,7 +15,7 @@ apparent wind, m the helicopter's and m_c the castor's mass (half the castor's w
 c.m. is halfway to its tires). For the SH-60B-class aircraft the probe carries 1.07 times the weight's side
 component and 1.79 times the side drag: more than the whole load, the main tires pushing the other way. The
 load transfer across the main track adds a rolling-resistance yaw moment (mu_rr times the roll moment, 2.7 %
-of the probe force at 3 deg of roll, tests/model/test_plant_behaviour.py), left out here.
+of the probe force at 3 deg of roll, tests/model/test_castor.py), left out here.
 
 This script plays a controller on a suite and compares, at every control step with the castor free after the
 first `--settle` s, the plant's lateral probe force with that floor (a least-squares slope and correlation),
