@@ -19,7 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from heliman_env.io import atomic_file, write_json
+from heliman_env.errors import OutputError
+from heliman_env.io import atomic_file, resolve_output_folder, write_json
 
 from .report import write_summary
 from .runs import SweepError, read_curve, read_json, read_run
@@ -131,7 +132,10 @@ def run_sweep(*, task: str, seeds: Sequence[int], out: str | Path, trainer: Sequ
     (train.py) and its leading arguments, run as `python TRAINER ARGS`; `validate(argv)` checks a trial's
     arguments before anything runs. resume continues a killed sweep (Ray: Tune's experiment restore of
     out/tune; serially: each unfinished run from its newest checkpoint); force starts it again."""
-    out = Path(out).resolve()
+    try:  # a loop of links, a name too long: one line
+        out = resolve_output_folder(out)
+    except OutputError as exc:
+        raise SweepError(str(exc)) from None
     grid = grid or {}
     if isinstance(cpus_per_trial, bool) or not isinstance(cpus_per_trial, int) or cpus_per_trial < 1:
         raise SweepError(f"--cpus-per-trial {cpus_per_trial!r}: must be a positive integer")

@@ -260,6 +260,11 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     from agents.callbacks import TensorBoardError, check_tensorboard
 
     tensorboard_dir = None
+    try:  # before anything reads the folder: a loop of links, a name too long, a file in the way
+        check_run_folder(Path(args.out))
+    except (RunRefused, OutputError) as exc:
+        print(f"{prog}: error: {exc}", file=sys.stderr)
+        return 2
     try:
         # a resumed run keeps the config it was made with unless --config is given
         if args.resume and args.config is None and (Path(args.out) / "config.json").is_file():

@@ -11,17 +11,28 @@ How a RunFolder keeps its promises (OUT is the output folder, all helpers live b
   removed at the end of the run.
 - The staging folder `.OUT.staging-HOST-PID-TOKEN` names its owner. Under the claim, a staging folder of OUT
   whose owner (same host) is no longer alive is removed: what kill -9 leaves behind.
-- Publishing: OUT's identity (device, inode, or absence) is noted at the claim. If OUT is no longer what it
-  was (someone created or replaced it during the run), it is left untouched: the run's outputs go to
-  `OUT.new-TOKEN` and OutputExistsError says so. Otherwise an absent or empty OUT is replaced by one rename;
-  an existing one (with force) is first renamed to `.OUT.old-DEV-INO`, DEV-INO being the identity of the
-  staging folder about to replace it, then the staging folder is renamed to OUT and the old folder removed.
+- Publishing: when the folder is opened (constructed), OUT's identity (device, inode, or absence) and, for
+  an existing OUT, its snapshot are noted: every entry below it (links not followed) with its type, device,
+  inode, size, modification and change times (the change time is set by the kernel on every write, rename
+  or link, and cannot be set back). If OUT is no longer what it was (someone created or replaced it, or
+  added, removed or changed anything in it), it is left untouched: the run's outputs go to `OUT.new-TOKEN`
+  and OutputExistsError says so. A folder replaced by a new one that reuses the old inode is caught by its
+  snapshot (its entries are new inodes with new change times). Otherwise an absent or empty OUT is
+  replaced by one rename; an existing one (with force) is first renamed to `.OUT.old-DEV-INO`, DEV-INO
+  being the identity of the staging folder about to replace it, its snapshot checked again there (once
+  renamed, nothing reaches it by the path OUT), then the staging folder is renamed to OUT and the entries
+  of the snapshot are removed from the old folder, one by one: anything else found there (written into
+  it after the check) is kept, with a warning.
 - Recovery (at the claim, before anything else): a `.OUT.old-DEV-INO` left by a run killed between the two
   renames is restored to OUT if OUT is missing (the killed run did not finish, so OUT keeps the previous
   complete run, as after any failure); removed if OUT is the folder DEV-INO (the replace had finished, only
   the clean-up was cut short); kept, with a warning, if OUT is some other folder (it may hold someone's data).
+  Staging folders of dead runs (on this host) are removed at the same time, whether or not the new run
+  goes on.
 - `--out` must name a folder: `.`, `..`, `/` or any folder that holds the current directory are refused. A
-  symbolic link is followed: the folder it points to is the output folder, the link itself stays.
+  symbolic link is followed: the folder it points to is the output folder, the link itself stays; a loop of
+  links, a name too long for the filesystem (with room for the helpers' names beside it) and an empty name
+  are refused with an OutputError naming `--out`.
 """
 
 from __future__ import annotations
@@ -33,6 +44,7 @@ import os
 import secrets
 import shutil
 import socket
+import stat
 import sys
 import tempfile
 from collections.abc import Iterable, Sequence
@@ -176,30 +188,94 @@ def _warn(message: str) -> None:
     print(f"heliman: warning: {message}", file=sys.stderr)
 
 
+HELPER_NAME_BYTES = 64
+"""Room kept beside an output folder's name for its helpers' names (`.OUT.staging-HOST-PID-TOKEN`,
+`.OUT.old-DEV-INO`, `.OUT.lock`, `OUT.new-TOKEN`): at most this many bytes more than OUT's own name (the
+host name counted apart)."""
+
+
+def _name_max(folder: Path) -> int:
+    """The longest file name the filesystem of `folder` (or its nearest existing parent) takes, bytes."""
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):  # pragma: no cover (no pathconf: Windows)
+        return 255
+
+
 def resolve_output_folder(path: str | Path) -> Path:
     """The folder a run writes for `--out path`: absolute, a symbolic link followed (the link stays); refuses
-    what cannot be replaced as a whole (the current folder or one holding it, a filesystem root)."""
-    requested = Path(path)
+    what cannot be replaced as a whole (the current folder or one holding it, a filesystem root), a loop of
+    links, and a name too long for the filesystem with its helpers' names beside it."""
     if str(path) == "":
         raise OutputError(errno.EINVAL, "--out '': give an output folder", "")
-    if requested.is_symlink():
-        target = requested.resolve()
-        if not target.exists():
-            raise OutputError(errno.ENOENT, f"--out {str(path)!r} is a symbolic link to {str(target)!r}, which does "
-                                            "not exist: create that folder or give another --out", str(path))
-    else:
-        absolute = Path(os.path.abspath(requested))
-        if absolute.name == "":
-            raise OutputError(errno.EINVAL, f"--out {str(path)!r} is a filesystem root: give a folder inside it",
-                              str(path))
-        parent = absolute.parent
-        target = (parent.resolve() if parent.exists() else parent) / absolute.name
-    cwd = Path.cwd().resolve()
+    try:
+        target = _resolve(Path(path))
+        room = _name_max(target.parent) - HELPER_NAME_BYTES - len(_host().encode())
+        size = len(os.fsencode(target.name))
+        if size > room:
+            raise OutputError(errno.ENAMETOOLONG, f"--out {short_text(path)!r}: the folder name is {size} bytes, at "
+                                                  f"most {room} here (the filesystem's limit less room for the "
+                                                  "helper folders beside it): give a shorter name", str(path))
+        cwd = Path.cwd().resolve()
+    except OutputError:
+        raise
+    except RuntimeError as exc:  # Path.resolve: a loop of symbolic links
+        raise OutputError(errno.ELOOP, f"--out {short_text(path)!r}: {exc}: give a folder or a link to one",
+                          str(path)) from None
+    except OSError as exc:  # a name or path too long, a folder that cannot be searched, ...
+        raise OutputError(exc.errno or errno.EINVAL, f"--out {short_text(path)!r}: {exc.strerror or exc}",
+                          str(path)) from None
     if target == cwd or target in cwd.parents:
         raise OutputError(errno.EINVAL, f"--out {str(path)!r} is the current folder or holds it ({target}): a run "
                                         "replaces its output folder as a whole; give a new folder, e.g. runs/NAME",
                           str(path))
     return target
+
+
+def short_text(path: str | Path, limit: int = 120) -> str:
+    """A path as an error message shows it: cut to `limit` characters."""
+    text = str(path)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _resolve(requested: Path) -> Path:
+    if requested.is_symlink():
+        target = requested.resolve()
+        if not target.exists():
+            raise OutputError(errno.ENOENT, f"--out {str(requested)!r} is a symbolic link to {str(target)!r}, which "
+                                            "does not exist: create that folder or give another --out", str(requested))
+        return target
+    absolute = Path(os.path.abspath(requested))
+    if absolute.name == "":
+        raise OutputError(errno.EINVAL, f"--out {str(requested)!r} is a filesystem root: give a folder inside it",
+                          str(requested))
+    parent = absolute.parent
+    return (parent.resolve() if parent.exists() else parent) / absolute.name
+
+
+Entry = tuple[str, int, int, int, int, int, int]
+"""An entry of a folder's snapshot: relative path, file type bits, device, inode, size, mtime_ns, ctime_ns."""
+
+
+def snapshot(folder: Path) -> frozenset[Entry]:
+    """Every entry below `folder` (recursively, symbolic links not followed) with what identifies its
+    content: a file written, added, removed, renamed or replaced changes the snapshot (its change time is
+    the kernel's). The folder's own times are not part of it (renaming it changes them)."""
+    entries: list[Entry] = []
+    stack = [(folder, "")]
+    while stack:
+        here, rel = stack.pop()
+        with os.scandir(here) as it:
+            for e in it:
+                st = e.stat(follow_symlinks=False)
+                name = f"{rel}{e.name}"
+                entries.append((name, stat.S_IFMT(st.st_mode), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns,
+                                st.st_ctime_ns))
+                if stat.S_ISDIR(st.st_mode):
+                    stack.append((Path(e.path), f"{name}/"))
+    return frozenset(entries)
 
 
 class RunFolder:
@@ -217,9 +293,20 @@ class RunFolder:
         self._claim()
         try:
             self._recover()
+            self._clean_stale()
             self._check()
+            self._note()
+        except OSError as exc:
+            if isinstance(exc, OutputError):
+                raise
+            raise _output_error(exc, self.path) from exc
         finally:
             self._release()
+
+    def _note(self) -> None:
+        """What OUT is now (the folder this run may replace): its identity and, if it exists, its snapshot."""
+        self._identity_at_claim = _identity(self.path)
+        self._snapshot_at_claim = snapshot(self.path) if self._identity_at_claim is not None else frozenset()
 
     # ---------------------------------------------------------------- the claim
     @property
@@ -327,9 +414,8 @@ class RunFolder:
         self._claim()
         try:
             self._recover()
-            self._check()
             self._clean_stale()
-            self._identity_at_claim = _identity(self.path)
+            self._check()
             for _ in range(100):
                 staging = self.path.with_name(f".{self.path.name}.staging-{_host()}-{os.getpid()}-"
                                               f"{secrets.token_hex(4)}")
@@ -366,24 +452,43 @@ class RunFolder:
     def _publish(self) -> None:
         assert self.staging is not None
         p = self.path
-        if _identity(p) != self._identity_at_claim:
+        claimed = self._identity_at_claim
+        if _identity(p) != claimed:
             self._set_aside("was created or replaced by someone else while this run was writing")
-        if self._identity_at_claim is not None and p.is_dir() and any(p.iterdir()):
-            if not self.force:
-                self._set_aside("was filled by someone else while this run was writing")
-            st = os.stat(self.staging)
-            old = p.with_name(f".{p.name}.old-{st.st_dev}-{st.st_ino}")
-            shutil.rmtree(old, ignore_errors=True)
-            os.rename(p, old)
-            os.rename(self.staging, p)
-            shutil.rmtree(old, ignore_errors=True)
+        if claimed is not None and self._snapshot_at_claim:  # a non-empty folder, replaced only with force
+            if not self.force or snapshot(p) != self._snapshot_at_claim:
+                self._set_aside("was changed by someone else while this run was writing")
+            self._replace()
             return
         try:
-            os.rename(self.staging, p)  # onto nothing, or onto an empty folder
+            os.rename(self.staging, p)  # onto nothing, or onto the empty folder that was there
         except OSError as exc:
             if exc.errno in (errno.EEXIST, errno.ENOTEMPTY):
                 self._set_aside("was filled by someone else while this run was writing")
             raise
+
+    def _replace(self) -> None:
+        """Put the staging folder in place of OUT (force): OUT set aside as `.OUT.old-DEV-INO` and checked
+        again there, the staging folder renamed to OUT, then the entries OUT held when it was noted removed."""
+        assert self.staging is not None
+        p = self.path
+        st = os.stat(self.staging)
+        old = p.with_name(f".{p.name}.old-{st.st_dev}-{st.st_ino}")
+        os.rename(p, old)  # from here on nothing reaches the old folder by the path OUT
+        if _identity(old) != self._identity_at_claim or snapshot(old) != self._snapshot_at_claim:
+            try:  # changed in the instant between the check and the rename: give it back
+                os.rename(old, p)
+            except OSError:
+                _warn(f"{old} holds {p} as someone left it; it is kept: move it back yourself")
+            self._set_aside("was changed by someone else while this run was writing")
+        try:
+            os.rename(self.staging, p)
+        except OSError as exc:
+            if exc.errno in (errno.EEXIST, errno.ENOTEMPTY):
+                _warn(f"{old} holds the folder this run was to replace; it is kept")
+                self._set_aside("was created by someone else while this run was replacing it")
+            raise
+        remove_noted(old, self._snapshot_at_claim)
 
     def _set_aside(self, why: str) -> None:
         """Leave the output folder alone: move the run's outputs to OUT.new-TOKEN and say so."""
@@ -392,6 +497,51 @@ class RunFolder:
         os.rename(self.staging, aside)
         raise OutputExistsError(errno.EEXIST, f"output folder {str(self.path)!r} {why}: it is left untouched; this "
                                               f"run's outputs are in {aside}", str(self.path))
+
+
+def remove_noted(folder: Path, noted: frozenset[Entry]) -> None:
+    """Remove from `folder` the entries of its snapshot `noted` (each only if it is still the same entry),
+    then the folder if nothing else is left; anything else in it is kept, with a warning."""
+    kept = 0
+    for entry in sorted(noted, key=lambda e: e[0].count("/"), reverse=True):  # the deepest first
+        rel, kind = entry[0], entry[1]
+        path = folder / rel
+        try:
+            st = os.lstat(path)
+            same = (rel, stat.S_IFMT(st.st_mode), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns,
+                    st.st_ctime_ns) == entry
+            if kind == stat.S_IFDIR:
+                if (st.st_dev, st.st_ino) == (entry[2], entry[3]):
+                    os.rmdir(path)  # only once empty: what was added below it stays
+                else:
+                    kept += 1
+            elif same:
+                os.unlink(path)
+            else:
+                kept += 1
+        except FileNotFoundError:
+            continue
+        except OSError:
+            kept += 1
+    try:
+        os.rmdir(folder)
+    except FileNotFoundError:
+        return
+    except OSError:
+        kept += 1
+    if kept:  # out of the recovery's way (it removes a `.OUT.old-` folder whose replace had finished)
+        final = folder.with_name(f"{out_name(folder)}.kept-{secrets.token_hex(4)}")
+        try:
+            os.rename(folder, final)
+        except OSError:
+            final = folder
+        _warn(f"{final}: entries written into the replaced folder after this run checked it are kept there: "
+              "move them yourself")
+
+
+def out_name(old: Path) -> str:
+    """OUT of a `.OUT.old-DEV-INO` folder."""
+    return old.name[1:].rsplit(".old-", 1)[0]
 
 
 class ClaimedFolder(RunFolder):

@@ -5,6 +5,7 @@ an output file."""
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,10 +25,10 @@ def names(folder: Path) -> list[str]:
 
 
 def child(code: str) -> subprocess.Popen:
-    """A Python process running `code` with the worktree's heliman_env; its stdout is a pipe."""
+    """A Python process running `code` with the worktree's heliman_env; its stdin and stdout are pipes."""
     prelude = f"import sys; sys.path.insert(0, {str(ROOT)!r})\n"
-    return subprocess.Popen([sys.executable, "-c", prelude + textwrap.dedent(code)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen([sys.executable, "-c", prelude + textwrap.dedent(code)], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 def wait_for(proc: subprocess.Popen, word: str) -> None:
@@ -118,6 +119,145 @@ def test_a_kill_between_the_renames_is_recovered(tmp_path: Path, capsys: pytest.
     assert names(out) == (["old.txt"] if killed_after == 1 else ["new.txt"])
     if killed_after == 1:
         assert "restored" in capsys.readouterr().err
+
+
+def test_a_rerun_without_force_after_a_kill_between_the_renames_leaves_no_staging_folder(tmp_path: Path) -> None:
+    """The rerun is refused (the restored folder exists), but the dead run's staging folder is gone."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("previous run")
+    proc = child(KILL_AT_RENAME.format(out=str(out), n=1))
+    proc.wait()
+    assert any(".staging-" in n for n in names(tmp_path))
+    with pytest.raises(OutputExistsError, match="use --force"):
+        RunFolder(out)
+    assert names(tmp_path) == ["out"] and names(out) == ["old.txt"]
+
+
+FORCE_RUN_WAITING = """
+    import sys
+    from heliman_env.errors import OutputExistsError
+    from heliman_env.io import RunFolder
+    try:
+        with RunFolder({out!r}, force=True) as staging:
+            (staging / "new.txt").write_text("new run")
+            print("ready", flush=True)
+            sys.stdin.readline()
+        print("published", flush=True)
+    except OutputExistsError as exc:
+        print("refused", exc, flush=True)
+"""
+
+
+def replace_on_the_same_inode(out: Path) -> None:
+    """rm -rf OUT; mkdir OUT (as a shell would), until the filesystem gives the new folder the old inode (ext4
+    soon does; 1000 tries), then a file of the user's in it."""
+    inode = os.stat(out).st_ino
+    shutil.rmtree(out)
+    out.mkdir()
+    for _ in range(1000):
+        if os.stat(out).st_ino == inode:
+            break
+        out.rmdir()
+        out.mkdir()
+    (out / "user.txt").write_text("user")
+
+
+@pytest.mark.parametrize("meanwhile", [
+    replace_on_the_same_inode,
+    lambda out: (out / "user.txt").write_text("user"),  # a file added to the folder being replaced
+    lambda out: (out / "old.txt").write_text("changed"),  # a file of it rewritten
+], ids=["replaced", "file-added", "file-rewritten"])
+def test_force_never_deletes_what_another_process_writes_during_the_run(tmp_path: Path, meanwhile) -> None:
+    """A --force run replaces the folder it found, not one that another process replaced or wrote into while
+    it ran (real processes: the run waits inside its claim while this process changes the folder)."""
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("old")
+    run = child(FORCE_RUN_WAITING.format(out=str(out)))
+    try:
+        wait_for(run, "ready")
+        meanwhile(out)
+        expected = names(out)
+        content = {n: (out / n).read_text() for n in expected}
+        stdout, stderr = run.communicate("go\n", timeout=60)
+    finally:
+        run.kill()
+        run.wait()
+    assert stdout.startswith("refused") and "left untouched" in stdout, (stdout, stderr)
+    assert names(out) == expected and {n: (out / n).read_text() for n in expected} == content
+    aside = [p for p in tmp_path.iterdir() if p.name.startswith("out.new-")]
+    assert len(aside) == 1 and names(aside[0]) == ["new.txt"]
+    assert sorted(names(tmp_path)) == sorted(["out", aside[0].name])
+
+
+def test_a_new_folder_on_the_old_inode_is_told_apart_by_its_content(tmp_path: Path,
+                                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    """The replaced-folder case above without relying on the filesystem: the new folder reports the old
+    folder's device and inode, as a reused inode does."""
+    import heliman_env.io as io
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("old")
+    folder = RunFolder(out, force=True)
+    claimed = io._identity(out)
+    real = io._identity
+    monkeypatch.setattr(io, "_identity", lambda p: claimed if Path(p) == out and real(p) else real(p))
+    with pytest.raises(OutputExistsError, match="left untouched"):
+        with folder as staging:
+            (staging / "new.txt").write_text("new")
+            shutil.rmtree(out)
+            out.mkdir()
+            (out / "user.txt").write_text("user")
+    assert names(out) == ["user.txt"]
+
+
+def test_force_still_replaces_a_folder_nobody_touched_in_another_process(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "sub").mkdir()
+    (out / "sub" / "old.txt").write_text("old")
+    run = child(FORCE_RUN_WAITING.format(out=str(out)))
+    try:
+        wait_for(run, "ready")
+        stdout, stderr = run.communicate("go\n", timeout=60)
+    finally:
+        run.kill()
+        run.wait()
+    assert stdout.strip() == "published", (stdout, stderr)
+    assert names(tmp_path) == ["out"] and names(out) == ["new.txt"]
+
+
+def test_entries_written_into_the_replaced_folder_after_its_check_are_kept(tmp_path: Path,
+                                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    """What --force removes is exactly what the folder held when the run noted it."""
+    from heliman_env.io import remove_noted, snapshot
+
+    old = tmp_path / ".out.old-1-2"
+    (old / "sub").mkdir(parents=True)
+    (old / "sub" / "a.txt").write_text("a")
+    (old / "b.txt").write_text("b")
+    noted = snapshot(old)
+    (old / "sub" / "late.txt").write_text("late")
+    remove_noted(old, noted)
+    kept = [p for p in tmp_path.iterdir() if p.name.startswith("out.kept-")]
+    assert len(kept) == 1 and names(tmp_path) == [kept[0].name]
+    assert [str(p.relative_to(kept[0])) for p in sorted(kept[0].rglob("*"))] == ["sub", "sub/late.txt"]
+    assert "are kept" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("given", ["loop", "n" * 300, "deep"])
+def test_an_output_folder_that_cannot_exist_is_one_output_error_naming_it(tmp_path: Path, given: str) -> None:
+    """A loop of symbolic links, a name longer than the filesystem takes (with room for the helper folders
+    beside it), a path longer than the system takes."""
+    (tmp_path / "loop").symlink_to(tmp_path / "loop2")
+    (tmp_path / "loop2").symlink_to(tmp_path / "loop")
+    path = tmp_path / ("/".join(["d" * 200] * 25) if given == "deep" else given)
+    with pytest.raises(OutputError, match="--out") as err:
+        RunFolder(path, force=True)
+    assert len(str(err.value)) < 400
+    assert sorted(names(tmp_path)) == ["loop", "loop2"]
 
 
 def test_an_old_folder_next_to_someone_elses_folder_is_kept(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

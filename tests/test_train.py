@@ -238,3 +238,19 @@ def test_resume_with_a_config_of_another_architecture_is_an_error(run: Path, tmp
     assert smoke(out, other, "--resume", "--no-final-eval", steps=4096) == 2
     err = capsys.readouterr().err
     assert err.startswith("train.py: error: --resume: ") and "policy.pt: does not fit" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("out", ["loop", "n" * 300])
+def test_an_out_that_cannot_be_a_folder_is_one_line(tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch,
+                                                    out: str) -> None:
+    """A loop of symbolic links or a name too long for the filesystem: one line naming --out, a single run
+    and a sweep alike, before anything is built."""
+    monkeypatch.chdir(tmp_path)
+    Path("loop").symlink_to("loop2")
+    Path("loop2").symlink_to("loop")
+    base = ["--task", "traverse", "--total-timesteps", "10", "--out", out]
+    for extra in ([], ["--resume"], ["--seeds", "0"]):
+        assert train.main([*base, *extra]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("train.py: error: --out ") and err.count("\n") == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop", "loop2"]

@@ -211,8 +211,9 @@ def _cost(job: BenchJob, n_seeds: int) -> float:
     return n_seeds * get_task(bench_suite(job.task, job.suite, job.version).env_id).episode_time
 
 
-def _write(out: Path, files: dict[str, bytes], force: bool) -> None:
-    with RunFolder(out, force=force) as staging:
+def _write(folder: RunFolder, files: dict[str, bytes]) -> None:
+    """A job's files into its run folder, checked when the campaign started (a folder changed since is kept)."""
+    with folder as staging:
         for name, data in files.items():
             (staging / name).write_bytes(data)
 
@@ -225,12 +226,11 @@ def run_jobs(jobs: Sequence[BenchJob], outs: Sequence[Path], *, plots: bool = Tr
     tasks. on_done(k, summary) is called as each job's folder is in place. Returns the summaries in order."""
     if len(jobs) != len(outs):
         raise RuntimeError("run_jobs: one output folder per job")
-    for out in outs:
-        RunFolder(out, force=force)  # an existing output is an error before any work
+    folders = [RunFolder(out, force=force) for out in outs]  # an existing output is an error before any work
     summaries: list[dict[str, Any] | None] = [None] * len(jobs)
 
     def done(k: int, summary: dict[str, Any], files: dict[str, bytes]) -> None:
-        _write(Path(outs[k]), files, force)
+        _write(folders[k], files)
         summaries[k] = summary
         if on_done is not None:
             on_done(k, summary)

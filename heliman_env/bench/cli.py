@@ -13,7 +13,7 @@ from typing import Any
 
 from ..controllers import controller_names
 from ..errors import NonFiniteError
-from ..io import RunFolder, write_json
+from ..io import RunFolder, resolve_output_folder, write_json
 from ..model.params import ParameterError, short_repr
 from ..model.params.schema import tomllib
 from .distributed import LOCAL
@@ -95,6 +95,14 @@ def _names(text: str | None, default: str | None) -> list[str] | None:
     return names
 
 
+def _out(given: str | None, default: Path) -> Path:
+    """--out as given (checked like every output folder: '' is refused, not taken for the default), else the
+    default folder; checked now, before any work."""
+    out = default if given is None else Path(given)
+    resolve_output_folder(given if given is not None else default)
+    return out
+
+
 def run_bench_cli(args: argparse.Namespace) -> int:
     options = parse_options(args.option)
     if args.config is not None:
@@ -115,7 +123,7 @@ def run_bench_cli(args: argparse.Namespace) -> int:
         from .campaign import load_campaign
 
         jobs, settings = load_campaign(args.campaign)
-        out = Path(args.out or Path("runs") / "campaign" / Path(args.campaign).stem)
+        out = _out(args.out, Path("runs") / "campaign" / Path(args.campaign).stem)
         return _campaign(args, jobs, out, settings["source"], settings["plots"] and not args.no_plot)
     if args.task is None:
         raise ParameterError("--task: required (or give --campaign FILE)")
@@ -129,12 +137,12 @@ def run_bench_cli(args: argparse.Namespace) -> int:
         jobs = jobs_from_product(controllers, task_names, suites, episodes=args.episodes,
                                  version=args.suite_version, batch_size=batch_size,
                                  options={c: options for c in controllers}, allow_files=True)
-        out = Path(args.out or Path("runs") / "campaign")
+        out = _out(args.out, Path("runs") / "campaign")
         return _campaign(args, jobs, out, "command line", not args.no_plot)
     if args.resume:
         raise ParameterError("--resume: finishes a campaign (--campaign FILE or lists of controllers, tasks or suites)")
     controller, task, suite = controllers[0], task_names[0], suites[0]
-    out = Path(args.out or Path("runs") / "bench" / f"{controller.replace(':', '_').replace('/', '_')}-{task}-{suite}")
+    out = _out(args.out, Path("runs") / "bench" / f"{controller.replace(':', '_').replace('/', '_')}-{task}-{suite}")
     if args.ray is not None:
         from .campaign import BenchJob, check_jobs, run_jobs
 
