@@ -17,7 +17,7 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from heliman_env.model.params.schema import ParameterError, read_toml_file
+from heliman_env.model.params.schema import ParameterError, parse_toml_value, read_toml_file
 
 from .config import ConfigError, default_config_path, resolve_config
 from .runs import RUNS_DIR, SweepError
@@ -56,11 +56,11 @@ def option_value(argv: Sequence[str], name: str) -> str | None:
     return value
 
 
-def _toml_values(raw: str) -> Any:
+def _toml_values(raw: str, key: str) -> Any:
     try:
-        return tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
-        return raw
+        return parse_toml_value(raw, f"--grid {key}")
+    except ParameterError as exc:
+        raise SweepError(str(exc)) from None
 
 
 def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
@@ -82,7 +82,7 @@ def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
             entries = list(data["grid"].items())
         elif "=" in item:
             key, _, raw = item.partition("=")
-            entries = [(key.strip(), [_toml_values(v.strip()) for v in raw.split(",")])]
+            entries = [(key.strip(), [_toml_values(v.strip(), key.strip()) for v in raw.split(",")])]
         else:
             raise SweepError(f"--grid {item!r}: expected KEY=V1,V2 or a .toml file with a [grid] table")
         for key, values in entries:

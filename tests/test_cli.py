@@ -121,3 +121,26 @@ def test_two_concurrent_simulate_runs_to_one_out_never_both_succeed(tmp_path: Pa
     meta = (out / "meta.json").read_text()
     assert '"duration": 6000.0' in meta  # the folder is the first run's, whole
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+HUGE = "9" * 5000  # beyond Python's default limit of 4300 digits for reading an integer
+
+
+@pytest.mark.parametrize(("command", "files"), [
+    (["simulate", "{dir}/s.toml"], {"s.toml": f"duration = {HUGE}\n"}),
+    (["simulate", "{dir}/s.toml"], {"s.toml": 'aircraft = "a.toml"\nduration = 1.0\n', "a.toml": f"x = {HUGE}\n"}),
+    (["bench", "--task", "stow", "--controller", "lqr", "-o", f"q_y={HUGE}"], {}),
+    (["bench", "--task", "stow", "--controller", "pid", "--config", "{dir}/pid.toml"],
+     {"pid.toml": f"[stow]\nkp_y = {HUGE}\n"}),
+    (["bench", "--campaign", "{dir}/c.toml"], {"c.toml": f'controllers = ["pid"]\nepisodes = {HUGE}\n'}),
+], ids=["scenario", "aircraft", "option", "controller-config", "campaign"])  # fmt: skip
+def test_an_integer_too_long_to_read_is_one_line_naming_where(tmp_path: Path, capsys, command: list[str],
+                                                             files: dict[str, str]) -> None:
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    argv = [a.format(dir=tmp_path) for a in command]
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    err = one_line(capsys, command[0])
+    assert "an integer of more than 4300 digits" in err
+    assert ("--option q_y" if "-o" in command else str(tmp_path)) in err
+    assert not (tmp_path / "out").exists()

@@ -254,3 +254,22 @@ def test_an_out_that_cannot_be_a_folder_is_one_line(tmp_path: Path, capsys, monk
         err = capsys.readouterr().err
         assert err.startswith("train.py: error: --out ") and err.count("\n") == 1, err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["loop", "loop2"]
+
+
+@pytest.mark.parametrize(("extra", "files", "where"), [
+    (["--config", "{dir}/c.toml"], {"c.toml": "[ppo]\nn_steps = " + "9" * 5000 + "\n"}, "c.toml"),
+    (["--seeds", "0", "--grid", "{dir}/g.toml"], {"g.toml": '[grid]\n"ppo.n_steps" = [' + "9" * 5000 + "]\n"},
+     "g.toml"),
+    (["--seeds", "0", "--grid", "ppo.n_steps=" + "9" * 5000], {}, "--grid ppo.n_steps"),
+], ids=["config", "grid-file", "grid-value"])  # fmt: skip
+def test_an_integer_too_long_to_read_is_one_line(tmp_path: Path, capsys, extra: list[str], files: dict[str, str],
+                                                 where: str) -> None:
+    for name, text in files.items():
+        (tmp_path / name).write_text(text)
+    argv = ["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "out"),
+            *(a.format(dir=tmp_path) for a in extra)]
+    assert train.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("train.py: error: ") and err.count("\n") == 1, err
+    assert where in err and "an integer of more than 4300 digits" in err
+    assert not (tmp_path / "out").exists()

@@ -47,8 +47,8 @@ from ..controllers import make_controller
 from ..envs.registry import get_task
 from ..errors import OutputExistsError
 from ..io import RunFolder, atomic_file, write_json
-from ..model.params import ParameterError
-from ..model.params.schema import read_toml_file
+from ..model.params import ParameterError, finite_number, integer, short_repr
+from ..model.params.schema import key_text, read_json_file, read_toml_file
 from .report import fmt, write_outputs
 from .runner import DEFAULT_BATCH, BatchResult, assemble, batch_plan, bench_suite, run_batch
 from .suite import DEFAULT_VERSION, conditions, tasks
@@ -57,6 +57,8 @@ CAMPAIGN_FILE = "campaign.json"
 FILE_KEYS = ("version", "episodes", "batch_size", "plots", "controllers", "tasks", "suites", "options", "run")
 RUN_KEYS = ("controller", "task", "suite", "episodes", "options")
 IN_FLIGHT_PER_CPU = 2  # Ray tasks submitted per cluster CPU: enough to keep every worker busy
+MAX_RUNS = 1000
+"""Runs in one campaign: campaign.json and summary.md are rewritten after each (1000 runs: about 1 MB)."""
 
 
 def safe_name(controller: str) -> str:
@@ -159,10 +161,22 @@ def load_campaign(path: str | Path) -> tuple[list[BenchJob], dict[str, Any]]:
         missing = [key for key in ("controller", "task", "suite") if not isinstance(r.get(key), str)]
         if missing:
             raise ParameterError(f"{src}: [[run]] {k + 1}: {missing[0]} must be given (a name)")
-        jobs.append(BenchJob(r["controller"], r["task"], r["suite"], r.get("episodes", episodes), version, batch_size,
-                             dict(r.get("options", options.get(r["controller"], {})))))
+        run_options = r.get("options", options.get(r["controller"], {}))
+        if not isinstance(run_options, dict):
+            raise ParameterError(f"{src}: [[run]] {k + 1}: options = {short_repr(run_options)}: expected a table of "
+                                 "controller options ({key = value, ...} or [run.options])")
+        run_episodes = r.get("episodes", episodes)
+        if run_episodes is not None and (isinstance(run_episodes, bool) or not isinstance(run_episodes, int)
+                                         or run_episodes < 1):
+            raise ParameterError(f"{src}: [[run]] {k + 1}: episodes = {short_repr(run_episodes)}: expected a "
+                                 "positive integer")
+        jobs.append(BenchJob(r["controller"], r["task"], r["suite"], run_episodes, version, batch_size,
+                             dict(run_options)))
     if not jobs:
         raise ParameterError(f"{src}: no runs: give controllers = [...] or [[run]] tables")
+    if len(jobs) > MAX_RUNS:
+        raise ParameterError(f"{src}: {len(jobs)} runs: a campaign holds at most {MAX_RUNS} (split it into several "
+                             "campaign files)")
     return jobs, {"plots": plots, "source": src}
 
 
@@ -290,11 +304,34 @@ def _run_on_ray(jobs: Sequence[BenchJob], plots: bool, address: str, cpus: int |
 
 
 def read_campaign(folder: str | Path) -> dict[str, Any]:
-    """campaign.json of a campaign folder."""
+    """campaign.json of a campaign folder, checked: an object whose `jobs` is a list of runs, each an object
+    with a plain `name`, `done` true or false and a `result` object or null (ParameterError naming the file
+    and the entry otherwise)."""
     path = Path(folder) / CAMPAIGN_FILE
     if not path.is_file():
         raise ParameterError(f"{str(folder)!r} is not a campaign folder (no {CAMPAIGN_FILE})")
-    return json.loads(path.read_text())
+    record = read_json_file(path, "campaign record")
+    if not isinstance(record, dict) or not isinstance(record.get("jobs"), list):
+        raise ParameterError(f"{path}: not a campaign record (an object with a list of jobs): run the campaign "
+                             "again with --force or another --out")
+    for k, job in enumerate(record["jobs"]):
+        name = job.get("name") if isinstance(job, dict) else None
+        if (not isinstance(name, str) or name != Path(name).name or name in ("", ".", "..")
+                or not isinstance(job.get("done", False), bool)
+                or not isinstance(job.get("result"), (dict, type(None)))):
+            raise ParameterError(f"{path}: jobs[{k}] = {short_repr(job)}: expected an object with a folder name, "
+                                 "done = true or false and a result object or null")
+        for key, value in (job.get("result") or {}).items():
+            ok = (value is None or (isinstance(value, dict) and all(isinstance(n, str) and integer(c) is not None
+                                                                    for n, c in value.items()))
+                  if key == "failures" else value is None or finite_number(value) is not None)
+            if not ok:
+                raise ParameterError(f"{path}: jobs[{k}].result.{key_text(key)} = {short_repr(value)}: expected "
+                                     + ("failure counts" if key == "failures" else "a number or null"))
+    wall = record.get("wall_s", 0.0)
+    if finite_number(wall) is None or wall < 0:
+        raise ParameterError(f"{path}: wall_s = {short_repr(wall)}: expected seconds >= 0")
+    return record
 
 
 def campaign_summaries(folder: str | Path) -> list[dict[str, Any]]:
@@ -304,7 +341,10 @@ def campaign_summaries(folder: str | Path) -> list[dict[str, Any]]:
     for job in read_campaign(folder)["jobs"]:
         path = folder / job["name"] / "summary.json"
         if job.get("done") and path.is_file():
-            out.append(json.loads(path.read_text()))
+            summary = read_json_file(path, "run summary")
+            if not isinstance(summary, dict):
+                raise ParameterError(f"{path}: not a run summary (a JSON object)")
+            out.append(summary)
     return out
 
 

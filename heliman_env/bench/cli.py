@@ -15,7 +15,7 @@ from ..controllers import controller_names
 from ..errors import NonFiniteError
 from ..io import RunFolder, resolve_output_folder, write_json
 from ..model.params import ParameterError, short_repr
-from ..model.params.schema import tomllib
+from ..model.params.schema import parse_toml_value
 from .distributed import LOCAL
 from .report import summary_markdown, write_episodes_csv, write_outputs
 from .runner import DEFAULT_BATCH, run_bench
@@ -44,11 +44,7 @@ def parse_options(pairs: list[str] | None) -> dict[str, Any]:
             raise ParameterError(f"--option {short_repr(item)}: {short_repr(key)} is not a valid option name")
         if key in out:
             raise ParameterError(f"--option {key}: given twice")
-        try:
-            value = tomllib.loads(f"v = {raw}")["v"]
-        except (tomllib.TOMLDecodeError, RecursionError):
-            value = raw
-        out[key] = value
+        out[key] = parse_toml_value(raw, f"--option {key}")
     return out
 
 

@@ -50,7 +50,12 @@ def test_campaign_file_gives_the_product_and_the_extra_runs(tmp_path: Path) -> N
     ('tasks = ["traverse"]\n', "tasks and suites need a list of controllers"),
     ('[[run]]\ncontroller = "pid"\ntask = "traverse"\n', "[[run]] 1: suite must be given"),
     ('version = "v2"\n', "no runs"),
-])  # fmt: skip
+    ('[[run]]\ncontroller = "pid"\ntask = "traverse"\nsuite = "calm"\noptions = [1]\n',
+     "[[run]] 1: options = [1]: expected a table"),
+    ('[[run]]\ncontroller = "pid"\ntask = "traverse"\nsuite = "calm"\nepisodes = "3"\n',
+     "[[run]] 1: episodes = '3': expected a positive integer"),
+    ('controllers = [' + ", ".join(f'"ppo:r{k}"' for k in range(400)) + ']\n', "at most 1000"),
+], ids=lambda v: v if len(v) < 60 else v[:57] + "...")  # fmt: skip
 def test_bad_campaign_files_are_one_line_errors(tmp_path: Path, capsys, text: str, message: str) -> None:
     f = tmp_path / "c.toml"
     f.write_text(text)
@@ -129,3 +134,19 @@ def test_without_ray_the_ray_option_is_a_one_line_error_naming_the_extra(tmp_pat
         err = capsys.readouterr().err
         assert "Ray is not installed" in err and "heliman-gym[ray]" in err and err.count("\n") == 1, err
         assert not out.exists()
+
+
+@pytest.mark.parametrize("record", [
+    b"{garbage", b"[1, 2]", b'{"jobs": 3}', b'{"jobs": [1]}', b'{"jobs": [{"name": "../x", "done": true}]}',
+    b'{"jobs": [{"name": "zero-straighten-calm", "done": "yes"}]}',
+    b'{"jobs": [{"name": "zero-straighten-calm", "done": true, "result": {"success_rate": "abc"}}]}',
+    b'{"jobs": [], "wall_s": "long"}', b'{"jobs": [{"name": 9' + b"9" * 5000 + b"}]}",
+], ids=["json", "list", "jobs", "job", "name", "done", "result", "wall", "huge"])  # fmt: skip
+def test_resume_over_a_garbage_campaign_record_is_one_line(tmp_path: Path, capsys, record: bytes) -> None:
+    out = tmp_path / "campaign"
+    out.mkdir()
+    (out / "campaign.json").write_bytes(record)
+    assert main(["bench", *RUN, "--controller", "zero,random", "--out", str(out), "--no-plot", "--resume"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("heliman bench: error: ") and err.count("\n") == 1 and "campaign.json" in err, err
+    assert sorted(p.name for p in out.iterdir()) == ["campaign.json"]

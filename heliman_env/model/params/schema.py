@@ -4,6 +4,7 @@ conditions files."""
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 from importlib import resources
@@ -143,6 +144,11 @@ _KIND_NAMES = {"aircraft": "aircraft", "decks": "deck", "scenarios": "scenario",
                "suites": "suite"}
 
 
+def _huge_integer(source: str) -> ParameterError:
+    return ParameterError(f"{source}: an integer of more than {sys.get_int_max_str_digits()} digits (Python's "
+                          "limit for reading one, far beyond any setting)")
+
+
 def parse_toml_text(text: str, source: str) -> dict[str, Any]:
     """TOML text parsed, every failure a ParameterError naming `source`."""
     try:
@@ -151,6 +157,44 @@ def parse_toml_text(text: str, source: str) -> dict[str, Any]:
         raise ParameterError(f"{source}: not valid TOML: {exc}") from None
     except RecursionError:
         raise ParameterError(f"{source}: not valid TOML: arrays or tables nested too deeply") from None
+    except ValueError:  # int() refuses more than sys.get_int_max_str_digits() digits
+        raise _huge_integer(source) from None
+
+
+def parse_toml_value(raw: str, source: str) -> Any:
+    """A command-line value (`-o key=VALUE`, `--grid KEY=V1,V2`) read as TOML (a number, boolean, string,
+    array or inline table); text that is not TOML is the string itself. An integer too long to read is a
+    ParameterError naming `source`."""
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except (tomllib.TOMLDecodeError, RecursionError):
+        return raw
+    except ValueError:
+        raise _huge_integer(source) from None
+
+
+def read_json_file(path: str | Path, what: str = "file", error: type[Exception] = ParameterError) -> Any:
+    """A JSON file of a run or policy folder, parsed; a missing, unreadable, too large (MAX_FILE_BYTES),
+    non-UTF-8 or invalid file (also: nested too deeply, an integer too long to read) is `error` naming it."""
+    path = Path(path)
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise error(f"{path}: {size} bytes: a {what} is at most {MAX_FILE_BYTES} bytes")
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise error(f"{path}: cannot read the {what}: {exc.strerror or exc}") from None
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise error(f"{path}: not valid JSON (not UTF-8 text at byte {exc.start})") from None
+    except json.JSONDecodeError as exc:
+        raise error(f"{path}: not valid JSON ({exc})") from None
+    except RecursionError:
+        raise error(f"{path}: not valid JSON (arrays or objects nested too deeply)") from None
+    except ValueError:
+        raise error(f"{path}: not valid JSON (an integer of more than {sys.get_int_max_str_digits()} "
+                    "digits)") from None
 
 
 def read_toml_file(path: str | Path, what: str = "file") -> dict[str, Any]:

@@ -1,0 +1,56 @@
+"""heliman_env/model/params/schema.py: the readers of every TOML and JSON file and command-line value turn
+any text into data or into the project's input error naming the source: huge integers, deep nesting,
+bytes that are not UTF-8, oversized files."""
+
+from __future__ import annotations
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from heliman_env.model.params import ParameterError
+from heliman_env.model.params.schema import parse_toml_text, parse_toml_value, read_json_file, read_toml_file
+
+HUGE = "9" * (sys.get_int_max_str_digits() + 700)  # 5000 digits with Python's default limit of 4300
+
+
+def test_an_integer_too_long_to_read_is_an_input_error_naming_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "f.toml"
+    path.write_text(f"duration = {HUGE}\n")
+    with pytest.raises(ParameterError, match=rf"{re.escape(str(path))}: an integer of more than \d+ digits"):
+        read_toml_file(path)
+    with pytest.raises(ParameterError, match=r"src\.toml: an integer"):
+        parse_toml_text(f"[a]\nb = [1, {HUGE}]\n", "src.toml")
+
+
+def test_a_command_line_value_is_toml_or_its_text_and_never_a_traceback() -> None:
+    assert parse_toml_value("2.5", "-o k") == 2.5
+    assert parse_toml_value("[1, 2]", "-o k") == [1, 2]
+    assert parse_toml_value("abc", "-o k") == "abc"
+    assert parse_toml_value("[" * 5000, "-o k") == "[" * 5000
+    with pytest.raises(ParameterError, match="-o k: an integer of more than"):
+        parse_toml_value(HUGE, "-o k")
+
+
+@pytest.mark.parametrize(("raw", "expected"), [
+    (b'{"a": ' + HUGE.encode() + b"}", "an integer of more than"),
+    (b"[" * 100_000 + b"]" * 100_000, "nested too deeply"),
+    (b'{"a": 1', "not valid JSON"),
+    (b'{"a": "\xff"}', "not UTF-8"),
+])  # fmt: skip
+def test_a_json_file_that_cannot_be_read_is_an_input_error_naming_it(tmp_path: Path, raw: bytes,
+                                                                     expected: str) -> None:
+    path = tmp_path / "f.json"
+    path.write_bytes(raw)
+    with pytest.raises(ParameterError, match=expected) as err:
+        read_json_file(path, "record")
+    assert str(path) in str(err.value) and len(str(err.value)) < 300
+    assert read_json_file(_write(tmp_path, b"{\"a\": [1, 2.5]}")) == {"a": [1, 2.5]}
+
+
+def _write(folder: Path, raw: bytes) -> Path:
+    path = folder / "ok.json"
+    path.write_bytes(raw)
+    return path
