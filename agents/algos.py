@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .config import ALGORITHMS, ON_POLICY, ConfigError
+from .config import ALGORITHMS, MAX_ROLLOUT, ON_POLICY, ConfigError
 
 CONTRIB = ("recurrent_ppo", "tqc")
 POLICY_ALIAS = {"recurrent_ppo": "MlpLstmPolicy"}
@@ -73,6 +73,9 @@ def model_kwargs(cfg: dict[str, Any], n_envs: int) -> dict[str, Any]:
     p = cfg[algo]
     keys = _ON_POLICY_ALGO_KEYS[algo] if algo in ON_POLICY else (*_OFF_POLICY_ALGO_KEYS, *_EXTRA_ALGO_KEYS[algo])
     kw = {k: p[k] for k in keys}
+    if algo in ON_POLICY and p["n_steps"] * n_envs > MAX_ROLLOUT:
+        raise ConfigError(f"{algo}.n_steps x --n-envs = {p['n_steps']} x {n_envs} = {p['n_steps'] * n_envs}: the "
+                          f"rollout holds at most {MAX_ROLLOUT} steps")
     if "batch_size" in kw and algo in ON_POLICY:
         rollout = p["n_steps"] * n_envs
         if kw["batch_size"] > rollout:

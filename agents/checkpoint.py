@@ -23,15 +23,20 @@ from __future__ import annotations
 
 import hashlib
 import io
+import itertools
 import json
 import math
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from heliman_env.errors import HeliManInputError
 from heliman_env.io import atomic_file
+from heliman_env.model.params import finite_number, short_repr
+from heliman_env.model.params.schema import key_text, read_json_file
 
 FORMAT = "heliman-policy/1"
 POLICY_FILE = "policy.pt"
@@ -42,8 +47,19 @@ PICKLED_FILES = ("model.zip", "vecnormalize.pkl")
 ACTIVATIONS = ("tanh", "relu", "elu")
 
 
-class PolicyFileError(ValueError):
+class PolicyFileError(HeliManInputError):
     """A policy folder is missing, damaged, pickled or from another format; the message names the file."""
+
+
+MAX_FILE_BYTES = 256 * 2**20
+"""Largest file a policy folder lists (policy.pt, optimizer.pt, normalization.npz), 256 MiB: the shipped
+policies' weights are 0.1 MB, an off-policy checkpoint of 256-wide networks with its optimizers about 10 MB."""
+MAX_TIMESTEPS = 10**15
+"""Largest `num_timesteps` a manifest may record (a billion times the shipped policies' 2 M)."""
+SETTINGS_KINDS = {"control_period": "seconds", "physics_dt": "seconds", "switch_time": "seconds",
+                  "actions": "name", "disturbance": "name"}
+"""The env record of a manifest: what each entry must be."""
+KNOWN_FILES = (POLICY_FILE, OPTIMIZER_FILE, NORMALIZATION_FILE)
 
 
 POLICY_ALIASES = {"recurrent_ppo": "MlpLstmPolicy"}
@@ -115,6 +131,99 @@ def load_optimizer_state(model: Any, state: dict[str, Any], path: Path) -> None:
             from None
 
 
+POLICY_KWARGS = ("activation", "net_arch", "log_std_init", "ortho_init", "squash_output", "use_expln", "full_std",
+                 "use_sde", "share_features_extractor", "n_quantiles", "n_critics", "lstm_hidden_size",
+                 "n_lstm_layers", "shared_lstm", "enable_critic_lstm", "normalize_images")
+"""The policy keyword arguments a manifest (or an rl-zoo3 zip, agents/zoo.py) may give, as data."""
+_FLAG_KWARGS = ("ortho_init", "squash_output", "use_expln", "full_std", "use_sde", "share_features_extractor",
+                "shared_lstm", "enable_critic_lstm", "normalize_images")
+
+
+def _count(value: Any, where: str, key: str, low: int, high: int, why: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+        raise PolicyFileError(f"{where}: {key} = {short_repr(value)}: expected an integer from {low} to {high} "
+                              f"({why})")
+    return value
+
+
+def check_spec(spec: dict[str, Any], where: Path | str) -> None:
+    """The policy a manifest (or an rl-zoo3 run) describes, checked before anything is built from it: a known
+    algorithm, one-dimensional observation and action shapes and the policy's keyword arguments as data, each
+    size within its bound (agents/config.py: MAX_OBSERVATION, MAX_ACTIONS, MAX_LAYERS, MAX_LAYER_WIDTH, ...),
+    so that a shared folder cannot make the loader allocate without limit (PolicyFileError naming `where`)."""
+    from .config import (
+        ALGORITHMS,
+        MAX_ACTIONS,
+        MAX_CRITICS,
+        MAX_LAYER_WIDTH,
+        MAX_LAYERS,
+        MAX_LSTM_LAYERS,
+        MAX_OBSERVATION,
+        MAX_QUANTILES,
+    )
+
+    algo = spec.get("algorithm")
+    if not isinstance(algo, str) or algo not in ALGORITHMS:
+        raise PolicyFileError(f"{where}: algorithm = {short_repr(algo)}: allowed {list(ALGORITHMS)}")
+    for key, bound in (("observation_shape", MAX_OBSERVATION), ("action_shape", MAX_ACTIONS)):
+        shape = spec.get(key)
+        if not isinstance(shape, (list, tuple)) or len(shape) != 1:
+            raise PolicyFileError(f"{where}: {key} = {short_repr(shape)}: expected [N], one dimension")
+        _count(shape[0], where, f"{key}[0]", 1, bound, "the bound of agents/config.py")
+    kw = spec.get("policy_kwargs", {})
+    if not isinstance(kw, dict):
+        raise PolicyFileError(f"{where}: policy_kwargs = {short_repr(kw)}: expected an object")
+    unknown = sorted((k for k in kw if k not in POLICY_KWARGS), key=str)
+    if unknown:
+        raise PolicyFileError(f"{where}: policy_kwargs {key_text(unknown[0])}: allowed {list(POLICY_KWARGS)}")
+    arch = kw.get("net_arch", [])
+    nets = arch if isinstance(arch, dict) else {"net_arch": arch}
+    if isinstance(arch, dict) and not set(arch) <= {"pi", "vf", "qf"}:
+        raise PolicyFileError(f"{where}: policy_kwargs.net_arch = {short_repr(arch)}: a list of layer widths or "
+                              "an object of pi, vf (and qf) lists")
+    for name, widths in nets.items():
+        label = "policy_kwargs.net_arch" + ("" if name == "net_arch" else f".{name}")
+        if not isinstance(widths, list) or len(widths) > MAX_LAYERS:
+            raise PolicyFileError(f"{where}: {label} = {short_repr(widths)}: a list of at most {MAX_LAYERS} layer "
+                                  "widths")
+        for k, width in enumerate(widths):
+            _count(width, where, f"{label}[{k}]", 1, MAX_LAYER_WIDTH, "the bound of agents/config.py")
+    for key, low, high in (("lstm_hidden_size", 1, MAX_LAYER_WIDTH), ("n_lstm_layers", 1, MAX_LSTM_LAYERS),
+                           ("n_critics", 1, MAX_CRITICS), ("n_quantiles", 1, MAX_QUANTILES)):
+        if key in kw:
+            _count(kw[key], where, f"policy_kwargs.{key}", low, high, "the bound of agents/config.py")
+    if "log_std_init" in kw and (finite_number(kw["log_std_init"]) is None or abs(kw["log_std_init"]) > 20):
+        raise PolicyFileError(f"{where}: policy_kwargs.log_std_init = {short_repr(kw['log_std_init'])}: a number "
+                              "within +-20")
+    for key in _FLAG_KWARGS:
+        if key in kw and not isinstance(kw[key], bool):
+            raise PolicyFileError(f"{where}: policy_kwargs.{key} = {short_repr(kw[key])}: expected true or false")
+
+
+def implied_parameters(spec: dict[str, Any]) -> int:
+    """A lower bound of the weights the policy of `spec` holds: its networks' layers (obs -> widths, the
+    critics' (obs + action) -> widths each) and LSTM, which the weights file must hold too."""
+    obs, act = int(spec["observation_shape"][0]), int(spec["action_shape"][0])
+    kw = spec.get("policy_kwargs", {})
+    arch = kw.get("net_arch", [])
+
+    def chain(first: int, widths: list[int]) -> int:
+        sizes = [first, *widths]
+        return sum(a * b for a, b in itertools.pairwise(sizes))
+
+    on_policy = spec["algorithm"] in ("ppo", "a2c", "recurrent_ppo")
+    lstm = int(kw.get("lstm_hidden_size", 0) or 0) if spec["algorithm"] == "recurrent_ppo" else 0
+    first = lstm or obs
+    total = 4 * lstm * (obs + lstm) * int(kw.get("n_lstm_layers", 1)) if lstm else 0
+    if isinstance(arch, dict):
+        total += chain(first, arch.get("pi", [])) + chain(first, arch.get("vf", []))
+        if not on_policy:
+            total += int(kw.get("n_critics", 2)) * chain(obs + act, arch.get("qf", []))
+    else:
+        total += chain(first, arch) * (1 if on_policy else 1 + int(kw.get("n_critics", 2)))
+    return total
+
+
 def policy_kwargs_to_torch(data: dict[str, Any]) -> dict[str, Any]:
     """The policy keyword arguments of a manifest (data) as SB3 takes them (the activation as a class)."""
     import torch
@@ -128,7 +237,11 @@ def policy_kwargs_to_torch(data: dict[str, Any]) -> dict[str, Any]:
 
 
 def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def _torch_save(obj: Any, path: Path) -> None:
@@ -147,6 +260,28 @@ def _torch_load(path: Path) -> Any:
         return torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # a damaged file, or one with objects beyond tensors and numbers
         raise PolicyFileError(f"{path}: not a readable weights file ({type(exc).__name__}: {exc})") from None
+
+
+MAX_NORMALIZATION_BYTES = 2**20
+"""The arrays of a normalization.npz, uncompressed: 1 MiB (4096 observation columns' means and variances take
+64 KiB)."""
+
+
+def read_npz(path: Path, max_bytes: int, what: str, error: type[Exception]) -> dict[str, np.ndarray]:
+    """The arrays of an .npz file, read with `allow_pickle=False` (object arrays refused) after checking
+    their uncompressed size (at most `max_bytes` in all: a file that inflates without limit is refused
+    unread); `error` naming the file otherwise."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            size = sum(info.file_size for info in zf.infolist())
+        if size > max_bytes:
+            raise error(f"{path}: {size} bytes of arrays: a {what} holds at most {max_bytes}")
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except error:
+        raise
+    except Exception as exc:  # not a zip, a damaged member, an object array, ...
+        raise error(f"{path}: not a readable {what} ({type(exc).__name__}: {str(exc)[:200]})") from None
 
 
 @dataclass
@@ -203,28 +338,35 @@ class Normalization:
 
     @classmethod
     def load(cls, path: Path) -> Normalization:
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                values = {k: data[k] for k in data.files}
-        except Exception as exc:
-            raise PolicyFileError(f"{path}: not a readable normalization file ({type(exc).__name__}: {exc})") from None
+        values = read_npz(path, MAX_NORMALIZATION_BYTES, "normalization file", PolicyFileError)
         fields = cls.__dataclass_fields__
         missing = [k for k in fields if k not in values and k not in ("obs_mean", "obs_var")]
         if missing:
             raise PolicyFileError(f"{path}: missing {missing}")
         kw: dict[str, Any] = {}
         for k in fields:
+            if k in values and (values[k].dtype.kind not in "biuf" or (k not in ("obs_mean", "obs_var")
+                                                                       and values[k].size != 1)):
+                raise PolicyFileError(f"{path}: {k} is {values[k].dtype} of shape {values[k].shape}: expected "
+                                      + ("a vector of numbers" if k in ("obs_mean", "obs_var") else "one number"))
             if k in ("obs_mean", "obs_var"):
                 kw[k] = np.asarray(values[k], dtype=np.float64) if k in values else None
             elif k in ("norm_obs", "norm_reward"):
-                kw[k] = bool(values[k])
+                kw[k] = bool(values[k].reshape(()))
             else:
-                kw[k] = float(values[k])
+                kw[k] = float(values[k].reshape(()))
                 if not math.isfinite(kw[k]):
                     raise PolicyFileError(f"{path}: {k} = {kw[k]} is not finite")
         for k in ("obs_mean", "obs_var"):
             if kw[k] is not None and not np.isfinite(kw[k]).all():
                 raise PolicyFileError(f"{path}: {k} has non-finite entries")
+        mean, var = kw["obs_mean"], kw["obs_var"]
+        if (mean is None) != (var is None) or (mean is not None and (mean.ndim != 1 or mean.shape != var.shape)):
+            raise PolicyFileError(f"{path}: obs_mean and obs_var must be two vectors of one length")
+        if (var is not None and (var < 0).any()) or kw["ret_var"] < 0:
+            raise PolicyFileError(f"{path}: a variance is negative")
+        if kw["epsilon"] <= 0 or kw["clip_obs"] <= 0:
+            raise PolicyFileError(f"{path}: epsilon and clip_obs must be positive")
         return cls(**kw)
 
 
@@ -261,8 +403,9 @@ def save_model(model: Any, folder: Path, *, algorithm: str, policy_kwargs: dict[
 
 
 def read_manifest(folder: Path, *, need: tuple[str, ...] = (POLICY_FILE,)) -> dict[str, Any]:
-    """The manifest of a model folder, its files present and matching their hashes (PolicyFileError naming
-    the file otherwise; a pickled SB3 folder gets the conversion hint)."""
+    """The manifest of a model folder, checked (check_manifest), its files present in the folder itself and
+    matching their hashes (PolicyFileError naming the file otherwise; a pickled SB3 folder gets the
+    conversion hint)."""
     folder = Path(folder)
     path = folder / MANIFEST_FILE
     if not path.is_file():
@@ -273,24 +416,72 @@ def read_manifest(folder: Path, *, need: tuple[str, ...] = (POLICY_FILE,)) -> di
                 f"{MANIFEST_FILE}: this release loads weights and JSON only. If you trust the folder, convert it: "
                 f"python -m agents.convert --trust-pickle {folder} NEW_FOLDER")
         raise PolicyFileError(f"{folder}: no {MANIFEST_FILE} (not a saved policy or checkpoint)")
-    try:
-        manifest = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise PolicyFileError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
-        raise PolicyFileError(f"{path}: format {manifest.get('format') if isinstance(manifest, dict) else None!r}, "
-                              f"expected {FORMAT!r}")
-    files = manifest.get("files", {})
+    manifest = read_json_file(path, "policy manifest", PolicyFileError)
+    check_manifest(manifest, path)
+    files = manifest["files"]
     for name in need:
         if name not in files:
             raise PolicyFileError(f"{folder}: the manifest lists no {name}")
     for name, digest in files.items():
         f = folder / name
-        if not f.is_file():
-            raise PolicyFileError(f"{f}: missing (listed in {MANIFEST_FILE})")
+        if f.is_symlink() or not f.is_file():
+            raise PolicyFileError(f"{f}: missing (listed in {MANIFEST_FILE}; a policy folder holds its files "
+                                  "itself, not links to them)")
+        size = f.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise PolicyFileError(f"{f}: {size} bytes: a policy folder's file is at most {MAX_FILE_BYTES} bytes")
         if _sha256(f) != digest:
             raise PolicyFileError(f"{f}: damaged (its SHA-256 differs from {MANIFEST_FILE})")
     return manifest
+
+
+def check_manifest(manifest: Any, path: Path | str) -> None:
+    """Every entry of a manifest that the loader uses, checked (the hashes cover the files, not these):
+    the format, the files (names of KNOWN_FILES, each with a SHA-256 in hex), the policy (check_spec), the
+    timesteps, the env record (positive finite seconds, names) and the observation's columns."""
+    if not isinstance(manifest, dict) or manifest.get("format") != FORMAT:
+        raise PolicyFileError(f"{path}: format {manifest.get('format') if isinstance(manifest, dict) else None!r}, "
+                              f"expected {FORMAT!r}")
+    files = manifest.get("files")
+    if not isinstance(files, dict) or not files:
+        raise PolicyFileError(f"{path}: files = {short_repr(files)}: expected an object of file name: SHA-256")
+    for name, digest in files.items():
+        if name not in KNOWN_FILES:
+            raise PolicyFileError(f"{path}: files lists {short_repr(name)}: a policy folder holds only "
+                                  f"{list(KNOWN_FILES)}, each in the folder itself")
+        if not (isinstance(digest, str) and len(digest) == 64 and all(c in "0123456789abcdef" for c in digest)):
+            raise PolicyFileError(f"{path}: files.{name} = {short_repr(digest)}: expected a SHA-256 in hex")
+    check_spec(manifest, path)
+    steps = manifest.get("num_timesteps")
+    if isinstance(steps, bool) or not isinstance(steps, int) or not 0 <= steps <= MAX_TIMESTEPS:
+        raise PolicyFileError(f"{path}: num_timesteps = {short_repr(steps)}: expected an integer from 0 to "
+                              f"{MAX_TIMESTEPS}")
+    check_env_record(manifest.get("env", {}), f"{path}: env")
+    for key in ("env_id", "task"):
+        if key in manifest and not isinstance(manifest[key], str):
+            raise PolicyFileError(f"{path}: {key} = {short_repr(manifest[key])}: expected a name")
+    columns = manifest.get("observation")  # the env's columns (an agent structure adds its own to them)
+    if columns is not None and (not isinstance(columns, list) or len(columns) > manifest["observation_shape"][0]
+                                or not all(isinstance(c, str) for c in columns)):
+        raise PolicyFileError(f"{path}: observation = {short_repr(columns)}: expected the names of the env's "
+                              f"observation columns (at most {manifest['observation_shape'][0]})")
+
+
+def check_env_record(record: Any, where: str) -> dict[str, Any]:
+    """The env settings a policy records (its manifest's `env`, an older run's config.json `[env]`): an
+    object whose known entries are positive finite seconds or names (SETTINGS_KINDS); other entries (a
+    training config's) are left to the env's own checks."""
+    if not isinstance(record, dict):
+        raise PolicyFileError(f"{where} = {short_repr(record)}: expected an object of env settings")
+    for key, kind in SETTINGS_KINDS.items():
+        if key not in record:
+            continue
+        value = record[key]
+        ok = (finite_number(value) is not None and value > 0) if kind == "seconds" else isinstance(value, str)
+        if not ok:
+            raise PolicyFileError(f"{where}.{key} = {short_repr(value)}: expected "
+                                  + ("a positive number of seconds" if kind == "seconds" else "a name"))
+    return record
 
 
 def load_policy_module(folder: Path, manifest: dict[str, Any], device: str = "cpu") -> Any:
@@ -304,6 +495,12 @@ def build_policy(spec: dict[str, Any], state: dict[str, Any], where: Path | str,
     import gymnasium as gym
     import torch
 
+    check_spec(spec, where)
+    held = sum(int(t.numel()) for t in state.values() if hasattr(t, "numel")) if isinstance(state, dict) else 0
+    needed = implied_parameters(spec)
+    if needed > held:
+        raise PolicyFileError(f"{where}: the policy the manifest describes has at least {needed} weights, the file "
+                              f"holds {held}: the manifest does not describe these weights")
     cls = algorithm_class(spec["algorithm"])
     policy_cls = cls.policy_aliases[POLICY_ALIASES.get(spec["algorithm"], "MlpPolicy")]
     obs_space = gym.spaces.Box(-np.inf, np.inf, tuple(spec["observation_shape"]), dtype=np.float32)
@@ -355,5 +552,5 @@ def restore_training(model: Any, vec_normalize: Any, folder: Path) -> int:
             raise PolicyFileError(f"{folder}: no {NORMALIZATION_FILE}: a checkpoint of a normalized run without its "
                                   "normalization would restart it from SB3's defaults")
         Normalization.load(Path(folder) / NORMALIZATION_FILE).apply_to(vec_normalize)
-    model.num_timesteps = int(manifest["num_timesteps"])
+    model.num_timesteps = manifest["num_timesteps"]  # an integer >= 0 (check_manifest)
     return model.num_timesteps

@@ -12,7 +12,7 @@ from copy import deepcopy
 from pathlib import Path
 from typing import Any
 
-from heliman_env.model.params.schema import ParameterError, read_toml_file
+from heliman_env.model.params.schema import ParameterError, read_toml_file, short_repr
 
 CONFIG_DIR = Path(__file__).parent / "configs"
 
@@ -46,6 +46,25 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
                    "window": (int,)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
+
+# Sizes a config (and a saved policy's manifest, agents/checkpoint.py) may set, each bounded so that a file
+# cannot make train.py or a policy's loader allocate without limit (docs/security.md gives the reasons).
+MAX_LAYER_WIDTH = 4096  # the shipped configs use 128 and 256; a 4096 x 4096 layer is 64 MiB of float32
+MAX_LAYERS = 8  # hidden layers per network (the shipped configs: 2)
+MAX_OBSERVATION = 4096  # observation columns of a saved policy (the tasks have 33 to 40)
+MAX_ACTIONS = 64  # action components of a saved policy (the tasks have 2 or 4)
+MAX_LSTM_LAYERS = 4
+MAX_CRITICS = 10  # critics of SAC, TD3, TQC (SB3's default 2)
+MAX_QUANTILES = 100  # quantiles per critic of TQC (the default 25)
+MAX_ROLLOUT = 2**20  # n_steps x n_envs of an on-policy rollout: 128 times the shipped 256 x 32
+MAX_BUFFER = 4_000_000  # off-policy replay buffer: 13 times the default 300,000; 1.3 GB of 40-column obs
+MAX_BATCH = 2**16  # off-policy minibatch
+MAX_EPOCHS = 1000  # PPO epochs per rollout (the shipped 5)
+MAX_STEPS = 10**12  # any count of env steps (frequencies, learning starts, warm-up)
+MAX_UPDATES = 1000  # train_freq, gradient_steps, policy_delay: updates or steps per collection
+MAX_EVAL_EPISODES = 1000  # eval.episodes: the evaluation env has one env per episode
+MAX_WINDOW = 10**6  # curriculum.window: episodes kept
+MAX_SEED = 100  # train.py --seed and --seeds: training seeds stay below 100,000, under the bench suites' seeds
 
 ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
 """The algorithms train.py trains (recurrent_ppo and tqc from sb3-contrib, the [contrib] extra)."""
@@ -174,7 +193,9 @@ def resolve_config(data: dict[str, Any], src: str, algo: str = "ppo") -> dict[st
             kinds = kinds_of[section][key]
             if (isinstance(value, bool) and bool not in kinds) or not isinstance(value, kinds):
                 expected = " or ".join(k.__name__ for k in kinds)
-                raise ConfigError(f"{path}: {section}.{key} = {value!r}: expected {expected}")
+                raise ConfigError(f"{path}: {section}.{key} = {short_repr(value)}: expected {expected}")
+            if isinstance(value, int) and not isinstance(value, bool) and abs(value) > MAX_STEPS:
+                raise ConfigError(f"{path}: {section}.{key} = {short_repr(value)}: at most {MAX_STEPS} in size")
             cfg[section][key] = value
     _validate(cfg, str(path), algo)
     cfg["algo"] = algo
@@ -226,8 +247,28 @@ def _validate(cfg: dict[str, Any], src: str, algo: str = "ppo") -> None:
         raise ConfigError(f"{src}: curriculum.window = {c['window']!r}: must be at least 1")
     if p["activation"] not in ACTIVATIONS:
         raise ConfigError(f"{src}: {algo}.activation = {p['activation']!r}: allowed {list(ACTIVATIONS)}")
-    if not p["net_arch"] or not all(isinstance(n, int) and n > 0 for n in p["net_arch"]):
-        raise ConfigError(f"{src}: {algo}.net_arch = {p['net_arch']!r}: a list of positive layer widths")
+    arch = p["net_arch"]
+    if not arch or len(arch) > MAX_LAYERS or not all(
+            isinstance(n, int) and not isinstance(n, bool) and 0 < n <= MAX_LAYER_WIDTH for n in arch):
+        raise ConfigError(f"{src}: {algo}.net_arch = {short_repr(arch)}: a list of 1 to {MAX_LAYERS} layer widths, "
+                          f"each an integer from 1 to {MAX_LAYER_WIDTH}")
+    bounds = [(algo, "n_steps", MAX_ROLLOUT), (algo, "n_epochs", MAX_EPOCHS), (algo, "buffer_size", MAX_BUFFER),
+              (algo, "learning_starts", MAX_STEPS), (algo, "train_freq", MAX_UPDATES),
+              (algo, "gradient_steps", MAX_UPDATES), (algo, "policy_delay", MAX_UPDATES),
+              (algo, "lstm_hidden_size", MAX_LAYER_WIDTH), (algo, "n_lstm_layers", MAX_LSTM_LAYERS),
+              (algo, "n_critics", MAX_CRITICS), (algo, "n_quantiles", MAX_QUANTILES),
+              ("eval", "freq", MAX_STEPS), ("eval", "episodes", MAX_EVAL_EPISODES), ("checkpoint", "freq", MAX_STEPS),
+              ("agent", "critic_warmup_steps", MAX_STEPS), ("curriculum", "window", MAX_WINDOW)]
+    if algo not in ON_POLICY:
+        bounds.append((algo, "batch_size", min(MAX_BATCH, p.get("buffer_size", MAX_BATCH))))
+    for section, key, bound in bounds:
+        if key in cfg[section] and cfg[section][key] > bound:
+            raise ConfigError(f"{src}: {section}.{key} = {short_repr(cfg[section][key])}: at most {bound} "
+                              "(docs/security.md: the bound of every size a config sets)")
+    for key in ("learning_rate", "clip_obs"):
+        where = algo if key == "learning_rate" else "normalize"
+        if not math.isfinite(cfg[where][key]):
+            raise ConfigError(f"{src}: {where}.{key} = {cfg[where][key]!r}: must be a finite number")
 
 
 def policy_kwargs_data(cfg: dict[str, Any]) -> dict[str, Any]:

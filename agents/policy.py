@@ -12,7 +12,6 @@ task version, observation columns or settings differ from the policy's.
 
 from __future__ import annotations
 
-import json
 import warnings
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,8 @@ from typing import Any
 import numpy as np
 
 from heliman_env.controllers import Controller
+from heliman_env.model.params import finite_number, short_repr
+from heliman_env.model.params.schema import read_json_file
 
 from .checkpoint import (
     ENV_SETTING_KEYS,
@@ -27,10 +28,11 @@ from .checkpoint import (
     Normalization,
     PolicyFileError,
     build_policy,
+    check_env_record,
     load_policy_module,
     read_manifest,
 )
-from .residual import AgentStructure, ResidualVectorEnv
+from .residual import AgentStructure, ResidualVectorEnv, check_settings
 
 CONFIG_FILE = "config.json"
 SB3_ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
@@ -78,18 +80,21 @@ class PPOPolicy(Controller):
         """A train.py run folder (or a converted one): manifest.json, policy.pt, normalization.npz."""
         self.manifest = read_manifest(folder)
         self.algorithm = str(self.manifest["algorithm"])
-        self.policy = load_policy_module(folder, self.manifest, device)
-        if NORMALIZATION_FILE in self.manifest["files"]:
-            self.normalize = Normalization.load(folder / NORMALIZATION_FILE)
-        if (folder / CONFIG_FILE).is_file():
-            try:
-                self.config = json.loads((folder / CONFIG_FILE).read_text())
-            except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-                raise PolicyFileError(f"{folder / CONFIG_FILE}: not valid JSON ({exc})") from None
+        if (folder / CONFIG_FILE).is_file():  # read and checked before any weights are built
+            self.config = read_run_config(folder / CONFIG_FILE)
         self.trained_env_id = self.manifest.get("env_id") or self.config.get("env_id")
         # the manifest's env record (this release on); older runs: the [env] table of config.json
         recorded = self.manifest.get("env") or self.config.get("env") or {}
         self.env_settings = {k: recorded[k] for k in ENV_SETTING_KEYS if k in recorded}
+        check_env_settings(self.env_settings, self.trained_env_id, f"{folder}: env")
+        self.policy = load_policy_module(folder, self.manifest, device)
+        if NORMALIZATION_FILE in self.manifest["files"]:
+            self.normalize = Normalization.load(folder / NORMALIZATION_FILE)
+            if self.normalize.obs_mean is not None and self.normalize.obs_mean.shape != tuple(
+                    self.manifest["observation_shape"]):
+                raise PolicyFileError(f"{folder / NORMALIZATION_FILE}: normalises observations of shape "
+                                      f"{self.normalize.obs_mean.shape}, the policy takes "
+                                      f"{tuple(self.manifest['observation_shape'])}")
         self.observation_columns = self.manifest.get("observation")
         if not recorded:
             warnings.warn(f"{folder}: no env settings recorded; assuming the task's defaults", stacklevel=3)
@@ -112,6 +117,7 @@ class PPOPolicy(Controller):
         if unknown:
             raise PolicyFileError(f"{folder}: env_kwargs {unknown} cannot be reproduced by the benchmark harness")
         self.env_settings = {k: recorded[k] for k in ENV_SETTING_KEYS if k in recorded}
+        check_env_settings(self.env_settings, self.trained_env_id, f"{run.params_dir / 'config.yml'}: env_kwargs")
         if run.env_kwargs is None:
             warnings.warn(f"{folder}: the rl-zoo3 run records no env_kwargs; assuming the task's defaults",
                           stacklevel=3)
@@ -189,6 +195,46 @@ class SB3Policy(PPOPolicy):
         if algo not in SB3_ALGORITHMS:
             raise PolicyFileError(f"controller sb3:{spec}: algorithm {algo!r}: allowed {list(SB3_ALGORITHMS)}")
         super().__init__(run, deterministic=deterministic, device=device, algo=algo)
+
+
+def read_run_config(path: Path) -> dict[str, Any]:
+    """A policy folder's config.json, as far as loading the policy reads it: an object whose `[agent]`
+    structure passes the training config's checks (agents.residual.check_settings: the base controller a
+    registered name that takes no argument, so a folder cannot name a policy, itself included) and whose
+    `[env]` record holds plain settings."""
+    config = read_json_file(path, "run config", PolicyFileError)
+    if not isinstance(config, dict):
+        raise PolicyFileError(f"{path}: not a run config (a JSON object)")
+    agent = config.get("agent", {})
+    if not isinstance(agent, dict):
+        raise PolicyFileError(f"{path}: agent = {short_repr(agent)}: expected an object")
+    settings = {"base": "none", "correction": "additive", "residual_scale": 0.5, "peak_force_weight": 0.0, **agent}
+    try:
+        if not all(isinstance(settings[k], str) for k in ("base", "correction")) or not all(
+                finite_number(settings[k]) is not None for k in ("residual_scale", "peak_force_weight")):
+            raise ValueError(f"agent = {short_repr(agent)}: base and correction names, residual_scale and "
+                             "peak_force_weight numbers")
+        check_settings(settings["base"], settings["correction"], settings["residual_scale"],
+                       settings["peak_force_weight"])
+    except ValueError as exc:
+        raise PolicyFileError(f"{path}: {exc}") from None
+    if "env" in config:
+        check_env_record(config["env"], f"{path}: env")
+    return config
+
+
+def check_env_settings(settings: dict[str, Any], env_id: Any, where: str) -> None:
+    """The env settings a policy carries, which the harness applies (ENV_SETTING_KEYS): positive seconds
+    and names (check_env_record), and a control period shorter than the episode of the task it was trained on
+    (a registered env id)."""
+    from heliman_env.envs.registry import TASKS
+
+    check_env_record(settings, where)
+    task = TASKS.get(env_id) if isinstance(env_id, str) else None
+    period = settings.get("control_period")
+    if task is not None and period is not None and not period < task.episode_time:
+        raise PolicyFileError(f"{where}.control_period = {short_repr(period)}: must be shorter than the {task.name} "
+                              f"episode ({task.episode_time:g} s)")
 
 
 PRETRAINED = Path(__file__).resolve().parent / "pretrained"

@@ -23,7 +23,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .checkpoint import ACTIVATIONS, PolicyFileError
+from heliman_env.model.params import short_repr
+
+from .checkpoint import ACTIVATIONS, MAX_FILE_BYTES, PolicyFileError
 
 ORDERED_DICT_TAG = "tag:yaml.org,2002:python/object/apply:collections.OrderedDict"
 PLAIN_POLICY_KWARGS = ("net_arch", "log_std_init", "ortho_init", "squash_output", "use_expln", "full_std",
@@ -136,9 +138,12 @@ def read_zoo_run(path: Path, *, normalization_converted: bool = False) -> ZooRun
             "NEW_FOLDER")
     try:
         with zipfile.ZipFile(model_zip) as zf:
-            data = json.loads(zf.read("data"))
-    except (zipfile.BadZipFile, KeyError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise PolicyFileError(f"{model_zip}: not an SB3 model zip ({type(exc).__name__}: {exc})") from None
+            data = json.loads(read_entry(zf, "data", model_zip))
+    except (zipfile.BadZipFile, KeyError, ValueError, RecursionError) as exc:  # ValueError: JSON, UTF-8, huge ints
+        raise PolicyFileError(f"{model_zip}: not an SB3 model zip ({type(exc).__name__}: "
+                              f"{str(exc)[:200]})") from None
+    if not isinstance(data, dict):
+        raise PolicyFileError(f"{model_zip}:data: not an SB3 model's data (a JSON object)")
     where = f"{model_zip}:data"
 
     def shape(key: str) -> tuple[int, ...]:
@@ -147,7 +152,7 @@ def read_zoo_run(path: Path, *, normalization_converted: bool = False) -> ZooRun
             raise PolicyFileError(f"{where}: no plain {key} shape (only Box spaces load)")
         if "box" not in str(entry.get(":type:", "")).lower():
             raise PolicyFileError(f"{where}: {key} is {entry.get(':type:')}, only Box spaces load")
-        return tuple(int(n) for n in entry["_shape"])
+        return tuple(entry["_shape"])  # checked with the rest of the policy (checkpoint.check_spec)
 
     raw = data.get("policy_kwargs", {}) or {}
     kwargs: dict[str, Any] = {}
@@ -163,6 +168,9 @@ def read_zoo_run(path: Path, *, normalization_converted: bool = False) -> ZooRun
                                   f"(allowed: activation_fn, {', '.join(PLAIN_POLICY_KWARGS)})")
     kwargs.setdefault("activation", "tanh" if args.get("algo", "ppo") in ("ppo", "a2c", "recurrent_ppo")
                       else "relu")
+    steps = data.get("num_timesteps", 0) or 0
+    if isinstance(steps, bool) or not isinstance(steps, int) or steps < 0:
+        raise PolicyFileError(f"{where}: num_timesteps = {short_repr(steps)}: expected an integer >= 0")
     env_id = str(args.get("env") or params_dir.name.replace("-", "/", 1))
     env_kwargs = config.get("env_kwargs")
     if isinstance(env_kwargs, str):
@@ -170,7 +178,16 @@ def read_zoo_run(path: Path, *, normalization_converted: bool = False) -> ZooRun
     return ZooRun(folder=folder, model_zip=model_zip, env_id=env_id, algorithm=str(args.get("algo", "")),
                   observation_shape=shape("observation_space"), action_shape=shape("action_space"),
                   policy_kwargs=kwargs, env_kwargs=dict(env_kwargs) if env_kwargs else None, hyperparams=config,
-                  num_timesteps=int(data.get("num_timesteps", 0) or 0), params_dir=params_dir)
+                  num_timesteps=steps, params_dir=params_dir)
+
+
+def read_entry(zf: zipfile.ZipFile, name: str, where: Path) -> bytes:
+    """An entry of a model zip, its uncompressed size checked first (at most MAX_FILE_BYTES: a zip that
+    inflates without limit is refused unread)."""
+    size = zf.getinfo(name).file_size
+    if size > MAX_FILE_BYTES:
+        raise PolicyFileError(f"{where}:{name}: {size} bytes uncompressed: at most {MAX_FILE_BYTES}")
+    return zf.read(name)
 
 
 def load_zoo_weights(run: ZooRun) -> dict[str, Any]:
@@ -179,7 +196,7 @@ def load_zoo_weights(run: ZooRun) -> dict[str, Any]:
 
     try:
         with zipfile.ZipFile(run.model_zip) as zf:
-            raw = zf.read("policy.pth")
+            raw = read_entry(zf, "policy.pth", run.model_zip)
         return torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
     except Exception as exc:  # a damaged zip, or a file with objects beyond tensors
         raise PolicyFileError(f"{run.model_zip}:policy.pth: not a readable weights file "

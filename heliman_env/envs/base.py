@@ -14,7 +14,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from ..model.params import ParameterError, short_repr
-from .core import TaskCore, check_seed
+from .core import MAX_NUM_ENVS, TaskCore, check_seed, real_actions
 from .observation import OBS_BOUND
 from .task import Task
 
@@ -84,11 +84,7 @@ class HeliManEnv(gym.Env):
         return self.core.buf["obs"][0].copy(), _single_info(self.core.info_arrays(), 0)
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ParameterError(f"action {short_repr(action)}: expected {self.action_space.shape} numbers "
-                                 f"{list(self.core.action_names)} in [-1, 1]") from None
+        a = real_actions(action, f"{self.action_space.shape} numbers {list(self.core.action_names)} in [-1, 1]")
         if a.shape != self.action_space.shape:
             raise ParameterError(f"action of shape {a.shape}: expected {self.action_space.shape} "
                                  f"{list(self.core.action_names)} in [-1, 1]")
@@ -175,8 +171,9 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(f"render_mode={short_repr(render_mode)}: allowed {self.metadata['render_modes']} "
                                  "or None")
-        if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be a positive integer")
+        if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)) or not (
+                1 <= num_envs <= MAX_NUM_ENVS):
+            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be an integer from 1 to {MAX_NUM_ENVS}")
         self.autoreset_mode = _autoreset_mode(autoreset_mode)
         self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
         self._pending_reset = np.zeros(int(num_envs), dtype=bool)  # NEXT_STEP: envs to reset at the next step

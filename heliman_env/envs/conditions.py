@@ -19,6 +19,7 @@ import numpy as np
 
 from ..model.params import MAX_WIND_SPEED, ParameterError, finite_number, read_toml, short_repr
 from ..model.params.schema import parse_toml_text
+from .disturbances import MAX_DELAY
 
 RANDOMISATION_KEYS = ("friction", "rolling_resistance", "mass_scale", "cg_offset_x", "cg_offset_y")
 """In their draw order."""
@@ -221,8 +222,9 @@ def _parse(name: str, data: dict[str, Any], raw: dict[str, Any], source: str, se
         kw["observation_noise"] = {str(k): float(v) for k, v in noise.items()}
     if "actuation_delay_s" in data:
         delay = data["actuation_delay_s"]
-        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (math.isfinite(delay) and delay >= 0):
-            raise ParameterError(f"{where}: actuation_delay_s = {delay!r}: a delay >= 0, s")
+        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (
+                finite_number(delay) is not None and 0 <= delay <= MAX_DELAY):
+            raise ParameterError(f"{where}: actuation_delay_s = {short_repr(delay)}: a delay from 0 to {MAX_DELAY:g} s")
         kw["actuation_delay"] = float(delay)
     if "mixture" in data:
         names = data["mixture"]

@@ -56,6 +56,7 @@ MAX_ANGLE_DEG = 360.0  # reset options heading_deg and castor_deg lie within +-t
 # s: chosen by measurement (docs/training.md): PID and LQR succeed at 0.1-0.5 s, and PPO learns in fewer steps
 # and less wall time at 0.5 s than at 0.25 s (each decision moves the aircraft far enough to be credited).
 DEFAULT_CONTROL_PERIOD = 0.5
+MAX_NUM_ENVS = 2**16  # envs of one core: 16 times the largest batch the speed benchmark times, about 0.6 GB
 
 
 def check_seed(seed: Any, name: str = "seed") -> int | None:
@@ -66,6 +67,19 @@ def check_seed(seed: Any, name: str = "seed") -> int | None:
     if n is None or n < 0:
         raise ParameterError(f"{name}={short_repr(seed)}: must be None or an integer >= 0 (not a float or a bool)")
     return n
+
+
+def real_actions(actions: Any, expected: str) -> np.ndarray:
+    """Actions as float64, refusing what is not real numbers: text (numpy would parse "1"), complex numbers
+    (it would drop the imaginary part), booleans and integers beyond 64 bits (ParameterError naming what is
+    `expected`)."""
+    try:
+        a = np.asarray(actions)
+    except (TypeError, ValueError, OverflowError):
+        raise ParameterError(f"action {short_repr(actions)}: expected {expected}") from None
+    if a.dtype.kind not in "iuf":
+        raise ParameterError(f"action {short_repr(actions)} ({a.dtype}): expected real {expected}")
+    return a.astype(np.float64, copy=False)
 
 
 class TaskCore:
@@ -91,8 +105,12 @@ class TaskCore:
         if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ParameterError(f"control_period={control_period} must be a whole multiple of "
                                  f"physics_dt={physics_dt}")
-        if integer(num_envs) is None or num_envs < 1:
-            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be a positive integer")
+        if integer(num_envs) is None or not 1 <= num_envs <= MAX_NUM_ENVS:
+            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be an integer from 1 to {MAX_NUM_ENVS} "
+                                 "(about 9 kB of plant and task arrays each)")
+        if not control_period < task.episode_time:
+            raise ParameterError(f"control_period={control_period!r}: must be shorter than the {task.name} episode "
+                                 f"({task.episode_time:g} s): an episode is at least one control period")
         if max_episode_steps is not None and (integer(max_episode_steps) is None or max_episode_steps < 1):
             raise ParameterError(f"max_episode_steps={short_repr(max_episode_steps)}: must be None or an integer >= 1")
         if not isinstance(parallel, (bool, np.bool_)):
@@ -365,10 +383,7 @@ class TaskCore:
     # ------------------------------------------------------------------ step
     def validate_actions(self, actions: Any) -> np.ndarray:
         expected = f"({self.num_envs}, {self.action_dim}) {list(self.action_names)} in [-1, 1]"
-        try:
-            a = np.asarray(actions, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ParameterError(f"action {short_repr(actions)}: expected numbers of shape {expected}") from None
+        a = real_actions(actions, f"numbers of shape {expected}")
         if a.shape != (self.num_envs, self.action_dim):
             raise ParameterError(f"action of shape {a.shape}: expected {expected}")
         bad = ~np.isfinite(a)

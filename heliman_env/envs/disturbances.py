@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from ..model import readout as R
-from ..model.params import ParameterError
+from ..model.params import ParameterError, finite_number, short_repr
 from . import quantities as Q
 
 NOISELESS_TRANSFORMS = ("flag",)
@@ -83,10 +83,17 @@ class ObservationNoise:
         return noisy
 
 
+MAX_DELAY = 10.0
+"""Longest actuation delay, s: far beyond any actuator's latency (the shipped conditions use 0.2 s); the env
+queues one action per control period of it."""
+
+
 def check_delay(delay: Any, physics_dt: float, where: str = "actuation_delay") -> int:
-    """The delay in physics steps (ValueError unless it is a whole number >= 0 of physics steps, s)."""
-    if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (math.isfinite(delay) and delay >= 0):
-        raise ParameterError(f"{where}={delay!r}: a delay >= 0 in seconds")
+    """The delay in physics steps (ValueError unless it is a whole number from 0 to MAX_DELAY s of physics
+    steps)."""
+    if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (
+            finite_number(delay) is not None and 0 <= delay <= MAX_DELAY):
+        raise ParameterError(f"{where}={short_repr(delay)}: a delay from 0 to {MAX_DELAY:g} s")
     steps = delay / physics_dt
     if abs(steps - round(steps)) > 1e-6:
         raise ParameterError(f"{where}={delay!r} s: must be a whole number of physics steps of {physics_dt} s "

@@ -100,3 +100,95 @@ def test_a_garbage_config_or_normalization_names_the_file(sb3_model, tmp_path):
     np.savez(pickled, obs_mean=np.array([{"a": 1}], dtype=object))  # an object array: stored as a pickle
     with pytest.raises(PolicyFileError, match=r"normalization.npz: not a readable normalization file"):
         Normalization.load(pickled)
+
+
+# ---- a shared policy folder is safe to open: every manifest entry the hashes do not cover is checked ----
+
+
+@pytest.fixture
+def shared(tmp_path):
+    """A copy of a shipped policy (traverse-ppo) and a function editing its manifest."""
+    import shutil
+
+    from agents.policy import PRETRAINED
+
+    folder = tmp_path / "shared"
+    shutil.copytree(PRETRAINED / "traverse-ppo", folder)
+
+    def edit(change) -> None:
+        manifest = json.loads((folder / MANIFEST_FILE).read_text())
+        change(manifest)
+        (folder / MANIFEST_FILE).write_text(json.dumps(manifest))
+
+    return folder, edit
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (lambda m: m.update(observation_shape=[10**5]), r"observation_shape\[0\] = 100000: expected an integer from 1 to"),
+    (lambda m: m["policy_kwargs"].update(net_arch={"pi": [10**5, 10**5], "vf": [64]}),
+     r"net_arch.pi\[0\] = 100000: expected an integer from 1 to 4096"),
+    (lambda m: m["policy_kwargs"].update(net_arch={"pi": [4096] * 8, "vf": [4096] * 8}),
+     r"at least \d+ weights, the file holds \d+"),
+    (lambda m: m["policy_kwargs"].update(optimizer_class="torch.optim.Adam"), "policy_kwargs optimizer_class"),
+    (lambda m: m.pop("num_timesteps"), "num_timesteps = None"),
+    (lambda m: m.update(num_timesteps="abc"), "num_timesteps = 'abc'"),
+    (lambda m: m.update(algorithm=["ppo"]), r"algorithm = \['ppo'\]"),
+    (lambda m: m.update(env={"control_period": "fast"}), "env.control_period = 'fast'"),
+    (lambda m: m.update(files={**m["files"], "../outside.txt": "0" * 64}), "files lists '../outside.txt'"),
+    (lambda m: m.update(files={"policy.pt": "not a hash"}), "files.policy.pt = 'not a hash'"),
+], ids=["observation", "width", "weights", "kwargs", "no-steps", "steps", "algorithm", "env", "outside", "hash"])
+def test_a_manifest_entry_outside_its_bounds_is_refused_before_anything_is_built(shared, change, message):
+    """Sizes a crafted manifest could set (about 400 GB before), files outside the folder, values of the wrong
+    kind: each a PolicyFileError naming the manifest and the entry, before any weights are built."""
+    import time
+
+    folder, edit = shared
+    edit(change)
+    t0 = time.perf_counter()
+    with pytest.raises(PolicyFileError, match=message) as err:
+        load_policy(folder)
+    assert str(folder) in str(err.value) and len(str(err.value)) < 400
+    assert time.perf_counter() - t0 < 10
+
+
+def test_a_listed_file_must_be_the_folders_own(shared, tmp_path):
+    """A file named in the manifest with a matching hash is still refused if it lies outside the folder: a
+    link, or a path out of it."""
+    import hashlib
+
+    folder, edit = shared
+    outside = tmp_path / "outside.txt"
+    outside.write_text("someone else's file")
+    digest = hashlib.sha256(outside.read_bytes()).hexdigest()
+    edit(lambda m: m["files"].update({"../outside.txt": digest}))
+    with pytest.raises(PolicyFileError, match="a policy folder holds only"):
+        read_manifest(folder)
+    edit(lambda m: m["files"].pop("../outside.txt"))
+    weights = folder / POLICY_FILE
+    moved = tmp_path / "weights.pt"
+    weights.rename(moved)
+    weights.symlink_to(moved)
+    with pytest.raises(PolicyFileError, match="not links to them"):
+        read_manifest(folder)
+
+
+def test_a_normalization_file_is_read_only_within_its_bound(tmp_path):
+    """An .npz that inflates far beyond any normalisation is refused unread; a field of the wrong shape or
+    kind names itself."""
+    import zipfile
+
+    bomb = tmp_path / "bomb.npz"
+    with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("obs_mean.npy", b"\0" * (64 * 2**20))
+    assert bomb.stat().st_size < 2**20
+    with pytest.raises(PolicyFileError, match=r"bytes of arrays: a normalization file holds at most"):
+        Normalization.load(bomb)
+    fields = {"obs_count": 1.0, "ret_mean": 0.0, "ret_var": 1.0, "ret_count": 1.0, "clip_obs": 10.0,
+              "clip_reward": 10.0, "epsilon": 1e-8, "gamma": 0.99, "norm_obs": True, "norm_reward": True}
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, **{**fields, "ret_mean": np.zeros(3)})
+    with pytest.raises(PolicyFileError, match=r"ret_mean is float64 of shape \(3,\): expected one number"):
+        Normalization.load(bad)
+    np.savez(bad, **{**fields, "gamma": np.array("abc")})
+    with pytest.raises(PolicyFileError, match="gamma is <U3"):
+        Normalization.load(bad)

@@ -8,6 +8,7 @@ import math
 from typing import Any
 
 import numpy as np
+import pytest
 from hypothesis import event, given
 from hypothesis import strategies as st
 
@@ -143,3 +144,44 @@ def test_actions(actions: list[Any]) -> None:
         except HeliManInputError as exc:
             assert "action" in str(exc), str(exc)
             event("refused")
+
+
+# ---- the outside campaign's cases (issue 28), each once: refused where the fuzz search may not reach ----
+
+
+@pytest.mark.parametrize("action", [
+    ["1", "0", "0", "0"], [1 + 2j, 0, 0, 0], np.array([1, 0, 0, 0], dtype=np.complex64), [True, False, False, False],
+    [10**400, 0, 0, 0],
+], ids=["text", "complex", "complex64", "bool", "huge"])
+def test_actions_are_real_numbers(action: Any) -> None:
+    """numpy reads "1" as 1.0 and drops a complex number's imaginary part; an int beyond 64 bits overflows:
+    each is the project's input error, in the single and the vector env."""
+    single, vector = SINGLE(), VECTOR(num_envs=1)
+    single.reset(seed=0)
+    vector.reset(seed=0)
+    for env, a in ((single, action), (vector, [action])):
+        with pytest.raises(HeliManInputError, match=r"\): expected real (\(4,\) )?numbers"):
+            env.step(a)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"control_period": 3600.0}, "control_period=3600.0: must be shorter than the traverse episode"),
+    ({"control_period": 150.0}, "control_period=150.0: must be shorter"),
+    ({"actuation_delay": 1e9}, "actuation_delay=1000000000.0: a delay from 0 to 10 s"),
+    ({"actuation_delay": 10**400}, "actuation_delay=1000"),
+    ({"num_envs": 10**12}, "num_envs=1000000000000: must be an integer from 1 to 65536"),
+], ids=["period", "period-equal", "delay", "delay-huge", "num-envs"])
+def test_sizes_an_argument_sets_are_bounded(kwargs: dict[str, Any], message: str) -> None:
+    """An argument that would allocate without limit (a delay queue, the plant of 10**12 envs) or leave no
+    step in an episode is refused naming it."""
+    import gymnasium as gym
+
+    with pytest.raises(HeliManInputError, match=message):
+        gym.make_vec("HeliMan/Traverse-v1", vectorization_mode="vector_entry_point", **{"num_envs": 2, **kwargs})
+
+
+def test_a_conditions_file_delay_is_bounded(tmp_path: Any) -> None:
+    path = tmp_path / "c.toml"
+    path.write_text("[slow]\nactuation_delay_s = 1e9\n")
+    with pytest.raises(HeliManInputError, match=r"c.toml.*actuation_delay_s = 1000000000.0: a delay from 0 to 10 s"):
+        SINGLE(conditions=str(path), disturbance="slow")
