@@ -37,6 +37,8 @@ from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 from heliman_env.envs import Task
 from heliman_env.io import write_csv
 
+from .runs import EVAL_CLOCK, read_curriculum, read_evaluations, read_numbers_csv
+
 
 def task_info_keys(task: Task) -> tuple[str, ...]:
     """The info entries TaskScalars reads at every step (added to the SB3 adapter's per-step info)."""
@@ -187,9 +189,9 @@ class Curriculum(BaseCallback):
     def _on_training_start(self) -> None:
         self.scale = self.start_scale
         if self.log.is_file():
-            rows = list(csv.DictReader(self.log.open()))
+            rows = read_curriculum(self.log)
             if rows:
-                self.scale = float(rows[-1]["start_scale"])
+                self.scale = rows[-1][1]
         self.outcomes: list[bool] = []
         self._apply()
 
@@ -237,13 +239,13 @@ class FixedSuiteEval(EvalCallback):
         previous = self.folder / "evaluations.npz"
         if not previous.is_file():
             return
-        with np.load(previous) as old:
-            keep = old["timesteps"] <= done_steps
-            self.evaluations_timesteps = [int(t) for t in old["timesteps"][keep]]
-            self.evaluations_results = [list(r) for r in old["results"][keep]]
-            self.evaluations_length = [list(r) for r in old["ep_lengths"][keep]]
-            if "successes" in old:
-                self.evaluations_successes = [list(r) for r in old["successes"][keep]]
+        old = read_evaluations(previous)  # checked: numbers of matching shapes, no pickles
+        keep = old["timesteps"] <= done_steps
+        self.evaluations_timesteps = [int(t) for t in old["timesteps"][keep]]
+        self.evaluations_results = [list(r) for r in old["results"][keep]]
+        self.evaluations_length = [list(r) for r in old["ep_lengths"][keep]]
+        if "successes" in old and old["successes"].size:
+            self.evaluations_successes = [list(r) for r in old["successes"][keep]]
 
     def _on_training_start(self) -> None:
         super()._on_training_start()
@@ -254,8 +256,7 @@ class FixedSuiteEval(EvalCallback):
         self.clock: list[tuple[float, ...]] = []
         self.clock_offset = (0.0, 0.0)
         if (self.folder / "clock.csv").is_file():
-            with open(self.folder / "clock.csv") as fh:
-                rows = [tuple(float(v) for v in row.split(",")) for row in fh.read().splitlines()[1:]]
+            rows = read_numbers_csv(self.folder / "clock.csv", EVAL_CLOCK)
             self.clock = [r for r in rows if r[0] <= self.num_timesteps]
             if self.clock:
                 self.clock_offset = (self.clock[-1][1], self.clock[-1][2])

@@ -12,7 +12,7 @@ from copy import deepcopy
 from pathlib import Path
 from typing import Any
 
-from heliman_env.model.params.schema import ParameterError, read_toml_file, short_repr
+from heliman_env.model.params.schema import ParameterError, read_json_file, read_toml_file, short_repr
 
 CONFIG_DIR = Path(__file__).parent / "configs"
 
@@ -130,7 +130,8 @@ def load_config(path: str | Path | None, task: str, algo: str = "ppo") -> dict[s
         raise ConfigError(f"--task {task!r}: allowed {task_names()}")
     if path is None and not default_config_path(task, algo).is_file():
         name = default_config_path(task, algo).relative_to(CONFIG_DIR)
-        return resolve_config({}, f"the defaults of agents/config.py (no agents/configs/{name})", algo)
+        return check_env_section(resolve_config({}, f"the defaults of agents/config.py (no agents/configs/{name})",
+                                                algo), task)
     # a shipped config is named by its place in the repository, not this machine's path to it
     shipped = default_config_path(task, algo).relative_to(CONFIG_DIR)
     source = str(path) if path is not None else f"agents/configs/{shipped}"
@@ -141,20 +142,46 @@ def load_config(path: str | Path | None, task: str, algo: str = "ppo") -> dict[s
         data = read_toml_file(path, "training config")
     except ParameterError as exc:
         raise ConfigError(str(exc)) from None
-    return resolve_config(data, source, algo)
+    return check_env_section(resolve_config(data, source, algo), task)
+
+
+def check_env_section(cfg: dict[str, Any], task: str) -> dict[str, Any]:
+    """The [env] section against the task, before anything is built or removed: a control period shorter
+    than the task's episode and a whole multiple of the physics step, a known action set and condition
+    (ConfigError naming the config and the key)."""
+    from heliman_env.envs.conditions import get_condition
+    from heliman_env.envs.core import ACTION_SETS
+    from heliman_env.envs.registry import get_task
+    from heliman_env.model import DEFAULT_DT
+
+    src, env = cfg["source"], cfg["env"]
+    episode = get_task(task).episode_time
+    period = env["control_period"]
+    if not period < episode:
+        raise ConfigError(f"{src}: env.control_period = {period!r}: must be shorter than the {task} episode "
+                          f"({episode:g} s)")
+    steps = period / DEFAULT_DT
+    if abs(steps - round(steps)) > 1e-9:
+        raise ConfigError(f"{src}: env.control_period = {period!r}: must be a whole multiple of the physics step "
+                          f"{DEFAULT_DT} s")
+    if env["actions"] not in ACTION_SETS:
+        raise ConfigError(f"{src}: env.actions = {env['actions']!r}: allowed {list(ACTION_SETS)}")
+    try:
+        get_condition(env["disturbance"])
+    except ParameterError as exc:
+        raise ConfigError(f"{src}: env.{exc}") from None
+    return cfg
 
 
 def load_run_config(run: str | Path, task: str, algo_given: str | None = None) -> dict[str, Any]:
     """The resolved config a train.py run folder was made with (its config.json), for --resume."""
-    import json
-
     path = Path(run) / "config.json"
     if not path.is_file():
         raise ConfigError(f"--resume: {str(path)!r} does not exist: give --config")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"--resume: {str(path)!r} is not valid JSON ({exc}): give --config") from None
+        data = read_json_file(path, "run config")
+    except ParameterError as exc:
+        raise ConfigError(f"--resume: {exc}: give --config") from None
     if not isinstance(data, dict):
         raise ConfigError(f"--resume: {str(path)!r} holds no JSON object: give --config")
     if data.get("task", task) != task:
@@ -165,7 +192,9 @@ def load_run_config(run: str | Path, task: str, algo_given: str | None = None) -
     sections = {**_KINDS, **ALGORITHM_KINDS}
     cfg = resolve_config({k: v for k, v in data.items() if k in sections and (k in _KINDS or k == algo)
                           and not (k == "ppo" and algo != "ppo")}, str(path), algo)
-    cfg["source"] = data.get("source", str(path))
+    check_env_section(cfg, task)
+    source = data.get("source", str(path))
+    cfg["source"] = source if isinstance(source, str) else str(path)
     return cfg
 
 

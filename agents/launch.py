@@ -23,7 +23,7 @@ from heliman_env.errors import OutputError
 from heliman_env.io import atomic_file, resolve_output_folder, write_json
 
 from .report import write_summary
-from .runs import SweepError, read_curve, read_json, read_run
+from .runs import SweepError, read_curve, read_json, read_run, read_timing
 from .trials import option_value, plan_trials, strip_sweep_options
 
 SWEEP_FILE = "sweep.json"
@@ -39,7 +39,7 @@ def trial_done(out: Path, argv: Sequence[str]) -> bool:
     if not timing.is_file():
         return False
     total = int(option_value(argv, "--total-timesteps") or 0)
-    if int(read_json(timing).get("total_timesteps", -1)) < total:
+    if read_timing(timing).get("total_timesteps", -1) < total:
         return False
     return "--no-final-eval" in argv or (out / "evaluation" / "summary.json").is_file()
 

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 import shutil
 import sys
@@ -50,9 +49,10 @@ from agents.checkpoint import (
     restore_training,
     save_model,
 )
-from agents.config import ALGORITHMS, ConfigError, load_config, load_run_config
+from agents.config import ALGORITHMS, MAX_SEED, ConfigError, load_config, load_run_config
 from agents.policy import load_policy
 from agents.residual import AgentStructure, ResidualVectorEnv
+from agents.runs import RunFileError, check_resumable, read_evaluations, read_monitor, read_timing
 from heliman_env.bench.report import write_outputs
 from heliman_env.bench.runner import run_bench
 from heliman_env.envs.registry import get_task, task_names
@@ -64,7 +64,6 @@ if TYPE_CHECKING:
 
 EVAL_SEED = 900_000  # fixed evaluation scenarios (EvalCallback): disjoint from training and the bench suites
 TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <= 1000)
-MAX_SEED = 100  # so training seeds stay below 100,000, under the bench suites' base seeds (110,000 and up)
 
 
 def parse_args(argv: list[str] | None = None, prog: str = "train.py") -> argparse.Namespace:
@@ -198,18 +197,15 @@ def write_learning_curve(out: Path) -> None:
     train_r: list[float] = []
     offset = 0.0
     for mon in sorted(out.glob("*monitor.csv"), key=lambda p: (p.name != "monitor.csv", p.name)):
-        with open(mon) as fh:
-            lines = [line for line in fh if not line.startswith("#")]
-        reader = csv.DictReader(lines)
         steps = offset
-        for r in reader:
-            steps += float(r["l"])
+        for ret, length in read_monitor(mon):
+            steps += length
             train_t.append(steps)
-            train_r.append(float(r["r"]))
+            train_r.append(ret)
         offset = steps
     evals = out / "eval" / "evaluations.npz"
     if evals.is_file():
-        data = np.load(evals)
+        data = read_evaluations(evals)
         succ = data["successes"].mean(axis=1) if "successes" in data and data["successes"].size else None
         for k, t in enumerate(data["timesteps"]):
             mean_train = float(np.mean([r for s, r in zip(train_t, train_r) if s <= t][-100:] or [np.nan]))
@@ -340,6 +336,10 @@ def prepare_run_folder(args: argparse.Namespace, cfg: dict[str, Any], out: Path)
         resume_from = newest_valid_checkpoint(out, norm_cfg["norm_obs"] or norm_cfg["norm_reward"])
         if resume_from is None:
             raise RunRefused(f"--resume: no valid checkpoint in {out}/{CHECKPOINTS} to resume from")
+        try:  # the files the resumed run extends, now rather than once it has trained
+            check_resumable(out)
+        except RunFileError as exc:
+            raise RunRefused(f"--resume: {exc} (train.py writes it; fix or remove it)") from None
     elif out.exists() and any(out.iterdir()):
         if not args.force:
             raise RunRefused(f"run folder {str(out)!r} exists and is not empty: use --force to overwrite it, "
@@ -506,7 +506,7 @@ def write_timing(args: argparse.Namespace, cfg: dict[str, Any], out: Path, model
               "wall_budget_s": args.wall_budget, "torch_threads": torch.get_num_threads(), "plant_threads": n_plant}
     previous = out / "timing.json"
     if resumed and previous.is_file():
-        timing["previous_segments"] = json.loads(previous.read_text())
+        timing["previous_segments"] = read_timing(previous)
     write_json(previous, timing)
     return timing
 

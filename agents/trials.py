@@ -17,29 +17,32 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-from heliman_env.model.params.schema import ParameterError, parse_toml_value, read_toml_file
+from heliman_env.model.params.schema import ParameterError, parse_toml_value, read_toml_file, short_repr
 
-from .config import ConfigError, default_config_path, resolve_config
+from .config import MAX_SEED, ConfigError, check_env_section, default_config_path, resolve_config
 from .runs import RUNS_DIR, SweepError
 
 CONFIGS_DIR = "configs"  # one config file per grid point
+MAX_TRIALS = 1000  # trials of one sweep (seeds x grid points): each is a training run of minutes to hours
 # train.py options that the sweep sets per trial (or that belong to the sweep), with how many values they take
 SWEEP_OPTIONS = {"--seeds": 1, "--grid": 1, "--ray": "?", "--ray-cpus": 1, "--cpus-per-trial": 1, "--out": 1,
                  "--seed": 1, "--resume": 0, "--force": 0, "--config": 1}
 
 
 def parse_seeds(text: str) -> list[int]:
-    """'0,1,2' or '0-4' (or both: '0-2,7') -> [0, 1, 2, ...]; each seed once."""
+    """'0,1,2' or '0-4' (or both: '0-2,7') -> [0, 1, 2, ...]; each seed once, each from 0 to MAX_SEED - 1
+    (train.py's --seed), checked before a range is expanded."""
     seeds: list[int] = []
     for part in (p.strip() for p in text.split(",")):
         try:
-            if "-" in part:
-                lo, hi = part.split("-", 1)
-                seeds.extend(range(int(lo), int(hi) + 1))
-            else:
-                seeds.append(int(part))
+            lo, _, hi = part.partition("-")
+            first, last = int(lo), int(hi if hi else lo)
         except ValueError:
-            raise SweepError(f"--seeds {text!r}: expected integers such as 0,1,2 or a range 0-4") from None
+            raise SweepError(f"--seeds {short_repr(text)}: expected integers such as 0,1,2 or a range 0-4") from None
+        if not 0 <= first <= last < MAX_SEED:
+            raise SweepError(f"--seeds {short_repr(text)}: {short_repr(part)}: seeds from 0 to {MAX_SEED - 1} "
+                             "(train.py --seed), a range low-high with low <= high")
+        seeds.extend(range(first, last + 1))
     if not seeds or len(set(seeds)) != len(seeds):
         raise SweepError(f"--seeds {text!r}: give each seed once")
     return seeds
@@ -98,8 +101,12 @@ def parse_grid(items: Sequence[str]) -> dict[str, list[Any]]:
 
 
 def grid_points(grid: dict[str, list[Any]]) -> list[dict[str, Any]]:
-    """Every combination of the grid's values (one empty point without a grid)."""
+    """Every combination of the grid's values (one empty point without a grid), at most MAX_TRIALS of them
+    (counted before they are made)."""
     keys = list(grid)
+    count = math.prod(len(v) for v in grid.values())
+    if count > MAX_TRIALS:
+        raise SweepError(f"--grid: {count} combinations: a sweep runs at most {MAX_TRIALS} trials")
     return [dict(zip(keys, combo)) for combo in itertools.product(*(grid[k] for k in keys))]
 
 
@@ -142,7 +149,11 @@ def plan_trials(*, task: str, seeds: Sequence[int], grid: dict[str, list[Any]], 
     """The trials (seed x grid point): each one's name, seed, grid point, run folder and train.py arguments;
     and the config files to write (path -> TOML text), one per grid point that changes the config."""
     trials, configs = [], {}
-    for point in grid_points(grid):
+    points = grid_points(grid)
+    if len(points) * len(seeds) > MAX_TRIALS:
+        raise SweepError(f"--seeds x --grid: {len(seeds)} seeds x {len(points)} grid points: a sweep runs at most "
+                         f"{MAX_TRIALS} trials")
+    for point in points:
         config_arg = base_config
         overrides = {k: v for k, v in point.items() if k != "config"}
         base = point.get("config", base_config)
@@ -167,7 +178,7 @@ def plan_trials(*, task: str, seeds: Sequence[int], grid: dict[str, list[Any]], 
             configs[str(target)] = text
             config_arg = str(target)
             try:  # every key and value checked now, not when the trial starts
-                resolve_config(data, f"--grid {point}")
+                check_env_section(resolve_config(data, f"--grid {point}"), task)
             except ConfigError as exc:
                 raise SweepError(str(exc)) from None
         for seed in seeds:

@@ -273,3 +273,79 @@ def test_an_integer_too_long_to_read_is_one_line(tmp_path: Path, capsys, extra: 
     assert err.startswith("train.py: error: ") and err.count("\n") == 1, err
     assert where in err and "an integer of more than 4300 digits" in err
     assert not (tmp_path / "out").exists()
+
+
+def _manifests(folder: Path, change) -> None:
+    for manifest in (folder / "checkpoints").glob("step_*/manifest.json"):
+        data = json.loads(manifest.read_text())
+        change(data)
+        manifest.write_text(json.dumps(data))
+
+
+@pytest.mark.parametrize(("damage", "message"), [
+    (lambda f: _manifests(f, lambda m: m.pop("num_timesteps")), "no valid checkpoint"),
+    (lambda f: _manifests(f, lambda m: m.update(num_timesteps="abc")), "no valid checkpoint"),
+    (lambda f: (f / "eval" / "evaluations.npz").write_bytes(b"garbage"), "evaluations.npz: not a readable"),
+    (lambda f: np.savez(f / "eval" / "evaluations.npz", timesteps=np.array([1]), ep_lengths=np.ones((1, 1)),
+                        results=np.array([[{"a": 1}]], dtype=object)), "Object arrays cannot be loaded"),
+    (lambda f: (f / "timing.json").write_text("{garbage"), "timing.json: not valid JSON"),
+    (lambda f: (f / "timing.json").write_text('{"total_timesteps": "many"}'), "total_timesteps = 'many'"),
+    (lambda f: (f / "monitor.csv").write_text("#{}\nr,l,t\nabc,def,1\n"), "monitor.csv: episode row 2"),
+    (lambda f: (f / "eval" / "clock.csv").write_text("a,b\n1,2\n"), "clock.csv: expected the header"),
+    (lambda f: (f / "curriculum.csv").write_text("timesteps,start_scale,train_success_rate\n0,7,0\n"),
+     "start_scale = 7.0"),
+], ids=["no-steps", "steps-text", "evaluations", "object-array", "timing", "timing-steps", "monitor", "clock",
+        "curriculum"])  # fmt: skip
+def test_resume_reads_every_file_it_extends_before_training(run: Path, config: Path, tmp_path: Path, capsys,
+                                                            damage, message: str) -> None:
+    """A damaged file of the run folder is one line and exit 2 before anything is built or trained (a
+    traceback, some only after training had finished, before)."""
+    import shutil
+    import time
+
+    out = tmp_path / "copy"
+    shutil.copytree(run, out)
+    damage(out)
+    t0 = time.perf_counter()
+    assert smoke(out, config, "--resume", "--no-final-eval", steps=4096) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("train.py: error: --resume: ") and message in err and err.count("\n") == 1, err
+    assert time.perf_counter() - t0 < 30
+    assert not (out / "checkpoints" / "step_000000003072").exists()
+
+
+@pytest.mark.parametrize(("config_text", "extra", "message"), [
+    ("[ppo]\nnet_arch = [1000000000, 1000000000]\n", [], "ppo.net_arch = [1000000000, 1000000000]: a list of 1"),
+    ("[ppo]\nnet_arch = [64, 64, 64, 64, 64, 64, 64, 64, 64]\n", [], "a list of 1 to 8 layer widths"),
+    ("[ppo]\nn_steps = 10000000\n", [], "ppo.n_steps = 10000000: at most"),
+    ("[ppo]\nn_steps = 65536\nbatch_size = 64\n", ["--n-envs", "32"], "the rollout holds at most 1048576"),
+    ("[eval]\nepisodes = 100000\n", [], "eval.episodes = 100000: at most 1000"),
+    ("[ppo]\nlearning_rate = " + "1" * 400 + "\n", [], "ppo.learning_rate = 111"),
+    ("[env]\ncontrol_period = 3600.0\n", [], "env.control_period = 3600.0: must be shorter than the traverse"),
+    ("[env]\ncontrol_period = 0.123\n", [], "a whole multiple of the physics step 0.01 s"),
+    ("[env]\ndisturbance = \"stormy\"\n", [], "env.disturbance='stormy': allowed"),
+])  # fmt: skip
+def test_every_size_a_config_sets_is_bounded(tmp_path: Path, capsys, config_text: str, extra: list[str],
+                                             message: str) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(config_text)
+    out = tmp_path / "out"
+    assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(out), "--config", str(cfg),
+                       *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("train.py: error: ") and message in err and err.count("\n") == 1, err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(("seeds", "message"), [
+    ("0-100000000", "seeds from 0 to 99"), ("5-2", "low <= high"), ("-1", "expected integers"),
+])
+def test_a_seed_range_is_checked_before_it_is_expanded(tmp_path: Path, capsys, seeds: str, message: str) -> None:
+    import time
+
+    t0 = time.perf_counter()
+    assert train.main(["--task", "traverse", "--total-timesteps", "10", "--out", str(tmp_path / "s"),
+                       "--seeds", seeds]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+    assert time.perf_counter() - t0 < 10 and not (tmp_path / "s").exists()

@@ -228,9 +228,12 @@ def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys, monkeypatch)
         assert train.main([*BASE, "--seeds", "0", "--ray", "--out", out]) == 2
         err = capsys.readouterr().err
         assert "Ray Tune is not installed" in err and "heliman-gym[ray]" in err and err.count("\n") == 1, err
+    # a seed out of train.py's range is refused with the list, before it is expanded (0-100000000 too)
+    assert train.main([*BASE, "--seeds", "0,200", "--out", out]) == 2
+    assert "'200': seeds from 0 to 99" in capsys.readouterr().err
     with pytest.raises(SystemExit):  # a trial's own arguments are checked by train.py before anything runs
-        train.main([*BASE, "--seeds", "0,200", "--out", out])
-    assert "--seed 200: allowed 0 to 99" in capsys.readouterr().err
+        train.main([*BASE, "--seeds", "0", "--n-envs", "0", "--out", out])
+    assert "--n-envs 0: must be at least 1" in capsys.readouterr().err
     assert not (tmp_path / "s").exists()
 
 
