@@ -17,7 +17,7 @@ import numpy as np
 
 from heliman_env.controllers import Controller
 from heliman_env.model.params import ParameterError, finite_number, short_repr
-from heliman_env.model.params.schema import read_toml_file
+from heliman_env.model.params.schema import key_text, read_toml_file
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 
@@ -133,8 +133,50 @@ def stopping_speed(distance: np.ndarray, vmax: float, decel: float, gain: float)
     return np.sign(distance) * np.minimum(np.minimum(vmax, np.sqrt(2.0 * decel * d)), gain * d)
 
 
+CONFIG_SCHEMAS: dict[str, Any] = {}
+"""The tables of each controller config (registered by the controller's module, by its default file name):
+a function giving, per top-level table, the set of its keys, or for a table of tables a dict of its own
+(None: a plain value, not a table). load_config checks every file against it, so a misspelt section or
+key is an error naming it, not silently ignored."""
+
+
+def task_names() -> list[str]:
+    from heliman_env.envs.registry import task_names as names
+
+    return names()
+
+
+def check_tables(data: dict[str, Any], schema: dict[str, Any], where: str, prefix: str = "") -> None:
+    """Every table and key of `data` named in `schema` (see CONFIG_SCHEMAS); ParameterError naming the file
+    (`where`) and the unknown section or key with what is allowed otherwise."""
+    for name, value in data.items():
+        label = f"{prefix}{key_text(name)}"
+        if name not in schema:
+            tables = [k for k, v in schema.items() if v is not None]
+            plain = sorted(k for k, v in schema.items() if v is None)
+            allowed = ", ".join([*(f"[{prefix}{k}]" for k in tables), *(f"{prefix}{k}" for k in plain)])
+            kind = "section" if isinstance(value, dict) else "key"
+            raise ParameterError(f"{where}: unknown {kind} {'[' + label + ']' if kind == 'section' else label}; "
+                                 f"allowed: {allowed}")
+        expected = schema[name]
+        if expected is None:
+            if isinstance(value, dict):
+                raise ParameterError(f"{where}: {label} must be a value, not a table")
+            continue
+        if not isinstance(value, dict):
+            raise ParameterError(f"{where}: [{label}] must be a table, got {short_repr(value)}")
+        if isinstance(expected, dict):
+            check_tables(value, expected, where, f"{label}.")
+        else:
+            unknown = sorted((k for k in value if k not in expected), key=str)
+            if unknown:
+                raise ParameterError(f"{where}: unknown key {label}.{key_text(unknown[0])}; allowed: "
+                                     f"{', '.join(sorted(expected))}")
+
+
 def load_config(path: str | Path | None, default_name: str, section: str | None = None) -> dict[str, Any]:
-    """Read a controller config (TOML); a name without a suffix is a file in baselines/configs."""
+    """Read a controller config (TOML); a name without a suffix is a file in baselines/configs. Its tables
+    and keys are checked against the controller's schema (CONFIG_SCHEMAS[default_name])."""
     if path is None:
         path = CONFIG_DIR / f"{default_name}.toml"
     p = Path(path)
@@ -143,6 +185,8 @@ def load_config(path: str | Path | None, default_name: str, section: str | None 
     if not p.exists():
         raise FileNotFoundError(f"controller config {str(path)!r} not found")
     data = read_toml_file(p, "controller config")  # ParameterError naming the file: bad TOML, not UTF-8, ...
+    if default_name in CONFIG_SCHEMAS:
+        check_tables(data, CONFIG_SCHEMAS[default_name](), str(p))
     if section is not None:
         data = data.get(section, {})
         if not isinstance(data, dict):

@@ -47,7 +47,7 @@ from heliman_env.model.linear import OperatingPoint, lateral_state_names
 from heliman_env.model.systems import linearize as plant_linearize
 from heliman_env.model.systems import steady_tow
 
-from .common import Measurements, build_dataclass, load_config
+from .common import CONFIG_SCHEMAS, Measurements, build_dataclass, load_config, task_names
 from .pid import PIDController
 
 LATERAL_STATES = ("y", "psi", "gamma", "y_dot", "psi_dot", "gamma_dot", "claw_y")
@@ -126,6 +126,17 @@ def design(speed: float, settings: LQRSettings, dt: float = 0.1, aircraft: Any =
     Q += 1e-9 * np.eye(n + 1)
     K, _S, _E = control.dlqr(Aa, Ba, Q, np.array([[settings.r_du]]))
     return Design(speed, A, B, Ad, Bd, np.asarray(K), names)
+
+
+def lqr_schema() -> dict[str, Any]:
+    """lqr.toml: [lqr] of LQRSettings keys, [supervisor.TASK] of PIDGains keys."""
+    from .pid import PIDGains
+
+    gains = set(PIDGains.__dataclass_fields__)
+    return {"lqr": set(LQRSettings.__dataclass_fields__), "supervisor": {t: gains for t in task_names()}}
+
+
+CONFIG_SCHEMAS["lqr"] = lqr_schema
 
 
 def load_lqr_settings(config: str | Path | None) -> LQRSettings:

@@ -68,7 +68,7 @@ from heliman_env.model.aero import drag_force
 from heliman_env.model.deck_motion import gravity_in_deck_frame
 from heliman_env.model.geometry import outline_box
 
-from .common import Measurements, build_dataclass, load_config
+from .common import CONFIG_SCHEMAS, Measurements, build_dataclass, load_config, task_names
 from .pid import ALIGN, PHASE_NAMES, ROLL, TOW, PIDController, PIDGains
 from .shooting import ShootingFilter
 
@@ -136,6 +136,17 @@ class MPCSettings:
     shooting_holds: tuple[int, ...] = (1, 2, 4, 8)  # control periods a candidate holds its speed, then stops
     shooting_floor: float = 8e3  # N: predicted peaks below this all count alike
     shooting_offset_weight: float = 20.0  # kN per m of final claw lateral offset from the MPC's own plan
+
+
+def mpc_schema() -> dict[str, Any]:
+    """mpc.toml: [mpc] of MPCSettings keys and [mpc.TASK] tables of them, [supervisor.TASK] of PIDGains keys."""
+    settings = {f.name for f in fields(MPCSettings)}
+    gains = set(PIDGains.__dataclass_fields__)
+    return {"mpc": {**dict.fromkeys(settings), **{t: settings for t in task_names()}},
+            "supervisor": {t: gains for t in task_names()}}
+
+
+CONFIG_SCHEMAS["mpc"] = mpc_schema
 
 
 def _split_task_tables(table: dict[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:

@@ -28,7 +28,7 @@ import numpy as np
 
 from heliman_env.envs.wrappers import JOYSTICK_DEADBAND
 
-from .common import Measurements, build_dataclass, load_config
+from .common import CONFIG_SCHEMAS, Measurements, build_dataclass, load_config, task_names
 from .pid import PIDController, PIDGains, wrap
 
 
@@ -48,6 +48,15 @@ class OperatorSettings:
 
 def wrap_angle(a: np.ndarray) -> np.ndarray:
     return wrap(a)
+
+
+def operator_schema() -> dict[str, Any]:
+    """operator.toml: [default] and one table per task, each of OperatorSettings and PIDGains keys."""
+    keys = set(OperatorSettings.__dataclass_fields__) | set(PIDGains.__dataclass_fields__)
+    return {name: keys for name in ("default", *task_names())}
+
+
+CONFIG_SCHEMAS["operator"] = operator_schema
 
 
 class OperatorController(PIDController):

@@ -40,7 +40,16 @@ from typing import Any
 
 import numpy as np
 
-from .common import BaselineController, Measurements, build_dataclass, force_limit_scale, load_config, stopping_speed
+from .common import (
+    CONFIG_SCHEMAS,
+    BaselineController,
+    Measurements,
+    build_dataclass,
+    force_limit_scale,
+    load_config,
+    stopping_speed,
+    task_names,
+)
 
 ALIGN, ROLL, TOW, STOP, HOLD = 0, 1, 2, 3, 4
 PHASE_NAMES = ("align", "roll", "tow", "stop", "hold")
@@ -94,6 +103,15 @@ class PIDGains:
     float_on: float = 12e3  # N lateral probe force that engages float
     float_off: float = 3e3  # N below which float is released
     stop_speed: float = 0.01  # m/s: STOP -> HOLD
+
+
+def pid_schema() -> dict[str, Any]:
+    """pid.toml: [default] and one table per task, each of PIDGains keys."""
+    keys = set(PIDGains.__dataclass_fields__)
+    return {name: keys for name in ("default", *task_names())}
+
+
+CONFIG_SCHEMAS["pid"] = pid_schema
 
 
 def load_pid_gains(config: str | Path | None, task: str) -> PIDGains:

@@ -41,7 +41,7 @@ def test_pid_config_errors_are_clear(tmp_path):
         PIDController(config=tmp_path / "missing.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[traverse]\nkp_yy = 0.3\n")
-    with pytest.raises(ValueError, match=r"PID config \[traverse\]: unknown key 'kp_yy'"):
+    with pytest.raises(ValueError, match=r"bad\.toml: unknown key traverse\.kp_yy; allowed: acceleration"):
         load_pid_gains(bad, "traverse")
     with pytest.raises(ValueError, match="unknown option 'gain'"):
         run_bench("pid", "traverse", "calm", episodes=1, options={"gain": 1})
@@ -132,3 +132,28 @@ def test_tuning_objective_and_config_writer(tmp_path):
     assert load_pid_gains(path, "traverse").float_on == 11000.0
     assert load_pid_gains(path, "straighten").kp_y == 0.2  # other tables kept
     assert "# a note" in path.read_text()
+
+
+@pytest.mark.parametrize(("controller", "text", "message"), [
+    ("pid", "[travers]\nkp_y = 0.1\n", "unknown section [travers]; allowed: [default], [straighten]"),
+    ("pid", "[stow]\nkp_yy = 0.1\n", "unknown key stow.kp_yy"),
+    ("pid", "kp_y = 0.1\n", "unknown key kp_y; allowed: [default]"),
+    ("lqr", "[lqr]\nq_yy = 1.0\n", "unknown key lqr.q_yy; allowed: castor_clip"),
+    ("lqr", "[supervisor.travers]\nkp_y = 1.0\n", "unknown section [supervisor.travers]"),
+    ("lqr", "[lqrr]\nq_psi = 1.0\n", "unknown section [lqrr]; allowed: [lqr], [supervisor]"),
+    ("operator", "[default]\nspeed_fractio = 0.5\n", "unknown key default.speed_fractio"),
+    ("mpc", "[mpc.travers]\nmoves = 3\n", "unknown section [mpc.travers]"),
+])  # fmt: skip
+def test_a_controller_config_with_an_unknown_key_or_section_is_one_line(tmp_path, capsys, controller, text,
+                                                                         message):
+    """A misspelt section or key would be ignored silently (the defaults used, exit 0): it is an error naming
+    the file, for the whole file, whatever task runs."""
+    from heliman_env.cli import main
+
+    config = tmp_path / "c.toml"
+    config.write_text(text)
+    assert main(["bench", "--task", "traverse", "--controller", controller, "--config", str(config), "--episodes",
+                 "1", "--out", str(tmp_path / "out"), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("heliman bench: error: ") and err.count("\n") == 1 and f"{config}: {message}" in err, err
+    assert not (tmp_path / "out").exists()
