@@ -31,6 +31,9 @@ from .metrics import TRACE_FIELDS, EpisodeAccumulator, summarise, worst_episode
 from .suite import DEFAULT_VERSION, Suite, load_suite
 
 DEFAULT_BATCH = 100
+MAX_TRACE_BYTES = 2**30
+"""Per-step traces a batch keeps for the plots (its envs x steps x TRACE_FIELDS, float64): 1 GiB. The suites'
+batches of 100 envs at 0.5 s take 3 MB; a controller's own control period sets the steps."""
 
 
 @dataclass
@@ -179,6 +182,14 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
     kw.update(getattr(ctrl, "env_settings", None) or {})  # a trained policy's control period, action set, ...
     kw.update(env_kwargs or {})
     env = gym.make_vec(spec.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
+    horizon = env.unwrapped.core.max_episode_steps
+    trace_bytes = (horizon + 1) * n_envs * len(TRACE_FIELDS) * 8
+    if record_traces and trace_bytes > MAX_TRACE_BYTES:
+        env.close()
+        raise ParameterError(f"bench {spec.name}: the traces of {n_envs} envs over {horizon} steps (the "
+                             f"controller's control period {kw.get('control_period')} s) would take "
+                             f"{trace_bytes / 2**30:.1f} GiB, at most {MAX_TRACE_BYTES / 2**30:g}: use a smaller "
+                             "--batch-size or --no-plot")
     if getattr(ctrl, "action_mode", "velocity") == "joystick":
         env = JoystickVectorActions(env)
     core = env.unwrapped.core

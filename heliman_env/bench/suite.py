@@ -17,6 +17,8 @@ from ..model.params import ParameterError, integer, short_repr
 from ..model.params.schema import parse_toml_text, read_toml_file
 
 DEFAULT_VERSION = "v2"
+MAX_EPISODES = 10_000  # scenarios of a suite: 100 times the shipped suites' (a bench run keeps each in memory)
+MAX_SEED_OFFSET = 2**31  # a condition's seed offset (the shipped ones are below 10**6): seeds stay 64-bit
 
 
 @dataclass(frozen=True)
@@ -74,17 +76,18 @@ def read_suite_file(version_or_path: str | Path = DEFAULT_VERSION) -> dict[str, 
                              "task_version, conditions")
     if not isinstance(data.get("version", ""), str):
         raise ParameterError(f"{source}: version = {short_repr(data['version'])} is invalid: a string")
-    for key, low in (("episodes", 1), ("task_version", 0)):
-        if key in data and (integer(data[key]) is None or data[key] < low):
-            raise ParameterError(f"{source}: {key} = {short_repr(data[key])} is invalid: an integer >= {low}")
+    for key, low, high in (("episodes", 1, MAX_EPISODES), ("task_version", 0, 10**6)):
+        if key in data and (integer(data[key]) is None or not low <= data[key] <= high):
+            raise ParameterError(f"{source}: {key} = {short_repr(data[key])} is invalid: an integer from {low} to "
+                                 f"{high}")
     conds = data.get("conditions", {})
     if not isinstance(conds, dict) or not conds:
         raise ParameterError(f"{source}: [conditions] must hold at least one [conditions.NAME] table")
     for name, c in conds.items():
         if not isinstance(c, dict) or set(c) != {"seed_offset"} or integer(c["seed_offset"]) is None \
-                or c["seed_offset"] < 0:
+                or not 0 <= c["seed_offset"] <= MAX_SEED_OFFSET:
             raise ParameterError(f"{source}: [conditions.{name}] = {short_repr(c)} is invalid: a table with one "
-                                 "key, seed_offset, an integer >= 0")
+                                 f"key, seed_offset, an integer from 0 to {MAX_SEED_OFFSET}")
     return data
 
 
