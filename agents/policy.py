@@ -168,16 +168,64 @@ class PPOPolicy(Controller):
             x = self.normalize.normalize_obs(x)
         if self.recurrent:
             starts = self._episode_start if self._episode_start is not None else np.ones(len(x), dtype=bool)
-            actions, self._lstm_state = self.policy.predict(x, state=self._lstm_state, episode_start=starts,
-                                                            deterministic=self.deterministic)
+            actions, self._lstm_state = self._predict_recurrent(x, starts)
             self._episode_start = np.zeros(len(x), dtype=bool)
         else:
-            actions, _ = self.policy.predict(x, deterministic=self.deterministic)
+            actions = self._predict(x)
         actions = np.clip(actions, -1.0, 1.0).astype(np.float32)
         return wrapper.env_actions(actions) if wrapper is not None else actions
 
+    def _blocks(self, n: int) -> range:
+        return range(0, n, BLOCK)
+
+    def _predict(self, x: np.ndarray) -> np.ndarray:
+        """The policy's actions for the rows of x, BLOCK rows at a time (the last block padded with zeros):
+        torch's matrix products pick their kernels by the number of rows, so every row goes through the
+        same kernels, and gets the same action bit for bit, whatever the batch it comes in."""
+        out = []
+        for i in self._blocks(len(x)):
+            block = pad_rows(x[i : i + BLOCK])
+            actions, _ = self.policy.predict(block, deterministic=self.deterministic)
+            out.append(actions[: min(BLOCK, len(x) - i)])
+        return np.concatenate(out) if out else np.zeros((0, *self.manifest["action_shape"]), dtype=np.float32)
+
+    def _predict_recurrent(self, x: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, Any]:
+        """_predict for a recurrent policy: its LSTM states (layers, envs, hidden) split and padded the same
+        way (the padded rows start episodes)."""
+        n = len(x)
+        state = self._lstm_state
+        out, states = [], []
+        for i in self._blocks(n):
+            k = min(BLOCK, n - i)
+            block_state = None if state is None else tuple(pad_rows(s[:, i : i + k], axis=1) for s in state)
+            block_starts = np.ones(BLOCK, dtype=bool)
+            block_starts[:k] = starts[i : i + k]
+            actions, new = self.policy.predict(pad_rows(x[i : i + k]), state=block_state, episode_start=block_starts,
+                                               deterministic=self.deterministic)
+            out.append(actions[:k])
+            states.append(tuple(s[:, :k] for s in new))
+        joined = tuple(np.concatenate([s[j] for s in states], axis=1) for j in range(2)) if states else None
+        return np.concatenate(out), joined
+
     def __call__(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
         return self.act(obs, info)
+
+
+BLOCK = 128
+"""Rows of one forward pass of a policy (agents.policy.PPOPolicy): a batch is evaluated in blocks of this
+many rows, the last one padded, so that its actions do not depend on the batch size (docs/distributed.md).
+128 holds the bench's default batch of 100 in one pass (as fast as before); a batch of 1 to 3 envs pays for
+the padding (a bench run at batch size 3 about a third slower)."""
+
+
+def pad_rows(a: np.ndarray, axis: int = 0) -> np.ndarray:
+    """`a` padded with zeros to BLOCK rows along `axis`."""
+    missing = BLOCK - a.shape[axis]
+    if missing <= 0:
+        return a
+    shape = list(a.shape)
+    shape[axis] = missing
+    return np.concatenate([a, np.zeros(shape, dtype=a.dtype)], axis=axis)
 
     def describe(self) -> dict[str, Any]:
         return {"run": str(self.run), "algorithm": self.algorithm, "deterministic": self.deterministic,

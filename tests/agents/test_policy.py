@@ -9,6 +9,7 @@ import shutil
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from agents.checkpoint import MANIFEST_FILE, PolicyFileError
@@ -55,3 +56,25 @@ def test_a_control_period_the_task_cannot_hold_names_the_policy_folder(shared: P
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{shared}: env.control_period = 3600.0: must be shorter than the traverse" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_policys_actions_do_not_depend_on_the_batch_size() -> None:
+    """torch picks its matrix kernels by the number of rows (a batch of 1 or 3 rounds differently from one of
+    100): the policy is evaluated in fixed blocks, so each row's action is the same bit for bit."""
+    policy = load_policy("pretrained/traverse-ppo")
+    obs = np.random.default_rng(0).normal(0.0, 1.0, (140, 33)).astype(np.float32)
+    full = policy(obs, {})  # two blocks
+    for rows in (slice(0, 1), slice(5, 8), slice(130, 137), slice(20, 120), slice(0, 129)):
+        assert np.array_equal(policy(obs[rows], {}), full[rows]), rows
+
+
+def test_a_bench_episode_is_the_same_alone_and_in_a_batch() -> None:
+    """Episode 0 of the windy suite played alone (1 env) and in a batch of 16 envs (15 padded): the same
+    episode row, bit for bit (it differed at the 6th significant digit before)."""
+    from heliman_env.bench.runner import bench_suite, run_batch
+
+    spec = bench_suite("traverse", "windy")
+    seeds = spec.seeds(1)
+    alone, batched = (run_batch("ppo:pretrained/traverse-ppo", spec, seeds, 0, n, record_traces=False).episodes
+                      for n in (1, 16))
+    assert alone == batched
