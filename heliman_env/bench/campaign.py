@@ -45,12 +45,12 @@ from typing import Any
 from .._version import __version__
 from ..controllers import make_controller
 from ..envs.registry import get_task
-from ..errors import OutputExistsError
+from ..errors import HeliManInputError, NonFiniteError, OutputExistsError
 from ..io import RunFolder, atomic_file, write_json
 from ..model.params import ParameterError, finite_number, integer, short_repr
 from ..model.params.schema import key_text, read_json_file, read_toml_file
 from .report import fmt, write_outputs
-from .runner import DEFAULT_BATCH, BatchResult, assemble, batch_plan, bench_suite, run_batch
+from .runner import DEFAULT_BATCH, BatchResult, _nonfinite, assemble, batch_plan, bench_suite, run_batch
 from .suite import DEFAULT_VERSION, conditions, tasks
 
 CAMPAIGN_FILE = "campaign.json"
@@ -234,13 +234,16 @@ def _write(folder: RunFolder, files: dict[str, bytes]) -> None:
 
 def run_jobs(jobs: Sequence[BenchJob], outs: Sequence[Path], *, plots: bool = True, force: bool = False,
              ray_address: str | None = None, ray_cpus: int | None = None,
-             on_done: Callable[[int, dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:
+             on_done: Callable[[int, dict[str, Any]], None] | None = None,
+             folders: Sequence[RunFolder] | None = None) -> list[dict[str, Any]]:
     """Run the jobs, job k's outputs written to outs[k] (each folder as a whole, never over an existing one
-    without force), serially in this process or, with ray_address ("local" or a cluster address), as Ray
-    tasks. on_done(k, summary) is called as each job's folder is in place. Returns the summaries in order."""
+    without force; `folders`: the RunFolders of outs, opened by the caller), serially in this process or,
+    with ray_address ("local" or a cluster address), as Ray tasks. on_done(k, summary) is called as each
+    job's folder is in place. Returns the summaries in order."""
     if len(jobs) != len(outs):
         raise RuntimeError("run_jobs: one output folder per job")
-    folders = [RunFolder(out, force=force) for out in outs]  # an existing output is an error before any work
+    if folders is None:  # an existing output is an error before any work
+        folders = [RunFolder(out, force=force) for out in outs]
     summaries: list[dict[str, Any] | None] = [None] * len(jobs)
 
     def done(k: int, summary: dict[str, Any], files: dict[str, bytes]) -> None:
@@ -251,16 +254,43 @@ def run_jobs(jobs: Sequence[BenchJob], outs: Sequence[Path], *, plots: bool = Tr
 
     if ray_address is None:
         for k, job in enumerate(jobs):
-            batches = [execute_batch(job, first, seeds, n, plots) for first, seeds, n in job.batches()]
+            plan = job.batches()
+            batches = in_suite_order(job, [lambda j=job, b=b: execute_batch(j, *b, plots) for b in plan])
             done(k, *render_job(job, plots, *batches))
     else:
         _run_on_ray(jobs, plots, ray_address, ray_cpus, done)
     return [s for s in summaries if s is not None]
 
 
+def in_suite_order(job: BenchJob, batches: Sequence[Callable[[], BatchResult]]) -> list[BatchResult]:
+    """The results of a job's batches (each a call giving it, in suite order), as `run_bench` gives them: the
+    first batch that went non-finite stops the job with a NonFiniteError carrying the episodes finished before
+    it (those of the earlier batches and its own), wherever the batches ran."""
+    results: list[BatchResult] = []
+    for get in batches:
+        try:
+            results.append(get())
+        except NonFiniteError as exc:
+            earlier = [e for b in results for e in b.episodes]
+            raise _nonfinite(earlier + exc.episodes, bench_suite(job.task, job.suite, job.version),
+                             **exc.where) from None
+    return results
+
+
 def _run_on_ray(jobs: Sequence[BenchJob], plots: bool, address: str, cpus: int | None,
                 done: Callable[[int, dict[str, Any], dict[str, bytes]], None]) -> None:
-    from .distributed import cluster_cpus, connect
+    from .distributed import cluster_cpus, connect, remote_cause
+
+    def get(ref: Any) -> Any:
+        """ray.get, a task's own input error (a run gone non-finite, ...) out of Ray's wrappers: one line,
+        its attributes kept; any other error is a bug and keeps Ray's traceback."""
+        try:
+            return ray.get(ref)
+        except Exception as exc:
+            cause = remote_cause(exc)
+            if isinstance(cause, HeliManInputError):
+                raise cause from None
+            raise
 
     ray, started = connect(address, cpus)
     try:
@@ -278,7 +308,7 @@ def _run_on_ray(jobs: Sequence[BenchJob], plots: bool, address: str, cpus: int |
                 while queue and len(pending) < window:
                     _, k, first, seeds, n = queue.pop()
                     ref = batch_task.remote(jobs[k], first, seeds, n, plots)
-                    refs[k].append(ref)
+                    refs[k].append((first, ref))
                     pending[ref] = ("batch", k)
                 ready, _ = ray.wait(list(pending), num_returns=1)
                 for ref in ready:
@@ -286,9 +316,14 @@ def _run_on_ray(jobs: Sequence[BenchJob], plots: bool, address: str, cpus: int |
                     if kind == "batch":
                         left[k] -= 1
                         if left[k] == 0:  # the batches go from the object store to the renderer, not through here
-                            pending[render_task.remote(jobs[k], plots, *refs[k])] = ("render", k)
+                            pending[render_task.remote(jobs[k], plots, *(r for _, r in refs[k]))] = ("render", k)
                     else:
-                        summary, files = ray.get(ref)
+                        try:
+                            summary, files = get(ref)
+                        except NonFiniteError:  # a batch went non-finite: what a local run keeps, in suite order
+                            ordered = [r for _, r in sorted(refs[k], key=lambda u: u[0])]
+                            in_suite_order(jobs[k], [lambda r=r: get(r) for r in ordered])
+                            raise
                         refs[k] = []
                         done(k, summary, files)
         except BaseException:

@@ -139,17 +139,23 @@ def run_bench_cli(args: argparse.Namespace) -> int:
         raise ParameterError("--resume: finishes a campaign (--campaign FILE or lists of controllers, tasks or suites)")
     controller, task, suite = controllers[0], task_names[0], suites[0]
     out = _out(args.out, Path("runs") / "bench" / f"{controller.replace(':', '_').replace('/', '_')}-{task}-{suite}")
+    command_line = {k: v for k, v in sorted(vars(args).items()) if k != "func"}
     if args.ray is not None:
         from .campaign import BenchJob, check_jobs, run_jobs
 
         job = BenchJob(controller, task, suite, args.episodes, args.suite_version, batch_size, options,
                        allow_files=True)
         check_jobs([job])
-        (summary,) = run_jobs([job], [out], plots=not args.no_plot, force=args.force, ray_address=args.ray,
-                              ray_cpus=args.ray_cpus)
+        folder = RunFolder(out, force=args.force)
+        try:
+            (summary,) = run_jobs([job], [out], plots=not args.no_plot, force=args.force, ray_address=args.ray,
+                                  ray_cpus=args.ray_cpus, folders=[folder])
+        except NonFiniteError as exc:  # as a local run: the episodes before it and why it stopped
+            with folder as staging:
+                write_partial_outputs(staging, exc, command_line)
+            raise
     else:
         load_suite(task, suite, args.suite_version).seeds(args.episodes)  # a bad suite fails before the claim
-        command_line = {k: v for k, v in sorted(vars(args).items()) if k != "func"}
         with RunFolder(out, force=args.force) as staging:
             try:
                 result = run_bench(controller, task, suite, episodes=args.episodes, version=args.suite_version,

@@ -8,6 +8,7 @@ cluster). Inside a process that already called `ray.init` (a test, a notebook) t
 
 from __future__ import annotations
 
+import socket
 from typing import Any
 
 from ..model.params import ParameterError
@@ -39,11 +40,46 @@ def connect(address: str = LOCAL, num_cpus: int | None = None) -> tuple[Any, boo
         if num_cpus is not None:
             raise ParameterError("--ray-cpus sizes a local Ray instance: a cluster has the CPUs its nodes were started "
                              "with (ray start --num-cpus)")
+        check_address(address)
         try:
             ray.init(address=address)
         except ConnectionError as exc:
             raise ParameterError(f"--ray {address!r}: cannot connect to a Ray cluster there ({exc})") from None
     return ray, True
+
+
+CONNECT_TIMEOUT_S = 5.0
+"""How long `--ray HOST:PORT` waits for anything to answer at that address before it gives up (Ray itself
+retries for minutes)."""
+
+
+def check_address(address: str, timeout: float = CONNECT_TIMEOUT_S) -> None:
+    """A cluster address `HOST:PORT` or `ray://HOST:PORT` answers a TCP connection within `timeout` s
+    (ParameterError naming the address otherwise); "auto" and other forms are left to Ray."""
+    host, sep, port = address.removeprefix("ray://").rpartition(":")
+    if not sep or not host or not port.isdigit():
+        if address != "auto" and "://" not in address.removeprefix("ray://"):
+            raise ParameterError(f"--ray {address!r}: expected auto, HOST:PORT or ray://HOST:PORT")
+        return
+    if not 0 < int(port) < 65536:
+        raise ParameterError(f"--ray {address!r}: port {port} is not a TCP port (1 to 65535)")
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), timeout=timeout):
+            pass
+    except OSError as exc:
+        reason = "no answer" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise ParameterError(f"--ray {address!r}: cannot reach a Ray cluster there ({reason} within {timeout:g} s): "
+                             "start it (ray start --head) or give its address") from None
+
+
+def remote_cause(exc: BaseException) -> BaseException:
+    """The exception a Ray task raised, out of Ray's wrappers (RayTaskError and the errors of the tasks it
+    depended on): its message without the worker's traceback and colour codes, its attributes kept."""
+    seen = set()
+    while getattr(exc, "cause", None) is not None and id(exc) not in seen:
+        seen.add(id(exc))
+        exc = exc.cause
+    return exc
 
 
 def cluster_cpus(ray: Any) -> int:

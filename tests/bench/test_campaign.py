@@ -125,6 +125,78 @@ def test_ray_runs_give_the_local_episodes_byte_for_byte(tmp_path: Path, local_ru
     assert json.loads((out / "campaign.json").read_text())["executor"] == "Ray (local)"
 
 
+NAN_CONTROLLER = """
+import math
+
+import numpy as np
+
+from heliman_env.controllers import Controller
+
+
+class NaNAt(Controller):
+    \"\"\"Zero actions; the aircraft of the env playing scenario seed {seed} goes NaN at its 5th step (in any
+    process: the seed is read from the env's own generator).\"\"\"
+
+    def setup(self, env):
+        super().setup(env)
+        self.env, self.steps = env, 0
+
+    def act(self, obs, info):
+        self.steps += 1
+        core = self.env.unwrapped.core
+        if self.steps == 5:
+            for i, rng in enumerate(core.rngs):
+                if rng.bit_generator.seed_seq.entropy == {seed}:
+                    core.plant.q[i, 0] = math.nan
+        return np.zeros((self.num_envs, 4))
+"""
+
+
+@pytest.mark.ray
+@pytest.mark.xdist_group("ray")
+def test_a_ray_run_gone_non_finite_keeps_what_a_local_run_keeps(tmp_path: Path, capsys, ray_local) -> None:
+    """Episode 2 goes NaN (batches of 2): on Ray as locally, episodes.csv holds episodes 0 and 1, summary.json
+    says why it stopped, exit 2, and the error is the project's one line (no worker traceback, no colour
+    codes)."""
+    from heliman_env.bench import load_suite
+
+    seed = load_suite("straighten", "calm").seeds(3)[2]
+    code = tmp_path / "nan_controller.py"
+    code.write_text(NAN_CONTROLLER.format(seed=seed))
+    outs = {}
+    for where, extra in (("local", []), ("ray", ["--ray"])):
+        outs[where] = tmp_path / where
+        assert main(["bench", *RUN, "--controller", f"{code}:NaNAt", "--no-plot", "--out", str(outs[where]),
+                     *extra]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("heliman bench: error: bench v2/straighten/calm: episode 2 (seed ") and err.count(
+            "\n") == 1 and "\x1b[" not in err, err
+    assert (outs["ray"] / "episodes.csv").read_bytes() == (outs["local"] / "episodes.csv").read_bytes()
+    summary = json.loads((outs["ray"] / "summary.json").read_text())
+    assert summary["complete"] is False and summary["episodes_finished"] == 2 and summary["stopped"]["episode"] == 2
+
+
+def test_a_ray_address_where_nothing_answers_is_one_line_at_once(tmp_path: Path, capsys, monkeypatch) -> None:
+    """`--ray 127.0.0.1:1`: Ray would retry for minutes; nothing answering there is one line within seconds
+    (a stand-in for Ray: its init must never be called)."""
+    import time
+    import types
+
+    import heliman_env.bench.distributed as distributed
+
+    def never(**kwargs: object) -> None:
+        raise AssertionError("ray.init was called")
+
+    fake = types.SimpleNamespace(is_initialized=lambda: False, init=never)
+    monkeypatch.setattr(distributed, "require_ray", lambda: fake)
+    t0 = time.perf_counter()
+    for address in ("127.0.0.1:1", "ray://127.0.0.1:1"):
+        assert main(["bench", *RUN, "--controller", "zero", "--out", str(tmp_path / "out"), "--ray", address]) == 2
+        err = capsys.readouterr().err
+        assert f"--ray {address!r}: cannot reach a Ray cluster there" in err and err.count("\n") == 1, err
+    assert time.perf_counter() - t0 < 15 and not (tmp_path / "out").exists()
+
+
 def test_without_ray_the_ray_option_is_a_one_line_error_naming_the_extra(tmp_path: Path, capsys,
                                                                          monkeypatch) -> None:
     monkeypatch.setitem(__import__("sys").modules, "ray", None)  # `import ray` fails as if not installed
