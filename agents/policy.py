@@ -210,6 +210,10 @@ class PPOPolicy(Controller):
     def __call__(self, obs: np.ndarray, info: dict[str, Any] | None = None) -> np.ndarray:
         return self.act(obs, info)
 
+    def describe(self) -> dict[str, Any]:
+        return {"run": str(self.run), "algorithm": self.algorithm, "deterministic": self.deterministic,
+                "env_settings": dict(self.env_settings), **self.structure.describe()}
+
 
 BLOCK = 128
 """Rows of one forward pass of a policy (agents.policy.PPOPolicy): a batch is evaluated in blocks of this
@@ -226,10 +230,6 @@ def pad_rows(a: np.ndarray, axis: int = 0) -> np.ndarray:
     shape = list(a.shape)
     shape[axis] = missing
     return np.concatenate([a, np.zeros(shape, dtype=a.dtype)], axis=axis)
-
-    def describe(self) -> dict[str, Any]:
-        return {"run": str(self.run), "algorithm": self.algorithm, "deterministic": self.deterministic,
-                "env_settings": dict(self.env_settings), **self.structure.describe()}
 
 
 class SB3Policy(PPOPolicy):
