@@ -65,6 +65,7 @@ MAX_UPDATES = 1000  # train_freq, gradient_steps, policy_delay: updates or steps
 MAX_EVAL_EPISODES = 1000  # eval.episodes: the evaluation env has one env per episode
 MAX_WINDOW = 10**6  # curriculum.window: episodes kept
 MAX_SEED = 100  # train.py --seed and --seeds: training seeds stay below 100,000, under the bench suites' seeds
+MAX_THREADS = 256  # --torch-threads, --cpus-per-trial: threads torch starts (the machines in use have 2 to 64 cores)
 
 ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
 """The algorithms train.py trains (recurrent_ppo and tqc from sb3-contrib, the [contrib] extra)."""

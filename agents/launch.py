@@ -22,6 +22,7 @@ from typing import Any
 from heliman_env.errors import OutputError
 from heliman_env.io import atomic_file, resolve_output_folder, write_json
 
+from .config import MAX_THREADS
 from .report import write_summary
 from .runs import SweepError, read_curve, read_json, read_run, read_timing
 from .trials import option_value, plan_trials, strip_sweep_options
@@ -137,8 +138,9 @@ def run_sweep(*, task: str, seeds: Sequence[int], out: str | Path, trainer: Sequ
     except OutputError as exc:
         raise SweepError(str(exc)) from None
     grid = grid or {}
-    if isinstance(cpus_per_trial, bool) or not isinstance(cpus_per_trial, int) or cpus_per_trial < 1:
-        raise SweepError(f"--cpus-per-trial {cpus_per_trial!r}: must be a positive integer")
+    if isinstance(cpus_per_trial, bool) or not isinstance(cpus_per_trial, int) or not (
+            1 <= cpus_per_trial <= MAX_THREADS):
+        raise SweepError(f"--cpus-per-trial {cpus_per_trial!r}: must be an integer from 1 to {MAX_THREADS}")
     if resume and force:
         raise SweepError("--resume and --force exclude each other")
     trials, configs = plan_trials(task=task, seeds=seeds, grid=grid, base_config=base_config, sweep=out,

@@ -49,7 +49,7 @@ from agents.checkpoint import (
     restore_training,
     save_model,
 )
-from agents.config import ALGORITHMS, MAX_SEED, ConfigError, load_config, load_run_config
+from agents.config import ALGORITHMS, MAX_SEED, MAX_STEPS, MAX_THREADS, ConfigError, load_config, load_run_config
 from agents.policy import load_policy
 from agents.residual import AgentStructure, ResidualVectorEnv
 from agents.runs import RunFileError, check_resumable, read_evaluations, read_monitor, read_timing
@@ -104,15 +104,15 @@ def check_args(p: argparse.ArgumentParser, args: argparse.Namespace) -> argparse
     """The option checks that argparse cannot make (p.error: one line, exit 2)."""
     if args.wall_budget is not None and not args.wall_budget > 0:
         p.error(f"--wall-budget {args.wall_budget}: must be a positive number of seconds")
-    if args.torch_threads is not None and args.torch_threads < 1:
-        p.error(f"--torch-threads {args.torch_threads}: must be at least 1")
+    if args.torch_threads is not None and not 1 <= args.torch_threads <= MAX_THREADS:
+        p.error(f"--torch-threads {args.torch_threads}: allowed 1 to {MAX_THREADS}")
     if args.plant_threads is not None:
         pool = numba_threads()
         if not 1 <= args.plant_threads <= pool:
             p.error(f"--plant-threads {args.plant_threads}: allowed 1 to {pool} (numba's thread pool, "
                     "NUMBA_NUM_THREADS)")
-    if args.total_timesteps <= 0:
-        p.error(f"--total-timesteps {args.total_timesteps}: must be positive")
+    if not 0 < args.total_timesteps <= MAX_STEPS:
+        p.error(f"--total-timesteps {args.total_timesteps}: must be positive, at most {MAX_STEPS}")
     if args.n_envs < 1:
         p.error(f"--n-envs {args.n_envs}: must be at least 1")
     if not 0 <= args.seed < MAX_SEED:

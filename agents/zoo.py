@@ -27,6 +27,7 @@ from heliman_env.model.params import short_repr
 
 from .checkpoint import ACTIVATIONS, MAX_FILE_BYTES, PolicyFileError
 
+MAX_YAML_BYTES = 2**20  # an rl-zoo3 args.yml or config.yml: a few kB
 ORDERED_DICT_TAG = "tag:yaml.org,2002:python/object/apply:collections.OrderedDict"
 PLAIN_POLICY_KWARGS = ("net_arch", "log_std_init", "ortho_init", "squash_output", "use_expln", "full_std",
                        "use_sde", "share_features_extractor", "n_quantiles", "n_critics", "lstm_hidden_size",
@@ -46,7 +47,14 @@ def _yaml_loader() -> type:
     yaml = _yaml()
 
     class ZooLoader(yaml.SafeLoader):
-        """SafeLoader that reads rl-zoo3's OrderedDict nodes as plain dicts (their list of pairs)."""
+        """SafeLoader that reads rl-zoo3's OrderedDict nodes as plain dicts (their list of pairs), and refuses
+        aliases (`*name`: rl-zoo3 writes none, and nested aliases expand without bound)."""
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.AliasEvent):
+                mark = self.peek_event().start_mark
+                raise yaml.YAMLError(f"aliases are not read (one at line {mark.line + 1}, column {mark.column + 1})")
+            return super().compose_node(parent, index)
 
     def ordered_dict(loader: Any, node: Any) -> dict[str, Any]:
         pairs = loader.construct_sequence(node.value[0], deep=True) if node.value else []
@@ -60,10 +68,14 @@ def read_zoo_yaml(path: Path) -> dict[str, Any]:
     """An rl-zoo3 args.yml or config.yml as a dict (PolicyFileError for any other Python tag)."""
     yaml: Any = _yaml()
 
+    size = path.stat().st_size
+    if size > MAX_YAML_BYTES:
+        raise PolicyFileError(f"{path}: {size} bytes: an rl-zoo3 settings file is at most {MAX_YAML_BYTES}")
     try:
-        data = yaml.load(path.read_text(), Loader=_yaml_loader())  # a SafeLoader subclass: plain data only
-    except yaml.YAMLError as exc:
-        raise PolicyFileError(f"{path}: not an rl-zoo3 yaml file of plain data ({str(exc).splitlines()[0]})") from None
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_yaml_loader())  # SafeLoader: plain data only
+    except (yaml.YAMLError, UnicodeDecodeError, ValueError, RecursionError) as exc:  # ValueError: huge integers
+        raise PolicyFileError(f"{path}: not an rl-zoo3 yaml file of plain data "
+                              f"({(str(exc).splitlines() or [type(exc).__name__])[0][:200]})") from None
     if not isinstance(data, dict):
         raise PolicyFileError(f"{path}: expected a mapping, got {type(data).__name__}")
     return data

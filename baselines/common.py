@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from heliman_env.controllers import Controller
-from heliman_env.model.params import ParameterError, finite_number, short_repr
+from heliman_env.model.params import ParameterError, finite_number, integer, short_repr
 from heliman_env.model.params.schema import key_text, read_toml_file
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
@@ -208,16 +208,33 @@ def build_dataclass(cls: type, values: dict[str, Any], where: str) -> Any:
         v, default = getattr(out, f.name), f.default
         if isinstance(default, bool):
             ok = isinstance(v, bool)
-        elif isinstance(default, (int, float)):
+        elif isinstance(default, int):  # a count (control periods, intervals, levels): sizes arrays and loops
+            if integer(v) is None or not 0 <= v <= MAX_COUNT:
+                raise ParameterError(f"{where}: {f.name}={short_repr(v)} must be an integer from 0 to {MAX_COUNT}")
+            ok = True
+        elif isinstance(default, float):
             ok = finite_number(v) is not None
         elif isinstance(default, str):
             ok = isinstance(v, str)
+        elif isinstance(default, tuple):
+            if not isinstance(v, (tuple, list)) or len(v) > MAX_ENTRIES:
+                raise ParameterError(f"{where}: {f.name}={short_repr(v)} must be a list of at most {MAX_ENTRIES} "
+                                     "entries")
+            ok = True
         else:
             ok = True
         if not ok:
             raise ParameterError(f"{where}: {f.name}={short_repr(v)} must be {type(default).__name__}"
                                  + (" (a finite number)" if isinstance(default, (int, float)) else ""))
     return out
+
+
+MAX_COUNT = 1000
+"""Largest count a controller setting holds (control periods of a delay or a pulse, horizon intervals,
+shooting levels): the shipped ones are at most 20; each sizes a per-env array or an optimisation."""
+MAX_ENTRIES = 32
+"""Longest list a controller setting holds (design speeds, shooting holds): each entry is a design or a
+candidate (the shipped lists have 4 and 5)."""
 
 
 class BaselineController(Controller):

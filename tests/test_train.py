@@ -175,6 +175,9 @@ def test_a_pickled_run_folder_is_refused_with_the_conversion_hint(tmp_path: Path
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--n-envs", "0"], "--n-envs"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--resume", "--force"], "exclude"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--torch-threads", "0"], "--torch-threads"),
+    (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--torch-threads", "1000000"],
+     "--torch-threads 1000000: allowed 1 to 256"),
+    (["--task", "traverse", "--total-timesteps", str(10**13), "--out", "x"], "at most 1000000000000"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--plant-threads", "0"], "--plant-threads 0"),
     (["--task", "traverse", "--total-timesteps", "10", "--out", "x", "--plant-threads", "999"], "allowed 1 to"),
 ])  # fmt: skip

@@ -14,6 +14,7 @@ from typing import Any
 from ..model.params import ParameterError
 
 LOCAL = "local"  # the --ray value without an address: a new local instance
+MAX_CPUS = 1024  # --ray-cpus of a local instance: Ray starts worker processes up to it
 EXTRA_HINT = "install the extra: pip install 'heliman-gym[ray]' (or [all])"
 
 
@@ -32,8 +33,9 @@ def connect(address: str = LOCAL, num_cpus: int | None = None) -> tuple[Any, boo
     ray = require_ray()
     if ray.is_initialized():
         return ray, False
-    if num_cpus is not None and (isinstance(num_cpus, bool) or not isinstance(num_cpus, int) or num_cpus < 1):
-        raise ParameterError(f"--ray-cpus {num_cpus!r}: must be a positive integer")
+    if num_cpus is not None and (isinstance(num_cpus, bool) or not isinstance(num_cpus, int)
+                                 or not 1 <= num_cpus <= MAX_CPUS):
+        raise ParameterError(f"--ray-cpus {num_cpus!r}: must be an integer from 1 to {MAX_CPUS}")
     if address == LOCAL:
         ray.init(num_cpus=num_cpus, include_dashboard=False)
     else:

@@ -103,6 +103,11 @@ def check_video(video_format: str, packages: bool = True) -> None:
                              "project's [render] extra)")
 
 
+MAX_VIDEO_DURATION = 600.0
+"""Longest run `--video` records, s: 1200 frames of 640x480, about 1.1 GB held until written (the default
+scenario's 250 s take 0.45 GB)."""
+
+
 class VideoHook(Hook):
     """Frames of the top-down view every `interval` s of simulated time, written as an animated GIF
     (`video_format="gif"`, the default) or an H.264 MP4 (`"mp4"`, imageio's ffmpeg writer, the
@@ -273,6 +278,11 @@ def run_simulate_cli(args: argparse.Namespace) -> int:
     controller = args.controller or own
     if controller is not None:
         check_controller_run(scenario, f"--controller {controller}" if args.controller else "a controller")
+    duration = args.duration if args.duration is not None else scenario.duration
+    if args.video and duration > MAX_VIDEO_DURATION:
+        raise ParameterError(f"--video: a {duration:g} s run: at most {MAX_VIDEO_DURATION:g} s with --video (its "
+                             "frames are held in memory until the animation is written, 2 per simulated second, "
+                             "0.9 MB each); give --duration or run without --video")
     video_format = getattr(args, "video_format", "gif")
     check_video(video_format, packages=args.video)  # before the output folder is claimed
     t0 = time.perf_counter()

@@ -213,6 +213,7 @@ def test_train_py_sweep_options_are_checked(tmp_path: Path, capsys, monkeypatch)
         ([*BASE, "--seeds", "0,0", "--out", out], "give each seed once"),
         ([*BASE, "--seeds", "0", "--grid", "ppo.nope=1,2", "--out", out], "unknown key ppo.nope"),
         ([*BASE, "--seeds", "0", "--cpus-per-trial", "0", "--out", out], "--cpus-per-trial 0"),
+        ([*BASE, "--seeds", "0", "--cpus-per-trial", "1000000", "--out", out], "an integer from 1 to 256"),
     ):
         assert train.main(argv) == 2, argv
         err = capsys.readouterr().err

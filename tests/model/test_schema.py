@@ -54,3 +54,11 @@ def _write(folder: Path, raw: bytes) -> Path:
     path = folder / "ok.json"
     path.write_bytes(raw)
     return path
+
+
+def test_a_list_of_numbers_is_bounded() -> None:
+    from heliman_env.model.params.schema import MAX_LIST, check_value
+
+    assert check_value("d.toml", "roll_period_s", [8.0, 9.0], "list") == (8.0, 9.0)
+    with pytest.raises(ParameterError, match=rf"d\.toml: roll_period_s = .* at most {MAX_LIST} numbers"):
+        check_value("d.toml", "roll_period_s", [8.0] * (MAX_LIST + 1), "list")

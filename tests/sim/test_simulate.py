@@ -372,3 +372,13 @@ def test_play_session_replays_bit_for_bit(tmp_path: Path, monkeypatch: pytest.Mo
         assert np.array_equal(h_play[col], h_replay[col]), col
     assert (played / "history.csv").read_bytes() == (replay / "history.csv").read_bytes()
     assert h_play["castor_mode"][-1] == 1 and np.ptp(h_play["psi"]) > 1e-3  # the inputs did something
+
+
+def test_a_video_longer_than_its_bound_is_refused_before_the_run(tmp_path: Path, capsys) -> None:
+    """Frames are held until the animation is written: a 24 h scenario with --video would take 150 GB."""
+    from heliman_env.cli import main
+
+    assert main(["simulate", "steady-tow", "--video", "--duration", "86400", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "--video: a 86400 s run: at most 600 s with --video" in err and err.count("\n") == 1, err
+    assert not (tmp_path / "o").exists()

@@ -30,6 +30,9 @@ REQUIRED = object()
 
 MAX_FILE_BYTES = 16 * 2**20
 """Largest parameter file read (16 MiB): far beyond any real one, small enough to never exhaust memory."""
+MAX_LIST = 64
+"""Longest list of numbers in a parameter file (lock angles, deck-motion sinusoids: each entry is a term the
+model evaluates at every step; the shipped files have at most 3)."""
 
 
 def short_repr(value: Any, limit: int = 80) -> str:
@@ -113,8 +116,8 @@ def check_value(source: str, path: str, value: Any, kind: str) -> Any:
             raise fail("every component must be positive")
         return out
     if kind == "list":
-        if not isinstance(value, list):
-            raise fail("expected a list of numbers")
+        if not isinstance(value, list) or len(value) > MAX_LIST:
+            raise fail(f"expected a list of at most {MAX_LIST} numbers")
         return tuple(number(v) for v in value)
     raise AssertionError(kind)
 
