@@ -25,7 +25,7 @@ from heliman_env.model.params import parse_aircraft, parse_deck, tomllib
 from heliman_env.model.params.schema import read_toml_file
 from heliman_env.sim.scenario import build_plant, parse_scenario
 from heliman_env.sim.simulate import run_scenario, source_for
-from tests.fuzz.strategies import VALUES, fuzz_settings, number_like
+from tests.fuzz.strategies import fuzz_settings, get, mutated
 
 DATA = Path(str(resources.files("heliman_env") / "data"))
 SOURCE = "fuzz.toml"
@@ -38,53 +38,6 @@ DERIVED = ("static load", "Smiley-Horne", "collinear", "support triangle", "tire
 
 def packaged(kind: str, name: str) -> dict[str, Any]:
     return tomllib.loads((DATA / kind / f"{name}.toml").read_text())
-
-
-def leaf_paths(data: Any, prefix: tuple = ()) -> list[tuple]:
-    """Every path to a leaf (and to every table and list) of a parsed TOML document."""
-    out = [prefix] if prefix else []
-    if isinstance(data, dict):
-        for k, v in data.items():
-            out += leaf_paths(v, (*prefix, k))
-    elif isinstance(data, list) and data and isinstance(data[0], dict):
-        for i, v in enumerate(data):
-            out += leaf_paths(v, (*prefix, i))
-    return out
-
-
-def get(data: Any, path: tuple) -> Any:
-    for p in path:
-        data = data[p]
-    return data
-
-
-@st.composite
-def mutated(draw: st.DrawFn, base: dict[str, Any]) -> tuple[dict[str, Any], list[tuple]]:
-    """The document with 1-3 mutations: a value replaced (by one near it or by anything), a key removed,
-    an unknown key added. Returns it and the mutated paths."""
-    data = copy.deepcopy(base)
-    touched = []
-    for _ in range(draw(st.integers(1, 3))):
-        paths = leaf_paths(data)
-        if not paths:
-            break
-        path = draw(st.sampled_from(paths))
-        parent = get(data, path[:-1])
-        key = path[-1]
-        op = draw(st.sampled_from(["replace", "replace", "replace", "element", "remove", "add"]))
-        old = parent[key]
-        if op == "element" and isinstance(old, list) and old and not isinstance(old[0], dict):
-            i = draw(st.integers(0, len(old) - 1))
-            old[i] = draw(number_like(float(old[i])) if isinstance(old[i], (int, float)) else VALUES)
-        elif op == "remove" and isinstance(parent, dict):
-            del parent[key]
-        elif op == "add" and isinstance(old, dict):
-            old[draw(st.sampled_from(["colour", "speed", "x", "name2"]))] = draw(VALUES)
-        else:
-            is_number = isinstance(old, (int, float)) and not isinstance(old, bool)
-            parent[key] = draw(number_like(float(old)) if is_number else VALUES)
-        touched.append(path)
-    return data, touched
 
 
 def numeric_paths(data: Any, prefix: tuple = ()) -> list[tuple]:
