@@ -89,6 +89,7 @@ def test_an_rl_zoo3_run_loads_as_data_converts_and_benches(zoo_run: Path, tmp_pa
     from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     from agents.convert import main as convert
+    from agents.policy import pad_rows
     from agents.zoo import read_zoo_yaml
     from heliman_env.bench.runner import run_bench
     from heliman_env.controllers import make_controller
@@ -108,7 +109,8 @@ def test_an_rl_zoo3_run_loads_as_data_converts_and_benches(zoo_run: Path, tmp_pa
     assert policy.trained_env_id == "HeliMan/Traverse-v1"
     sb3_model = PPO.load(zoo_run / "HeliMan-Traverse-v1.zip", device="cpu")  # the test's own file: trusted
     obs = np.random.default_rng(1).normal(size=(4, *policy.manifest["observation_shape"])).astype(np.float32)
-    np.testing.assert_array_equal(policy.act(obs), np.clip(sb3_model.predict(obs, deterministic=True)[0], -1, 1))
+    block = pad_rows(obs)  # the policy evaluates its network in blocks of BLOCK rows: the SB3 model on the same
+    np.testing.assert_array_equal(policy.act(obs), np.clip(sb3_model.predict(block, deterministic=True)[0][:4], -1, 1))
     with pytest.raises(ValueError, match=r"holds a 'ppo' policy, not 'sac'"):
         make_controller(f"sb3:sac:{plain}")
 

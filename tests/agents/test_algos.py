@@ -15,6 +15,7 @@ import pytest
 from agents.algos import build_model, policy_kwargs_data
 from agents.checkpoint import Normalization, env_record, read_manifest, save_model
 from agents.config import ConfigError, load_config, resolve_config
+from agents.policy import BLOCK, pad_rows
 from heliman_env.controllers import make_controller
 from heliman_env.sb3 import make_sb3_vec_env
 from tests import ROOT
@@ -55,14 +56,17 @@ def test_every_algorithm_loads_as_data_and_acts_as_the_sb3_model(algo: str, tmp_
     assert policy.algorithm == algo and policy.env_settings["control_period"] == 0.5
     raw = np.random.default_rng(0).normal(size=(5, env.observation_space.shape[0])).astype(np.float32)
     state = None
-    starts = np.ones(5, dtype=bool)
+    starts = np.ones(BLOCK, dtype=bool)  # the padded rows start an episode at every step
     for _ in range(3):  # a recurrent policy carries its state from step to step
+        # the policy evaluates its network in blocks of BLOCK rows (its actions do not depend on the batch
+        # size): the SB3 model on the same padded block
+        block = pad_rows(env.normalize_obs(raw))
         if algo == "recurrent_ppo":
-            expected, state = model.predict(env.normalize_obs(raw), state=state, episode_start=starts,
-                                            deterministic=True)
-            starts = np.zeros(5, dtype=bool)
+            expected, state = model.predict(block, state=state, episode_start=starts, deterministic=True)
+            starts[:5] = False
         else:
-            expected, _ = model.predict(env.normalize_obs(raw), deterministic=True)
+            expected, _ = model.predict(block, deterministic=True)
+        expected = expected[:5]
         got = policy.act(raw)
         np.testing.assert_array_equal(got, np.clip(expected, -1, 1).astype(np.float32))
         raw = raw + 0.1
