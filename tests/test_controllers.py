@@ -3,9 +3,15 @@ command line only, arguments and options, and the errors that name what is allow
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+import heliman_env  # noqa: F401  (registers the envs)
+from heliman_env.bench import run_bench
+from heliman_env.cli import main
+from heliman_env.cli import main as heliman
 from heliman_env.controllers import (
     ENTRY_POINT_GROUP,
     Controller,
@@ -14,6 +20,7 @@ from heliman_env.controllers import (
     controller_names,
     make_controller,
 )
+from tests.test_cli import one_line
 
 
 def test_builtins_and_entry_points_are_registered():
@@ -81,7 +88,6 @@ def test_random_controller_holds_and_reseeds():
 def test_a_controller_file_relative_to_the_working_directory_imports_its_neighbours(tmp_path, monkeypatch, capsys):
     """`--controller sub/mine.py:Hold` from another folder: the path is the working directory's, the file
     may import the modules beside it, a missing file is a one-line error naming where it was looked for."""
-    from heliman_env.cli import main
 
     sub = tmp_path / "sub"
     sub.mkdir()
@@ -107,3 +113,23 @@ def test_a_controller_file_relative_to_the_working_directory_imports_its_neighbo
     assert "'sub/mine.py' does not exist" in err and str(elsewhere / "sub" / "mine.py") in err
     with pytest.raises(ValueError, match=r"'Nope' in .* is not a subclass.*\['Hold'\]"):
         make_controller("../sub/mine.py:Nope", allow_files=True)
+
+
+def test_a_module_callable_as_controller_is_refused(tmp_path: Path, capsys) -> None:
+    """`--controller os:system -o 'command="..."'`: a name, not a module path; os.system is never called."""
+    marker = tmp_path / "ran"
+    assert heliman(["bench", "--task", "stow", "--controller", "os:system", "-o", f'command="touch {marker}"',
+                    "--episodes", "1", "--out", str(tmp_path / "b")]) == 2
+    assert "unknown controller 'os'" in one_line(capsys, "bench")
+    assert not marker.exists() and not (tmp_path / "b").exists()
+
+
+def test_a_plain_function_is_a_controller():
+    calls = []
+
+    def policy(obs, info):
+        calls.append(obs.shape)
+        return np.zeros((obs.shape[0], 4))
+
+    r = run_bench(policy, "traverse", "calm", episodes=2, env_kwargs={"max_episode_steps": 3}, record_traces=False)
+    assert r.controller == "policy" and calls == [(2, 33)] * 3

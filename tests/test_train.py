@@ -14,7 +14,9 @@ from tests import ROOT
 
 sys.path.insert(0, str(ROOT))
 
+
 import train
+from tests.payloads import pickled_payload, pickled_run_folder, sb3_zip_payload
 
 SMOKE_CONFIG = """
 [ppo]
@@ -211,7 +213,7 @@ def test_bad_config_and_resume_without_checkpoint(tmp_path: Path, capsys) -> Non
 
 def test_out_a_file_the_current_folder_or_a_garbage_run_config_are_errors(
         tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Issue 12: `--out FILE`, `--out .` (with --force it would have removed the current folder) and a
+    """`--out FILE`, `--out .` (with --force it would have removed the current folder) and a
     config.json that is not JSON end in one line and exit 2, before anything is built."""
     base = ["--task", "traverse", "--total-timesteps", "10"]
     blocker = tmp_path / "file"
@@ -352,3 +354,23 @@ def test_a_seed_range_is_checked_before_it_is_expanded(tmp_path: Path, capsys, s
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1, err
     assert time.perf_counter() - t0 < 10 and not (tmp_path / "s").exists()
+
+
+def test_resume_never_unpickles_a_checkpoint(tmp_path: Path, capsys) -> None:
+    """`train.py --resume` on a run whose checkpoints are pickles (SB3's CheckpointCallback files, or a
+    checkpoint folder holding model.zip and vecnormalize.pkl): each is skipped, unopened, with the reason, and
+    the command stops with exit 2 before building anything."""
+    pytest.importorskip("torch")
+    import train
+
+    marker = tmp_path / "ran"
+    out = tmp_path / "run"
+    checkpoints = out / "checkpoints"
+    pickled_run_folder(checkpoints / "step_000000002048", marker)
+    (checkpoints / "rl_model_4096_steps.zip").write_bytes(sb3_zip_payload(marker))
+    (checkpoints / "rl_model_vecnormalize_4096_steps.pkl").write_bytes(pickled_payload(marker))
+    assert train.main(["--task", "traverse", "--total-timesteps", "8192", "--out", str(out), "--resume"]) == 2
+    captured = capsys.readouterr()
+    assert "skipping checkpoint step_000000002048" in captured.out and "--trust-pickle" in captured.out
+    assert "no valid checkpoint" in captured.err
+    assert not marker.exists()

@@ -1,10 +1,13 @@
 """agents.checkpoint and agents.convert: a policy saved as data reloads to the same actions as the SB3
-model it came from; every file is hash-checked; pickles are refused except by the explicit trusted
-conversion, whose result acts like the SB3 original."""
+model it came from; every file is hash-checked; pickles are refused unopened (live payloads that would
+run if opened) except by the explicit trusted conversion, whose result acts like the SB3 original; every
+manifest entry the hashes do not cover is checked and bounded, so a shared folder is safe to open."""
 
 from __future__ import annotations
 
 import json
+import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +16,7 @@ from agents.checkpoint import MANIFEST_FILE, POLICY_FILE, Normalization, PolicyF
 from agents.convert import convert
 from agents.convert import main as convert_main
 from agents.policy import load_policy
+from tests.payloads import pickled_payload, sb3_zip_payload
 
 
 @pytest.fixture(scope="module")
@@ -86,7 +90,7 @@ def test_pickles_are_refused_and_the_trusted_conversion_acts_the_same(sb3_model,
 
 
 def test_a_garbage_config_or_normalization_names_the_file(sb3_model, tmp_path):
-    """Issue 12: a garbage config.json or normalisation file of a policy is an error naming it, no traceback
+    """A garbage config.json or normalisation file of a policy is an error naming it, no traceback
     from json or numpy; the normalisation is read without pickles."""
     model, venv, _ = sb3_model
     out = tmp_path / "data"
@@ -175,7 +179,6 @@ def test_a_listed_file_must_be_the_folders_own(shared, tmp_path):
 def test_a_normalization_file_is_read_only_within_its_bound(tmp_path):
     """An .npz that inflates far beyond any normalisation is refused unread; a field of the wrong shape or
     kind names itself."""
-    import zipfile
 
     bomb = tmp_path / "bomb.npz"
     with zipfile.ZipFile(bomb, "w", zipfile.ZIP_DEFLATED) as zf:
@@ -192,3 +195,31 @@ def test_a_normalization_file_is_read_only_within_its_bound(tmp_path):
     np.savez(bad, **{**fields, "gamma": np.array("abc")})
     with pytest.raises(PolicyFileError, match="gamma is <U3"):
         Normalization.load(bad)
+
+
+def test_the_sb3_zip_payload_is_live(tmp_path: Path) -> None:
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3.common.save_util import load_from_zip_file
+
+    marker = tmp_path / "ran"
+    zip_path = tmp_path / "model.zip"
+    zip_path.write_bytes(sb3_zip_payload(marker))
+    load_from_zip_file(zip_path)  # SB3's own loader: unpickles the data entry
+    assert marker.exists()
+
+
+@pytest.mark.parametrize("pickled", ["vecnormalize.pkl", "model.zip"])
+def test_a_pickled_policy_folder_is_refused_unopened(tmp_path: Path, pickled: str) -> None:
+    """vecnormalize.pkl (read with pickle.load before) and model.zip's cloudpickled data entry, each carrying a
+    live payload: the folder is refused with the conversion hint and the payload never runs."""
+    pytest.importorskip("torch")
+    from agents.checkpoint import PolicyFileError
+    from agents.policy import load_policy
+
+    marker = tmp_path / "ran"
+    folder = tmp_path / "shared"
+    folder.mkdir()
+    (folder / pickled).write_bytes(pickled_payload(marker) if pickled.endswith(".pkl") else sb3_zip_payload(marker))
+    with pytest.raises(PolicyFileError, match=rf"holds {pickled}, pickles .* --trust-pickle {folder}"):
+        load_policy(folder)
+    assert not marker.exists()

@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+import heliman_env  # noqa: F401 (registers the envs)
+from heliman_env.bench import load_suite
 from heliman_env.bench.campaign import BenchJob, load_campaign
 from heliman_env.cli import main
 
@@ -158,7 +160,6 @@ def test_a_ray_run_gone_non_finite_keeps_what_a_local_run_keeps(tmp_path: Path, 
     """Episode 2 goes NaN (batches of 2): on Ray as locally, episodes.csv holds episodes 0 and 1, summary.json
     says why it stopped, exit 2, and the error is the project's one line (no worker traceback, no colour
     codes)."""
-    from heliman_env.bench import load_suite
 
     seed = load_suite("straighten", "calm").seeds(3)[2]
     code = tmp_path / "nan_controller.py"
@@ -222,3 +223,17 @@ def test_resume_over_a_garbage_campaign_record_is_one_line(tmp_path: Path, capsy
     err = capsys.readouterr().err
     assert err.startswith("heliman bench: error: ") and err.count("\n") == 1 and "campaign.json" in err, err
     assert sorted(p.name for p in out.iterdir()) == ["campaign.json"]
+
+
+@pytest.mark.parametrize(("raw", "expected"), [
+    (b"controllers = [\"pid\"]\xff\n", "not UTF-8 text"),
+    (b"x = " + b"[" * 50_000 + b"]" * 50_000 + b"\n", "nested too deeply"),
+    (b"controllers = \"pid\"\n", "controllers = 'pid': expected a list of names"),
+])  # fmt: skip
+def test_a_bad_campaign_file_is_one_line_naming_it(tmp_path: Path, capsys, raw: bytes, expected: str) -> None:
+    path = tmp_path / "c.toml"
+    path.write_bytes(raw)
+    assert main(["bench", "--campaign", str(path), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("heliman bench: error: ") and err.count("\n") == 1 and str(path) in err and expected in err
+    assert not (tmp_path / "out").exists()

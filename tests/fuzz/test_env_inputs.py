@@ -146,7 +146,7 @@ def test_actions(actions: list[Any]) -> None:
             event("refused")
 
 
-# ---- the outside campaign's cases (issue 28), each once: refused where the fuzz search may not reach ----
+# ---- cases an outside campaign found, each once: refused where the fuzz search may not reach ----
 
 
 @pytest.mark.parametrize("action", [

@@ -1,5 +1,7 @@
 """The engineering simulator (`heliman simulate`, `heliman play`): control tables in their three forms,
-record and replay, error messages for bad tables and scenarios, and the run folder's outputs.
+record and replay, error messages for bad tables and scenarios, the command line's own checks (a bad
+--duration, --controls over a controller scenario, --video's bound) and the run folder's outputs (meta.json
+records the effective duration and the command line).
 
 Expected values are worked out by hand from the documented parameters (RSD acceleration 0.25 m/s^2,
 speeds 0.25 / 0.10 m/s, joystick deadband 0.1, Fig 14), never taken from a run of the code under test.
@@ -18,9 +20,9 @@ import numpy as np
 import pytest
 
 from heliman_env.cli import main
-from heliman_env.model.params import ParameterError
+from heliman_env.model import ParameterError
 from heliman_env.sim.controls import ControlTable, ControlTableError
-from heliman_env.sim.scenario import build_plant, load_scenario
+from heliman_env.sim.scenario import MAX_DURATION, build_plant, load_scenario
 from heliman_env.sim.simulate import run_scenario, source_for
 
 A_RSD = 0.25  # m/s^2, RSD claw acceleration limit (deck file)
@@ -382,3 +384,43 @@ def test_a_video_longer_than_its_bound_is_refused_before_the_run(tmp_path: Path,
     err = capsys.readouterr().err
     assert "--video: a 86400 s run: at most 600 s with --video" in err and err.count("\n") == 1, err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("duration", ["inf", "nan", "1e7", "-1", "0.01"])
+def test_a_bad_duration_on_the_command_line_stops_before_anything_runs(tmp_path: Path, capsys,
+                                                                       monkeypatch: pytest.MonkeyPatch,
+                                                                       duration: str) -> None:
+    import heliman_env.sim.simulate as sim
+
+    def never(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the run started")
+
+    monkeypatch.setattr(sim, "run_scenario", never)
+    assert main(["simulate", "steady-tow", "--duration", duration, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert f"--duration = {float(duration)!r} is invalid" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+    assert MAX_DURATION == 24 * 3600.0
+
+
+def test_meta_records_the_effective_duration_and_the_command_line(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    assert main(["simulate", "steady-tow", "--duration", "2.5", "--out", str(out), "--no-plot"]) == 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["duration"] == 2.5 and meta["duration_from"] == "--duration"
+    assert meta["scenario"]["duration"] == load_scenario("steady-tow").duration  # the file's own, kept apart
+    assert meta["complete"] is True and meta["rows"] == 26 and meta["simulated_time_s"] == pytest.approx(2.5)
+    cli = meta["command_line"]
+    assert cli["duration"] == 2.5 and cli["no_plot"] is True and cli["out"] == str(out) and cli["controls"] is None
+
+
+def test_controls_on_the_command_line_replace_a_controller_scenario(tmp_path: Path) -> None:
+    """Found by the campaign: `--controls` on the default (controller) scenario was silently ignored."""
+    table = tmp_path / "t.csv"
+    table.write_text("t,rsd_vx,rsd_vy\n0,0.1,0\n2,0.1,0\n")
+    out = tmp_path / "run"
+    assert main(["simulate", "default", "--controls", str(table), "--duration", "2", "--out", str(out),
+                 "--no-plot"]) == 0
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["control_source"] == f"table:{table}" and "outcome" not in meta
+    assert main(["simulate", "default", "--controls", str(tmp_path / "none.csv"), "--out", str(tmp_path / "x")]) == 2

@@ -1,22 +1,20 @@
-"""Benchmark harness: metrics on constructed episodes with known answers, suites and their seeds, the
-runner on the native vector env, controller resolution and the `heliman bench` command."""
+"""heliman_env/bench/metrics.py: the episode metrics on constructed episodes with hand-computed answers, the
+summary statistics and the worst episode, and the constraint-violation report of a run."""
 
 from __future__ import annotations
 
-import json
 import math
 
-import gymnasium as gym
 import numpy as np
 import pytest
 
 import heliman_env  # noqa: F401  (registers the envs)
-from heliman_env.bench import EpisodeAccumulator, load_suite, run_bench, summarise, worst_episode
-from heliman_env.bench.cli import parse_options
-from heliman_env.bench.report import read_episodes_csv, summary_markdown
-from heliman_env.cli import main
+from heliman_env.bench import EpisodeAccumulator, run_bench, summarise, worst_episode
+from heliman_env.bench.report import summary_markdown
 
 F_MAX = 25e3
+
+
 DT = 0.1
 
 
@@ -128,106 +126,6 @@ def test_summary_statistics_and_worst_episode():
     assert worst_episode(eps)["episode"] == 5  # a failure outranks a timeout with more cost
     md = summary_markdown({**s, "suite_version": "v1"})
     assert "| success rate | 67% |" in md
-
-
-def test_suite_file_and_seed_scheme():
-    s = load_suite("traverse", "calm")
-    assert s.version == "v2" and s.episodes == 100 and s.env_id == "HeliMan/Traverse-v1"
-    assert s.seeds(3) == [s.base_seed, s.base_seed + 1, s.base_seed + 2]
-    sea = load_suite("straighten", "sea_state")
-    assert sea.env_kwargs() == {"disturbance": "sea_state"}
-    # the v1 seeds: the task's suite seed plus the condition's offset
-    bases = {(t, c): load_suite(t, c).base_seed for t in ("straighten", "traverse", "stow")
-             for c in ("calm", "windy", "sea_state")}
-    assert bases[("straighten", "calm")] == 1_110_000 and bases[("traverse", "windy")] == 1_220_000
-    assert bases[("stow", "sea_state")] == 1_330_000 and len(set(bases.values())) == 9
-    with pytest.raises(ValueError, match="does not register"):
-        load_suite("traverse", "calm", version="v1")  # the v0 tasks are gone
-    with pytest.raises(ValueError, match="allowed"):
-        load_suite("traverse", "hurricane")
-    with pytest.raises(ValueError, match="only 100"):
-        s.seeds(101)
-    with pytest.raises(ValueError, match="not found"):
-        load_suite("traverse", "calm", version="v99")
-
-
-def test_bench_scenario_k_is_the_single_env_seeded_base_plus_k():
-    r = run_bench("zero", "straighten", "windy", episodes=3, record_traces=False, env_kwargs={"max_episode_steps": 2})
-    spec = load_suite("straighten", "windy")
-    env = gym.make("HeliMan/Straighten-v1", disturbance="windy")
-    for k, e in enumerate(r.episodes):
-        _, info = env.reset(seed=spec.base_seed + k)
-        assert e["seed"] == spec.base_seed + k
-        assert e["start_x_m"] == pytest.approx(info["x"])
-        assert e["start_heading_deg"] == pytest.approx(math.degrees(info["heading"]))
-    env.close()
-
-
-def test_zero_controller_runs_every_episode_to_its_end_in_batches():
-    r = run_bench("zero", "traverse", "calm", episodes=5, batch_size=2, env_kwargs={"max_episode_steps": 30})
-    assert [e["episode"] for e in r.episodes] == [0, 1, 2, 3, 4]
-    assert all(e["failure"] == "timeout" and e["steps"] == 30 for e in r.episodes)
-    assert r.summary["success_rate"] == 0.0 and r.summary["episodes"] == 5
-    assert r.summary["mean_time_s"] is None
-    assert set(r.traces) == {0, 1, 2, 3, 4} and len(r.traces[4]["t"]) == 31
-    # deterministic: the same run gives the same episodes
-    again = run_bench("zero", "traverse", "calm", episodes=5, batch_size=5, env_kwargs={"max_episode_steps": 30})
-    assert [e["start_y_m"] for e in again.episodes] == [e["start_y_m"] for e in r.episodes]
-
-
-def test_option_strings_are_toml_values():
-    assert parse_options(["seed=3", "name=abc", "w=[1, 2]", "flag=true"]) == {"seed": 3, "name": "abc", "w": [1, 2],
-                                                                                "flag": True}
-    with pytest.raises(ValueError, match="key=value"):
-        parse_options(["seed"])
-
-
-def test_a_plain_function_is_a_controller():
-    calls = []
-
-    def policy(obs, info):
-        calls.append(obs.shape)
-        return np.zeros((obs.shape[0], 4))
-
-    r = run_bench(policy, "traverse", "calm", episodes=2, env_kwargs={"max_episode_steps": 3}, record_traces=False)
-    assert r.controller == "policy" and calls == [(2, 33)] * 3
-
-
-def test_cli_bench_writes_every_output(tmp_path, capsys):
-    out = tmp_path / "run"
-    rc = main(["bench", "--task", "traverse", "--controller", "random", "--option", "seed=5", "--episodes", "2",
-               "--out", str(out), "--no-progress"])
-    assert rc == 0
-    for name in ("episodes.csv", "summary.json", "summary.md", "distributions.png", "worst_episode.png"):
-        assert (out / name).is_file(), name
-    summary = json.loads((out / "summary.json").read_text())
-    for key in ("task", "suite", "controller", "episodes", "success_rate", "mean_time_s", "p95_time_s",
-                "peak_probe_force_kN", "peak_side_force_ratio", "cost"):
-        assert key in summary
-    assert summary["controller"] == "random" and summary["episodes"] == 2 and summary["task"] == "traverse"
-    assert summary["controller_settings"] == {"seed": 5, "hold": 10}
-    eps = read_episodes_csv(out / "episodes.csv")
-    assert len(eps) == 2 and eps[0]["seed"] == load_suite("traverse", "calm").base_seed
-    assert "success rate" in capsys.readouterr().out
-    # an existing folder is kept without --force
-    assert main(["bench", "--task", "traverse", "--controller", "zero", "--episodes", "1", "--out", str(out),
-                 "--no-progress", "--no-plot"]) == 2
-    assert "--force" in capsys.readouterr().err
-
-
-@pytest.mark.parametrize(("argv", "message"), [
-    (["--controller", "nosuch"], "unknown controller 'nosuch'"),
-    (["--controller", "random", "--option", "bogus=1"], "unknown option 'bogus'"),
-    (["--controller", "zero", "--suite", "stormy"], "suite 'stormy'"),
-    (["--controller", "zero", "--episodes", "0"], "--episodes 0"),
-    (["--controller", "zero", "--config", "/no/such/file.toml"], "no such file"),
-    (["--controller", "zero", "--resume"], "--resume: finishes a campaign"),
-])  # fmt: skip
-def test_cli_bench_bad_arguments_give_clear_errors(tmp_path, capsys, argv, message):
-    rc = main(["bench", "--task", "traverse", "--out", str(tmp_path / "x"), "--no-progress", *argv])
-    assert rc == 2
-    assert message in capsys.readouterr().err
-    assert not (tmp_path / "x").exists()
 
 
 def test_constraint_violation_report_counts_the_episode_costs():
