@@ -42,7 +42,94 @@ RANGE_LIMITS: dict[str, tuple[float, float, bool]] = {
 _RANGE_KEYS = ("wind_speed", "wind_direction_deg", "gust_period_factor", "gust_amplitude_factor",
                "roll_amplitude_deg", "roll_period_s", "pitch_amplitude_deg", "pitch_period_s")
 _KEYS = ("description", "like", "mixture", "gust_periods_s", "gust_amplitude", "randomisation", "observation_noise",
-         "actuation_delay_s", *_RANGE_KEYS)
+         "actuation_delay_s", "ship_motion", *_RANGE_KEYS)
+SHIP_SOURCES = ("spectrum", "sinusoids")
+_SHIP_RANGES = {  # ship_motion keys: (low, high, low excluded) of each range
+    "significant_wave_height_m": (0.0, 20.0, False), "peak_period_s": (0.0, 30.0, True),
+    "wave_heading_deg": (-360.0, 360.0, False), "ship_speed_mps": (0.0, 20.0, False),
+    "roll_amplitude_deg": (0.0, 45.0, False), "roll_period_s": (0.0, 1e4, True),
+    "pitch_amplitude_deg": (0.0, 45.0, False), "pitch_period_s": (0.0, 1e4, True),
+    "heave_amplitude_m": (0.0, 20.0, False), "heave_period_s": (0.0, 1e4, True),
+}
+_SHIP_KEYS = ("source", "sea_state", "components", "peak_enhancement", *_SHIP_RANGES)
+
+
+@dataclass(frozen=True)
+class ShipMotionSpec:
+    """The statistics of a condition's ship motion (model/ship_motion.py), drawn per episode: from a sea
+    (source "spectrum": a NATO sea state, or wave height and peak period ranges; the wave heading relative to
+    the ship and the ship's speed) or from one sinusoid per degree of freedom (source "sinusoids")."""
+
+    source: str
+    ranges: dict[str, Range]
+    components: int = 24
+    peak_enhancement: float = 3.3
+
+    def draw(self, rng: np.random.Generator, ship: Any, gravity: float) -> Any:
+        """One episode's motion, from `rng` in a fixed order (the ranges as listed in _SHIP_RANGES, then the
+        wave components' frequencies and phases)."""
+        from ..model import ship_motion as S
+
+        v = {k: rng.uniform(*self.ranges[k]) for k in _SHIP_RANGES if k in self.ranges}
+        if self.source == "spectrum":
+            return S.from_spectrum(ship, rng, significant_height=v["significant_wave_height_m"],
+                                   peak_period=v["peak_period_s"], heading=math.radians(v.get("wave_heading_deg", 0)),
+                                   speed=v.get("ship_speed_mps", 0.0), components=self.components,
+                                   peak_enhancement=self.peak_enhancement, gravity=gravity)
+        parts = {}
+        for dof, unit in (("roll", "deg"), ("pitch", "deg"), ("heave", "m")):
+            if f"{dof}_amplitude_{unit}" in v:
+                amplitude = v[f"{dof}_amplitude_{unit}"]
+                parts[dof] = ((math.radians(amplitude) if unit == "deg" else amplitude, v[f"{dof}_period_s"],
+                               rng.uniform(-math.pi, math.pi)),)
+        return S.from_sinusoids(**parts)
+
+
+def parse_ship_motion(where: str, data: Any) -> ShipMotionSpec:
+    from ..model.ship_motion import MAX_COMPONENTS, SEA_STATES
+
+    if not isinstance(data, dict):
+        raise ParameterError(f"{where}: ship_motion = {short_repr(data)}: expected a table")
+    unknown = sorted(set(data) - set(_SHIP_KEYS), key=str)
+    if unknown:
+        raise ParameterError(f"{where}: unknown key ship_motion.{short_repr(unknown[0])}; allowed: "
+                             f"{', '.join(_SHIP_KEYS)}")
+    source = data.get("source")
+    if source not in SHIP_SOURCES:
+        raise ParameterError(f"{where}: ship_motion.source = {short_repr(source)}: allowed {list(SHIP_SOURCES)}")
+    ranges: dict[str, Range] = {}
+    for key, (low, high, open_low) in _SHIP_RANGES.items():
+        if key in data:
+            r = check_range(f"{where}: ship_motion.{key}", data[key])
+            if r is not None and (r[0] < low or r[1] > high or (open_low and r[0] <= low)):
+                raise ParameterError(f"{where}: ship_motion.{key} = {list(r)}: must lie in "
+                                     f"{'(' if open_low else '['}{low:g}, {high:g}]")
+            ranges[key] = r
+    if "sea_state" in data:
+        state = data["sea_state"]
+        if isinstance(state, bool) or state not in SEA_STATES:
+            raise ParameterError(f"{where}: ship_motion.sea_state = {short_repr(state)}: allowed {list(SEA_STATES)}")
+        hs, tp = SEA_STATES[state]
+        ranges.setdefault("significant_wave_height_m", (hs, hs))
+        ranges.setdefault("peak_period_s", (tp, tp))
+    components = data.get("components", 24)
+    if isinstance(components, bool) or not isinstance(components, int) or not 1 <= components <= MAX_COMPONENTS:
+        raise ParameterError(f"{where}: ship_motion.components = {short_repr(components)}: an integer 1 to "
+                             f"{MAX_COMPONENTS}")
+    gamma = data.get("peak_enhancement", 3.3)
+    if finite_number(gamma) is None or not 1.0 <= gamma <= 10.0:
+        raise ParameterError(f"{where}: ship_motion.peak_enhancement = {short_repr(gamma)}: a number in [1, 10]")
+    if source == "spectrum":
+        missing = [k for k in ("significant_wave_height_m", "peak_period_s") if k not in ranges]
+        if missing:
+            raise ParameterError(f"{where}: ship_motion (spectrum) needs sea_state or {', '.join(missing)}")
+    else:
+        for dof, unit in (("roll", "deg"), ("pitch", "deg"), ("heave", "m")):
+            if (f"{dof}_amplitude_{unit}" in ranges) != (f"{dof}_period_s" in ranges):
+                raise ParameterError(f"{where}: ship_motion.{dof}_amplitude_{unit} and {dof}_period_s go together")
+        if not any(k.endswith("_period_s") and k != "peak_period_s" for k in ranges):
+            raise ParameterError(f"{where}: ship_motion (sinusoids) needs at least one of roll, pitch, heave")
+    return ShipMotionSpec(source, ranges, components, float(gamma))
 Range = tuple[float, float]
 
 
@@ -108,6 +195,7 @@ class EpisodeDisturbance:
     deck_motion: dict[str, tuple[float, ...]] | None = None
     parameters: dict[str, float] = field(default_factory=dict)
     condition: str = ""
+    ship_motion: Any = None  # a model.ship_motion.ShipMotion, or None
 
 
 @dataclass(frozen=True)
@@ -130,13 +218,16 @@ class Condition:
     randomisation: Randomisation = field(default_factory=Randomisation)
     observation_noise: dict[str, float] = field(default_factory=dict)  # SI std per observed quantity
     actuation_delay: float = 0.0  # s (a whole number of physics steps)
+    ship_motion: ShipMotionSpec | None = None
 
-    def draw(self, rng: np.random.Generator, randomisation: Randomisation | None = None) -> EpisodeDisturbance:
+    def draw(self, rng: np.random.Generator, randomisation: Randomisation | None = None, ship: Any = None,
+             gravity: float = 9.81) -> EpisodeDisturbance:
         """One episode's disturbances from `rng` (the order of the file header); `randomisation` overrides the
-        condition's own ranges key by key."""
+        condition's own ranges key by key; `ship` (model.ship_motion.ShipParticulars) is needed by a ship
+        motion drawn from a sea."""
         if self.mixture:
             component = self.mixture[min(int(rng.random() * len(self.mixture)), len(self.mixture) - 1)]
-            return component.draw(rng, randomisation)
+            return component.draw(rng, randomisation, ship, gravity)
         wind = (0.0, 0.0)
         gusts = None
         if self.wind_speed is not None:
@@ -166,7 +257,8 @@ class Condition:
             }
         r = self.randomisation if randomisation is None else self.randomisation.merged(randomisation)
         drawn = {k: rng.uniform(*getattr(r, k)) for k in RANDOMISATION_KEYS if getattr(r, k) is not None}
-        return EpisodeDisturbance(wind, gusts, motion, drawn, self.name)
+        ship_motion = self.ship_motion.draw(rng, ship, gravity) if self.ship_motion is not None else None
+        return EpisodeDisturbance(wind, gusts, motion, drawn, self.name, ship_motion)
 
     @property
     def windy(self) -> bool:
@@ -224,6 +316,11 @@ def _parse(name: str, data: dict[str, Any], raw: dict[str, Any], source: str, se
         if isinstance(delay, bool) or not isinstance(delay, (int, float)) or not (math.isfinite(delay) and delay >= 0):
             raise ParameterError(f"{where}: actuation_delay_s = {delay!r}: a delay >= 0, s")
         kw["actuation_delay"] = float(delay)
+    if "ship_motion" in data:
+        if "roll_amplitude_deg" in data or "pitch_amplitude_deg" in data:
+            raise ParameterError(f"{where}: ship_motion and the legacy roll/pitch keys (attitude only) exclude each "
+                                 "other")
+        kw["ship_motion"] = parse_ship_motion(where, data["ship_motion"])
     if "mixture" in data:
         names = data["mixture"]
         if (not isinstance(names, list) or not names

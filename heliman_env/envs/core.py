@@ -78,7 +78,7 @@ class TaskCore:
                  actions: str = "full", switch_time: float = 1.0, reward_weights: dict[str, float] | None = None,
                  max_episode_steps: int | None = None, parallel: bool = False,
                  side_load_rolling: str | None = None, observation_noise: dict[str, float] | None = None,
-                 actuation_delay: float | None = None) -> None:
+                 actuation_delay: float | None = None, hangar_shelter: bool | None = None) -> None:
         if not isinstance(actions, str) or actions not in ACTION_SETS:
             raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
@@ -115,6 +115,11 @@ class TaskCore:
         self.deck = deck if isinstance(deck, Deck) else load_deck(deck)
         if side_load_rolling is not None:  # rolling resistance growing with side load (model/tire.py)
             self.deck = self.deck.replace(side_load_rolling=side_load_rolling)
+        if hangar_shelter is not None:
+            if not isinstance(hangar_shelter, (bool, np.bool_)):
+                raise ParameterError(f"hangar_shelter={short_repr(hangar_shelter)}: must be True, False or None (the "
+                                     "deck file's)")
+            self.deck = self.deck.replace(hangar_shelter=bool(hangar_shelter))
         table = load_conditions(conditions) if conditions is not None else None
         self.condition = get_condition(disturbance, table)
         self.disturbance = self.condition.name
@@ -248,13 +253,14 @@ class TaskCore:
         start = self.task.start
         options = self.check_reset_options(options)
         randomised = False
+        pre_roll: list[int] = []  # envs that start in their conditions (Start.fade_in, settle)
         for i in env_ids:
             rng = self.rngs[i]
             x = rng.uniform(*self._start_range(start.x))
             y = rng.uniform(*self._start_range(start.y))
             heading = math.radians(rng.uniform(*self._start_range(start.heading_deg)))
             castor = math.radians(rng.uniform(*self._start_range(start.castor_deg)))
-            drawn = self.condition.draw(rng, self.randomisation)
+            drawn = self.condition.draw(rng, self.randomisation, self.deck.ship_particulars, self.deck.gravity)
             self.episode_condition[i] = drawn.condition
             randomised |= self._apply_parameters(int(i), drawn)
             x = options.get("x", x)
@@ -265,11 +271,18 @@ class TaskCore:
             mode = options.get("castor_mode", mode)
             if mode == 1 and self.n_locks:
                 castor = self.aircraft.lock_angles[0] if start.castor_mode == 1 else castor
-            self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode)
             wind = options.get("wind", drawn.wind)
+            gusts = drawn.gusts if "wind" not in options else None
+            settled = start.pre_roll > 0.0 and (wind[0] != 0.0 or wind[1] != 0.0 or gusts is not None
+                                                or drawn.ship_motion is not None)
+            self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode,
+                             time=-start.pre_roll if settled else 0.0)
             self.plant.set_wind(float(wind[0]), float(wind[1]), env_ids=int(i))
-            if drawn.gusts is not None and "wind" not in options:
-                self.plant.set_gusts(*drawn.gusts, env_ids=int(i))
+            if gusts is not None:
+                self.plant.set_gusts(*gusts, env_ids=int(i))
+            if settled:
+                self.plant.set_fade(-start.pre_roll, -start.settle, env_ids=int(i))
+                pre_roll.append(int(i))
             gx, gy, gpsi = self.task.goal(x, y, heading, self.deck)
             self.goal[i] = (gx, gy, gpsi, max(abs(gx - x), 1.0))
             self.ep[i] = 0.0
@@ -280,6 +293,10 @@ class TaskCore:
             self.lock_count[i] = 0
             self.needs_reset[i] = False
             self.episode_cost[i] = 0.0
+        if pre_roll:  # one compiled call for all of them; the episode clock starts after it
+            ids = np.asarray(pre_roll, dtype=np.int64)
+            self.plant.step_envs(ids, round(start.pre_roll / self.plant.dt))
+            self.plant.set_time(0.0, ids)
         if self.delay is not None:
             self.delay.reset(np.asarray(env_ids, dtype=np.int64))
         self.plant.update_outputs(env_ids)  # the wind in the readout
@@ -341,6 +358,8 @@ class TaskCore:
         deck = self.deck
         if drawn.deck_motion is not None:
             deck = deck.replace(deck_motion=True, **drawn.deck_motion)
+        if drawn.ship_motion is not None:
+            deck = deck.replace(ship_motion=drawn.ship_motion)
         p = drawn.parameters
         if "friction" in p or "rolling_resistance" in p:
             deck = deck.replace(friction=p.get("friction", deck.friction),

@@ -9,7 +9,8 @@ fourth unknown (an exact constraint, so no stiff lock spring enters the integrat
 
 `derivatives` is the single place where every force of the model is evaluated: probe (32)-(36), tail
 probe, drag (37)-(39), tires (16)-(31), (42) with the pre-rolling rolling resistance, castor joint (11)-(14),
-deck-motion gravity. The batched
+the ship's motion (its specific force on both bodies, ship_motion.py) or the legacy deck-motion gravity. The
+batched
 integrator, the outputs the callers read, the energy bookkeeping and the linearisation all go through it.
 """
 
@@ -19,10 +20,11 @@ import math
 
 from . import layout as L
 from ._jit import jit
-from .aero import drag_force
+from .aero import drag_force, hangar_shelter
 from .castor import coulomb_friction_gain, friction_moment, kingpin_straightening_force, viscous_torque
 from .deck_motion import gravity_in_deck_frame, sinusoid_sum
 from .probe import damping_force, float_rate, spring_force, tail_probe_force
+from .ship_motion import ship_kinematics, specific_force
 from .tire import (
     lateral_deflection_rate,
     lateral_force,
@@ -32,7 +34,7 @@ from .tire import (
     rolling_resistance_level,
     side_load_resistance,
 )
-from .wind import true_wind
+from .wind import disturbance_envelope, true_wind
 
 YIELD_TOLERANCE = 1e-9
 """Relative margin under the RSD force limit at which the claw counts as yielding (the end-of-step
@@ -167,12 +169,31 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
     e5 = 0.0
     e6 = 0.0
 
-    # Deck motion: in-plane gravity on both bodies.
-    roll, pitch, gx, gy, _gz = deck_gravity(s[L.S_TIME] + tau, p)
-    e1 += mh * gx
-    e2 += mh * gy
-    e4 += mc * gx
-    e5 += mc * gy
+    # Ship motion (ship_motion.py): the specific force at each body's c.m. (gravity rotated into the deck
+    # frame less the deck point's acceleration), and the Euler moment of the ship's yaw acceleration; or the
+    # legacy deck motion: the in-plane gravity of the deck's attitude alone, on both bodies.
+    t = s[L.S_TIME] + tau
+    heave = 0.0
+    if p[L.P_SHIP_MOTION] > 0.5:
+        kin = ship_kinematics(t, p)
+        roll, pitch, heave = kin[0], kin[1], kin[15]
+        ox, oy, oz = p[L.P_MOTION_CENTRE_X], p[L.P_MOTION_CENTRE_Y], p[L.P_MOTION_CENTRE_Z]
+        gx, gy, gz = specific_force(kin, y[L.Y_X] - ox, y[L.Y_Y] - oy, p[L.P_CM_HEIGHT] - oz, xd, yd)
+        cx = y[L.Y_X] + rbh_x - rbc_x  # the castor's c.m. (the pivot less R_B/C), at deck level
+        cy = y[L.Y_Y] + rbh_y - rbc_y
+        gcx, gcy, _gcz = specific_force(kin, cx - ox, cy - oy, -oz, vcx, vcy)
+        e1 += mh * gx
+        e2 += mh * gy
+        e3 -= p[L.P_INERTIA_H] * kin[8]
+        e4 += mc * gcx
+        e5 += mc * gcy
+        e6 -= p[L.P_INERTIA_C] * kin[8]
+    else:
+        roll, pitch, gx, gy, gz = deck_gravity(t, p)
+        e1 += mh * gx
+        e2 += mh * gy
+        e4 += mc * gx
+        e5 += mc * gy
 
     # Probe (32)-(36) and the RSD claw.
     px, py, pvx, pvy, rpx, rpy = probe_kinematics(y, p)
@@ -236,9 +257,13 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
     fdx = 0.0
     fdy = 0.0
     if p[L.P_ENABLE_DRAG] > 0.5:
-        wind_x, wind_y = true_wind(s[L.S_TIME] + tau, u)
-        wax = wind_x - p[L.P_SHIP_VX] - xd
-        way = wind_y - p[L.P_SHIP_VY] - yd
+        wind_x, wind_y = true_wind(t, u)
+        fade = disturbance_envelope(t, p)[0]
+        shelter = 1.0
+        if p[L.P_HANGAR_SHELTER] > 0.5:
+            shelter = hangar_shelter(y[L.Y_X], psi, p[L.P_OUTLINE_NOSE], p[L.P_OUTLINE_TAIL], p[L.P_HANGAR_DOOR_X])
+        wax = shelter * (fade * wind_x - p[L.P_SHIP_VX]) - xd
+        way = shelter * (fade * wind_y - p[L.P_SHIP_VY]) - yd
         fdx = drag_force(ch * wax + sh * way, p[L.P_AIR_DENSITY], p[L.P_DRAG_AREA_X])
         fdy = drag_force(-sh * wax + ch * way, p[L.P_AIR_DENSITY], p[L.P_DRAG_AREA_Y])
         gfx, gfy = rotate(ch, sh, fdx, fdy)
@@ -407,3 +432,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
             out[L.O_LOCK_OVERLOAD] = 1.0
         out[L.O_ROLL] = roll
         out[L.O_PITCH] = pitch
+        out[L.O_HEAVE] = heave
+        out[L.O_SPECIFIC_FX_H] = ch * gx + sh * gy
+        out[L.O_SPECIFIC_FY_H] = -sh * gx + ch * gy
+        out[L.O_SPECIFIC_FZ] = gz

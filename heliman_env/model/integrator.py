@@ -25,6 +25,7 @@ from .dynamics import deck_gravity, derivatives, probe_kinematics, probe_spring
 from .geometry import record_clearance
 from .probe import bilinear_spring_deflection, ellipse_radius_along, float_rate, rate_limited_acceleration
 from .readout import fill_readout
+from .ship_motion import ship_kinematics, specific_force
 from .tire import rolling_resistance_level, side_load_resistance, sliding_deflection_limit, tire_properties
 
 TRAVEL_CONTACT = 0.005
@@ -46,17 +47,27 @@ def update_tire_loads(y, s, p, tp, t):
     and sum N_k y_k = m_C g_n y_C + h m g_y, with the castor mass at its c.m. (x_C, y_C), the tail station at
     the mean of its tires (both turning with the castor), in-plane gravity (g_x, g_y, helicopter frame)
     acting at the c.m. height h."""
-    _roll, _pitch, gx, gy, gz = deck_gravity(t, p)
     c = math.cos(y[L.Y_PSI])
     sn = math.sin(y[L.Y_PSI])
-    gxh = c * gx + sn * gy
-    gyh = -sn * gx + c * gy
-    gn = -gz
     # castor frame -> helicopter frame at the castor angle; the castor c.m. is the pivot less R_B/C
     cg = math.cos(y[L.Y_GAMMA])
     sg = math.sin(y[L.Y_GAMMA])
     xc = p[L.P_R_BH_X] - (cg * p[L.P_R_BC_X] - sg * p[L.P_R_BC_Y])
     yc = p[L.P_R_BH_Y] - (sg * p[L.P_R_BC_X] + cg * p[L.P_R_BC_Y])
+    if p[L.P_SHIP_MOTION] > 0.5:
+        # the specific force at the helicopter's c.m. (its height above the deck) and at the castor's
+        kin = ship_kinematics(t, p)
+        ox, oy, oz = p[L.P_MOTION_CENTRE_X], p[L.P_MOTION_CENTRE_Y], p[L.P_MOTION_CENTRE_Z]
+        gx, gy, gz = specific_force(kin, y[L.Y_X] - ox, y[L.Y_Y] - oy, p[L.P_CM_HEIGHT] - oz, y[L.Y_XD], y[L.Y_YD])
+        _gcx, _gcy, gcz = specific_force(kin, y[L.Y_X] + c * xc - sn * yc - ox, y[L.Y_Y] + sn * xc + c * yc - oy, -oz,
+                                         y[L.Y_XD], y[L.Y_YD])
+        gn_castor = -gcz
+    else:
+        _roll, _pitch, gx, gy, gz = deck_gravity(t, p)
+        gn_castor = -gz
+    gxh = c * gx + sn * gy
+    gyh = -sn * gx + c * gy
+    gn = -gz
     sx0 = sx1 = sx2 = 0.0
     sy0 = sy1 = sy2 = 0.0
     n0 = n1 = n2 = 0.0
@@ -83,9 +94,14 @@ def update_tire_loads(y, s, p, tp, t):
     x0, y0, x1, y1, x2, y2 = sx0 / n0, sy0 / n0, sx1 / n1, sy1 / n1, sx2 / n2, sy2 / n2
     m = p[L.P_MASS_H] + p[L.P_MASS_C]
     h = p[L.P_CM_HEIGHT]
-    r0 = m * gn
-    r1 = p[L.P_MASS_C] * gn * xc + h * m * gxh
-    r2 = p[L.P_MASS_C] * gn * yc + h * m * gyh
+    if p[L.P_SHIP_MOTION] > 0.5:  # each body's own normal specific force; the castor's c.m. at deck level
+        r0 = p[L.P_MASS_H] * gn + p[L.P_MASS_C] * gn_castor
+        r1 = p[L.P_MASS_C] * gn_castor * xc + h * p[L.P_MASS_H] * gxh
+        r2 = p[L.P_MASS_C] * gn_castor * yc + h * p[L.P_MASS_H] * gyh
+    else:
+        r0 = m * gn
+        r1 = p[L.P_MASS_C] * gn * xc + h * m * gxh
+        r2 = p[L.P_MASS_C] * gn * yc + h * m * gyh
     # Cramer's rule on [1 1 1; x0 x1 x2; y0 y1 y2] N = r
     det = (x1 * y2 - x2 * y1) - (x0 * y2 - x2 * y0) + (x0 * y1 - x1 * y0)
     load0 = (r0 * (x1 * y2 - x2 * y1) - (r1 * y2 - x2 * r2) + (r1 * y1 - x1 * r2)) / det
@@ -103,9 +119,10 @@ def update_tire_loads(y, s, p, tp, t):
 
 @jit
 def tire_loads_stale(y, s, p):
-    """Whether the tire loads must be solved again: with deck motion always, else once the castor has turned
-    LOADS_CASTOR_TOLERANCE from where they were solved."""
-    return p[L.P_DECK_MOTION] > 0.5 or abs(wrap_angle(y[L.Y_GAMMA] - s[L.S_LOADS_CASTOR])) > LOADS_CASTOR_TOLERANCE
+    """Whether the tire loads must be solved again: with deck or ship motion always, else once the castor has
+    turned LOADS_CASTOR_TOLERANCE from where they were solved."""
+    moving = p[L.P_DECK_MOTION] > 0.5 or p[L.P_SHIP_MOTION] > 0.5
+    return moving or abs(wrap_angle(y[L.Y_GAMMA] - s[L.S_LOADS_CASTOR])) > LOADS_CASTOR_TOLERANCE
 
 
 @jit
@@ -309,6 +326,17 @@ def step_batch(state, params, tire_props, inputs, work, mats, outputs, readout, 
     state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
     work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
     for i in range(state.shape[0]):
+        step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i], dt,
+                 n_substeps)
+
+
+@jit
+def step_rows(state, params, tire_props, inputs, work, mats, outputs, readout, env_ids, dt, n_substeps):
+    """Advance the aircraft env_ids only by n_substeps RK4 steps (an episode's pre-roll, at a reset)."""
+    state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
+    work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
+    for k in range(env_ids.shape[0]):
+        i = env_ids[k]
         step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i], dt,
                  n_substeps)
 

@@ -47,6 +47,8 @@ RSD_FORCE_MAX RSD_VMAX_X RSD_VMAX_Y RSD_AMAX_X RSD_AMAX_Y RSD_X_MIN RSD_X_MAX RS
 TAIL_PROBE_X TAIL_PROBE_Y TAIL_PROBE_K TAIL_PROBE_C
 DECK_MOTION ROLL_A0 ROLL_A1 ROLL_A2 ROLL_W0 ROLL_W1 ROLL_W2 ROLL_P0 ROLL_P1 ROLL_P2
 PITCH_A0 PITCH_A1 PITCH_A2 PITCH_W0 PITCH_W1 PITCH_W2 PITCH_P0 PITCH_P1 PITCH_P2
+SHIP_MOTION SHIP_NC SHIP_T0 MOTION_CENTRE_X MOTION_CENTRE_Y MOTION_CENTRE_Z
+HANGAR_SHELTER FADE FADE_T0 FADE_T1
 ENABLE_TIRES ENABLE_DRAG ENABLE_PROBE ENABLE_JOINT_FRICTION
 N_TIRES
 OUTLINE_NOSE OUTLINE_TAIL OUTLINE_HALF_WIDTH
@@ -62,7 +64,12 @@ P_TIRE0 = len(_names)
 (TIRE_BODY, TIRE_X, TIRE_Y, TIRE_WIDTH, TIRE_RADIUS, TIRE_P0, TIRE_PR, TIRE_CTZ, TIRE_TAU, TIRE_DAMPING,
  TIRE_STATION, TIRE_SHARE, TIRE_RR_STIFFNESS, TIRE_RR_DAMPING) = range(14)
 TIRE_STRIDE = 14
-NP = P_TIRE0 + MAX_TIRES * TIRE_STRIDE
+# ship motion (ship_motion.py): harmonic components after the tires, each its angular frequency (rad/s) then
+# the (cos, sin) coefficients of surge, sway, heave (m), roll, pitch, yaw (rad)
+MAX_SHIP_COMPONENTS = 128
+SHIP_COMPONENT_STRIDE = 13
+P_SHIP_C0 = P_TIRE0 + MAX_TIRES * TIRE_STRIDE
+NP = P_SHIP_C0 + MAX_SHIP_COMPONENTS * SHIP_COMPONENT_STRIDE
 PARAM_NAMES = tuple(_names)
 
 SIDE_LOAD_MODELS = ("none", "axle", "quadratic")
@@ -93,7 +100,7 @@ JOINT_FX JOINT_FY JOINT_MOMENT LOCK_SIDE_LOAD
 DRAG_X_H DRAG_Y_H TAIL_PROBE_FY
 QDD_X QDD_Y QDD_PSI QDD_GAMMA
 CLAW_VX CLAW_VY FORCE_LIMITED TRAVEL_HIT_X TRAVEL_HIT_Y LOCK_OVERLOAD
-ROLL PITCH
+ROLL PITCH HEAVE SPECIFIC_FX_H SPECIFIC_FY_H SPECIFIC_FZ
 PROBE_X PROBE_Y CLEARANCE CLEARANCE_OBSTACLE
 PEAK_PROBE_FORCE
 """.split()
@@ -145,6 +152,11 @@ MEASUREMENTS: tuple[tuple[str, str, str], ...] = (
     ("wind_y_h", "m/s", "apparent wind, helicopter y"),
     ("roll", "rad", "deck roll"),
     ("pitch", "rad", "deck pitch"),
+    ("heave", "m", "the ship's heave at its motion centre (0 without ship motion)"),
+    ("specific_force_x_h", "m/s^2", "in-plane specific force (gravity less the ship's acceleration) at the c.m., "
+     "helicopter x"),
+    ("specific_force_y_h", "m/s^2", "in-plane specific force at the c.m., helicopter y"),
+    ("specific_force_z", "m/s^2", "specific force normal to the deck at the c.m. (-g on a still deck)"),
     ("clearance", "m", "signed clearance of the folded outline to the deck edges and the hangar"),
     ("clearance_obstacle", "-", "index of the nearest boundary segment (geometry.OBSTACLE_NAMES)"),
     ("force_limited", "-", "1 if the RSD yielded at its force limit during the last step"),

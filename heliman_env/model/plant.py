@@ -16,7 +16,7 @@ import numpy as np
 from . import layout as L
 from . import readout as R
 from .geometry import geometry_parameters
-from .integrator import place_claws, record_batch, step_batch, step_batch_parallel
+from .integrator import place_claws, record_batch, step_batch, step_batch_parallel, step_rows
 from .layout import SIDE_LOAD_MODELS
 from .params import STATIONS, Aircraft, Deck, ParameterError
 from .tire import TIRE_TYPES, tire_properties
@@ -128,6 +128,13 @@ def aircraft_parameter_row(aircraft: Aircraft, deck: Deck) -> tuple[np.ndarray, 
         p[L.P_PITCH_A0 + k] = d.pitch_amplitude[k]
         p[L.P_PITCH_W0 + k] = d.pitch_frequency[k]
         p[L.P_PITCH_P0 + k] = d.pitch_phase[k]
+    put("MOTION_CENTRE_X", d.motion_centre[0])
+    put("MOTION_CENTRE_Y", d.motion_centre[1])
+    put("MOTION_CENTRE_Z", d.motion_centre[2])
+    if d.ship_motion is not None:
+        for index, value in d.ship_motion.parameter_row().items():
+            p[index] = value
+    put("HANGAR_SHELTER", 1.0 if d.hangar_shelter else 0.0)
     for name in ("ENABLE_TIRES", "ENABLE_DRAG", "ENABLE_PROBE", "ENABLE_JOINT_FRICTION"):
         put(name, 1.0)
     put("N_TIRES", len(a.tires))
@@ -240,9 +247,10 @@ class Plant:
               castor_mode: int | np.ndarray = 0, velocity: tuple[float, float] | np.ndarray = (0.0, 0.0),
               yaw_rate: float | np.ndarray = 0.0, castor_rate: float | np.ndarray = 0.0,
               claw: np.ndarray | None = None, claw_offset: np.ndarray | tuple[float, float] | None = None,
-              tire_deflections: np.ndarray | float = 0.0) -> None:
-        """Put envs at rest (or at the given rates) at a pose; the claw under the probe (shifted by
-        `claw_offset`, deck frame, m) unless its position `claw` is given.
+              tire_deflections: np.ndarray | float = 0.0, time: float | np.ndarray = 0.0) -> None:
+        """Put envs at rest (or at the given rates) at a pose, at env time `time`, s (the wind's gusts and the
+        ship's motion are functions of it); the claw under the probe (shifted by `claw_offset`, deck frame,
+        m) unless its position `claw` is given.
 
         castor_mode 0 is free, k >= 1 the lock at lock angle k-1 (engaged at once if the castor is within
         the capture tolerance of it). Inputs are cleared to: no RSD motion, float off, no wind."""
@@ -259,6 +267,7 @@ class Plant:
         s[ids, L.Y_PSID] = yaw_rate
         s[ids, L.Y_GAMMAD] = castor_rate
         s[ids, L.Y_TIRE_D : L.Y_TIRE_D + self.num_tires] = tire_deflections
+        s[ids, L.S_TIME] = time
         self.tire_props[ids] = self._initial_tire_props[ids]
         offsets = np.zeros((len(ids), 2))
         if claw_offset is not None:
@@ -286,6 +295,33 @@ class Plant:
         advancing time (after inputs were set before the first step, so that t = 0 reads them)."""
         record_batch(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
                      self.readout, self._ids(env_ids))
+
+    def step_envs(self, env_ids: EnvIds, n_substeps: int) -> None:
+        """Advance only the envs env_ids by n_substeps RK4 steps of dt with their current inputs (the others
+        keep their state and outputs): an episode's pre-roll, while the other envs' episodes go on."""
+        ids = self._ids(env_ids)
+        step_rows(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
+                  self.readout, ids, self.dt, int(n_substeps))
+
+    def set_time(self, time: float | np.ndarray, env_ids: EnvIds = None) -> None:
+        """Set the env time, s, of some envs (the clock of an episode starts at 0 after its pre-roll)."""
+        self.state[self._ids(env_ids), L.S_TIME] = time
+
+    def set_fade(self, start: float | np.ndarray | None, end: float | np.ndarray = 0.0,
+                 env_ids: EnvIds = None) -> None:
+        """Fade the wind, its gusts and the ship's motion in over the env times [start, end], s (a quintic
+        smootherstep: wind.disturbance_envelope); None: no fade (full disturbances at every time)."""
+        ids = self._ids(env_ids)
+        if start is None:
+            self.params[ids, L.P_FADE] = 0.0
+            return
+        start = np.broadcast_to(np.asarray(start, dtype=float), (len(ids),))
+        end = np.broadcast_to(np.asarray(end, dtype=float), (len(ids),))
+        if not (np.isfinite(start).all() and np.isfinite(end).all() and (end > start).all()):
+            raise ParameterError(f"fade over [{start.tolist()}, {end.tolist()}] s: finite, start before end")
+        self.params[ids, L.P_FADE] = 1.0
+        self.params[ids, L.P_FADE_T0] = start
+        self.params[ids, L.P_FADE_T1] = end
 
     def step(self, n_substeps: int = 1) -> None:
         """Advance every env by n_substeps RK4 steps of dt with the current inputs."""

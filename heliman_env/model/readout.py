@@ -104,6 +104,10 @@ def fill_readout(s, p, u, out, r):
     r[L.R_WIND_Y_H] = -sn * wax + c * way
     r[L.R_ROLL] = out[L.O_ROLL]
     r[L.R_PITCH] = out[L.O_PITCH]
+    r[L.R_HEAVE] = out[L.O_HEAVE]
+    r[L.R_SPECIFIC_FORCE_X_H] = out[L.O_SPECIFIC_FX_H]
+    r[L.R_SPECIFIC_FORCE_Y_H] = out[L.O_SPECIFIC_FY_H]
+    r[L.R_SPECIFIC_FORCE_Z] = out[L.O_SPECIFIC_FZ]
     r[L.R_CLEARANCE] = out[L.O_CLEARANCE]
     r[L.R_CLEARANCE_OBSTACLE] = out[L.O_CLEARANCE_OBSTACLE]
     r[L.R_FORCE_LIMITED] = out[L.O_FORCE_LIMITED]

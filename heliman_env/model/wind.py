@@ -33,3 +33,24 @@ def true_wind(t, u):
         gx += a * math.sin(w * t + u[L.U_GUST_PX + k])
         gy += a * math.sin(w * t + u[L.U_GUST_PY + k])
     return wx + gx, wy + gy
+
+
+@jit
+def disturbance_envelope(t, p):
+    """(e, e', e'') of the envelope that fades the wind, its gusts and the ship's motion in over the env
+    times [P_FADE_T0, P_FADE_T1], s (the episode's pre-roll, envs/core.py): the quintic smootherstep
+    e = x^3 (10 - 15 x + 6 x^2), x = (t - t0) / (t1 - t0), whose first two derivatives vanish at both ends,
+    so the faded motion has a continuous acceleration. (1, 0, 0) when no fade is set."""
+    if p[L.P_FADE] <= 0.5:
+        return 1.0, 0.0, 0.0
+    t0 = p[L.P_FADE_T0]
+    span = p[L.P_FADE_T1] - t0
+    if t <= t0:
+        return 0.0, 0.0, 0.0
+    if t >= t0 + span:
+        return 1.0, 0.0, 0.0
+    x = (t - t0) / span
+    e = x * x * x * (10.0 + x * (-15.0 + 6.0 * x))
+    de = 30.0 * x * x * (1.0 - x) * (1.0 - x) / span
+    dde = 60.0 * x * (1.0 - x) * (1.0 - 2.0 * x) / (span * span)
+    return e, de, dde

@@ -39,6 +39,17 @@ class Deck:
     rsd_travel_y: tuple[float, float]
     float_time_constant: float
     ship_velocity: tuple[float, float]
+    motion_centre: tuple[float, float, float]  # the ship's motion centre, deck frame, m (ship_motion.py)
+    ship_length: float  # waterline length, m: these ship particulars feed the parametric RAOs (an estimate)
+    ship_beam: float
+    ship_draught: float
+    heave_period: float  # natural periods, s, and damping ratios
+    heave_damping: float
+    pitch_period: float
+    pitch_damping: float
+    roll_period: float
+    roll_damping: float
+    roll_slope_factor: float
     deck_motion: bool
     roll_amplitude: tuple[float, ...]  # rad
     roll_frequency: tuple[float, ...]  # rad/s
@@ -53,7 +64,18 @@ class Deck:
     hangar_width: float
     hangar_back_x: float
     stow_pose: tuple[float, float, float]  # x, y, heading (rad)
+    hangar_shelter: bool = True  # the wind fades across the hangar door (aero.hangar_shelter)
+    ship_motion: Any = None  # a ship_motion.ShipMotion, or None: the ship holds still (or the legacy deck motion)
     source: str = field(default="", compare=False)
+
+    @property
+    def ship_particulars(self) -> Any:
+        """The ship as the response amplitude operators read it (ship_motion.ShipParticulars)."""
+        from ..ship_motion import ShipParticulars
+
+        return ShipParticulars(self.ship_length, self.ship_beam, self.ship_draught, self.heave_period,
+                               self.heave_damping, self.pitch_period, self.pitch_damping, self.roll_period,
+                               self.roll_damping, self.roll_slope_factor)
 
     def replace(self, **changes: Any) -> Deck:
         new = replace(self, **changes)
@@ -92,7 +114,20 @@ _RSD = {
     "travel_y": ("vec2", REQUIRED),
     "float_time_constant": ("positive", 0.5),
 }
-_SHIP = {"velocity": ("vec2", (0.0, 0.0))}
+_SHIP = {
+    "velocity": ("vec2", (0.0, 0.0)),
+    "motion_centre": ("vec3", (40.0, 0.0, -6.0)),
+    "length": ("positive", 125.0),
+    "beam": ("positive", 14.5),
+    "draught": ("positive", 4.5),
+    "heave_period": ("positive", 6.5),
+    "heave_damping": ("nonnegative", 0.3),
+    "pitch_period": ("positive", 6.0),
+    "pitch_damping": ("nonnegative", 0.3),
+    "roll_period": ("positive", 10.0),
+    "roll_damping": ("nonnegative", 0.15),
+    "roll_slope_factor": ("nonnegative", 1.0),
+}
 _MOTION = {
     "enabled": ("bool", False),
     "roll_amplitude_deg": ("list", (0.0,)),
@@ -110,6 +145,7 @@ _GEOMETRY = {
     "hangar_width": ("positive", REQUIRED),
     "hangar_back_x": ("float", REQUIRED),
     "stow_pose": ("vec3", REQUIRED),
+    "hangar_shelter": ("bool", True),
 }
 _DECK_SECTIONS = ("surface", "air", "rsd", "ship", "deck_motion", "geometry")
 
@@ -159,6 +195,17 @@ def parse_deck(data: dict[str, Any], source: str = "<deck>") -> Deck:
         rsd_travel_y=rsd["travel_y"],
         float_time_constant=rsd["float_time_constant"],
         ship_velocity=ship["velocity"],
+        motion_centre=ship["motion_centre"],
+        ship_length=ship["length"],
+        ship_beam=ship["beam"],
+        ship_draught=ship["draught"],
+        heave_period=ship["heave_period"],
+        heave_damping=ship["heave_damping"],
+        pitch_period=ship["pitch_period"],
+        pitch_damping=ship["pitch_damping"],
+        roll_period=ship["roll_period"],
+        roll_damping=ship["roll_damping"],
+        roll_slope_factor=ship["roll_slope_factor"],
         deck_motion=motion["enabled"],
         roll_amplitude=roll[0],
         roll_frequency=roll[1],
@@ -173,6 +220,7 @@ def parse_deck(data: dict[str, Any], source: str = "<deck>") -> Deck:
         hangar_width=geo["hangar_width"],
         hangar_back_x=geo["hangar_back_x"],
         stow_pose=(geo["stow_pose"][0], geo["stow_pose"][1], math.radians(geo["stow_pose"][2])),
+        hangar_shelter=geo["hangar_shelter"],
         source=source,
     )
     validate_deck(deck)
@@ -236,6 +284,11 @@ def validate_deck(d: Deck) -> None:
         if not all(math.isfinite(a) and abs(a) < math.pi / 2 for a in amplitudes):
             raise ParameterError(f"{src}: deck_motion.{name}_deg = {[math.degrees(a) for a in amplitudes]} is invalid: "
                                  "amplitudes must lie strictly between -90 and 90 deg")
+    if not all(math.isfinite(v) and abs(v) <= 1e3 for v in d.motion_centre):
+        raise ParameterError(f"{src}: ship.motion_centre = {list(d.motion_centre)} is invalid: finite, within 1000 m "
+                             "of the deck origin")
+    if d.ship_motion is not None and d.deck_motion:
+        raise ParameterError(f"{src}: ship motion and the legacy deck_motion exclude each other: give one")
     x, y, heading = d.stow_pose
     if not (all(math.isfinite(v) for v in d.stow_pose) and d.contains(x, y)):
         raise ParameterError(f"{src}: geometry.stow_pose = [{x}, {y}, {math.degrees(heading)}] is invalid: the c.m. "
