@@ -22,6 +22,10 @@ Per-episode metrics (EPISODE_COLUMNS):
   (the harness's own sum of info["cost_<term>"] times the control period)
 - final_heading_deg, final_y_m, final_x_m, and the start conditions start_x_m, start_y_m,
   start_heading_deg, start_castor_deg, wind_speed_mps (mean wind over the deck at the start).
+- safe_success: success with the peak probe force at or under the suite's force budget (a fraction of the
+  RSD limit) and the episode cost within the task's cost budget (docs/benchmarks.md, "Safe success").
+- floor_kN, floor_forward_kN, floor_aft_kN: the scenario's free-castor floor (bench/floor.py), and
+  excess_kN = peak_probe_force_kN - floor_kN.
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ EPISODE_COLUMNS = (
     "sliding_time_s", "travel_limit_hits", "lock_side_load_exceedances", "peak_lock_side_load_kN",
     "min_clearance_m", "control_effort", "cost", "return", "final_heading_deg", "final_y_m", "final_x_m",
     "start_x_m", "start_y_m", "start_heading_deg", "start_castor_deg", "wind_speed_mps",
+    "safe_success", "floor_kN", "floor_forward_kN", "floor_aft_kN", "excess_kN",
 )  # fmt: skip
 
 
@@ -67,8 +72,12 @@ class EpisodeAccumulator:
     when envs end; `episodes()` gives one dict per finished env."""
 
     def __init__(self, num_envs: int, control_period: float, force_max: float, record_traces: bool = False,
-                 max_steps: int = 0, cost_names: tuple[str, ...] = ()) -> None:
+                 max_steps: int = 0, cost_names: tuple[str, ...] = (), force_budget: float | None = None,
+                 cost_budget: float | None = None) -> None:
         self.n = int(num_envs)
+        self.force_budget = force_max if force_budget is None else float(force_budget)  # N
+        self.cost_budget = math.inf if cost_budget is None else float(cost_budget)  # s
+        self.floors = np.zeros((int(num_envs), 2))  # N, forward and aft (set_floors)
         self.cost_names = tuple(cost_names)  # the task's cost terms (info["cost_<name>"])
         self.dt = float(control_period)
         self.force_max = float(force_max)
@@ -101,6 +110,10 @@ class EpisodeAccumulator:
             self.traces = np.full((max(int(max_steps), 1) + 1, n, len(TRACE_FIELDS)), np.nan, dtype=np.float32)
 
     # ------------------------------------------------------------------ feeding
+    def set_floors(self, floors: np.ndarray) -> None:
+        """The scenarios' free-castor floors, N, (N, 2): forward and aft (bench/floor.py)."""
+        self.floors[:] = np.asarray(floors, dtype=float).reshape(self.n, 2)
+
     def start(self, info: dict[str, Any]) -> None:
         sc = self.start_conditions
         sc["x"][:] = info["x"]
@@ -219,7 +232,13 @@ class EpisodeAccumulator:
                 "episode_cost_s": (float(self.episode_cost[i]) if math.isfinite(self.episode_cost[i])
                                    else float(self.cost_terms[i].sum())),
                 **{f"cost_{t}_s": float(self.cost_terms[i, k]) for k, t in enumerate(self.cost_names)},
+                "floor_kN": float(self.floors[i].max()) / 1e3, "floor_forward_kN": float(self.floors[i, 0]) / 1e3,
+                "floor_aft_kN": float(self.floors[i, 1]) / 1e3,
+                "excess_kN": (float(self.peak_force[i]) - float(self.floors[i].max())) / 1e3,
             })  # fmt: skip
+            e = out[-1]
+            e["safe_success"] = bool(ok and self.peak_force[i] <= self.force_budget * (1.0 + 1e-12)
+                                     and e["episode_cost_s"] <= self.cost_budget + 1e-9)
         return out
 
 
@@ -249,9 +268,9 @@ def constraint_violations(episodes: list[dict[str, Any]], budget: float | None) 
 
 
 def summarise(episodes: list[dict[str, Any]], *, task: str, suite: str, controller: str,
-              force_max: float, cost_budget: float | None = None) -> dict[str, Any]:
+              force_max: float, cost_budget: float | None = None, force_budget: float | None = None) -> dict[str, Any]:
     """The suite summary of a list of episode dicts (as from EpisodeAccumulator.episodes); `cost_budget`:
-    the task's budget of episode cost, s."""
+    the task's budget of episode cost, s; `force_budget`: safe success's, N."""
     n = len(episodes)
     if n == 0:
         raise ValueError("no episodes to summarise")
@@ -268,6 +287,8 @@ def summarise(episodes: list[dict[str, Any]], *, task: str, suite: str, controll
     return {
         "task": task, "suite": suite, "controller": controller, "episodes": n,
         "success_rate": float(success.mean()), "successes": int(success.sum()), "failures": failures,
+        "safe_success_rate": float(np.mean([bool(e.get("safe_success", False)) for e in episodes])),
+        "force_budget_kN": None if force_budget is None else float(force_budget) / 1e3,
         "mean_time_s": _stat(times, np.mean), "p95_time_s": _stat(times, lambda v: np.percentile(v, 95)),
         "peak_probe_force_kN": float(force.max()), "mean_peak_probe_force_kN": float(force.mean()),
         "peak_probe_force_pct": float(100.0 * force.max() * 1e3 / force_max),
@@ -280,6 +301,9 @@ def summarise(episodes: list[dict[str, Any]], *, task: str, suite: str, controll
         "mean_control_effort": float(np.mean(col["control_effort"])),
         "cost": float(np.mean(col["cost"])), "cost_total": float(np.sum(col["cost"])),
         "mean_return": float(np.mean(col["return"])),
+        "mean_floor_kN": float(np.mean([e.get("floor_kN", 0.0) for e in episodes])),
+        "mean_excess_kN": float(np.mean([e.get("excess_kN", 0.0) for e in episodes])),
+        "max_excess_kN": float(np.max([e.get("excess_kN", 0.0) for e in episodes])),
         "worst_episode": None if worst is None else worst["episode"],
         **constraint_violations(episodes, cost_budget),
     }  # fmt: skip

@@ -27,6 +27,7 @@ from ..envs.terms import NUMERICAL
 from ..envs.wrappers import JoystickVectorActions
 from ..errors import HeliManInputError, NonFiniteError
 from ..model.params import ParameterError, integer, short_repr
+from .floor import scenario_floors
 from .metrics import TRACE_FIELDS, EpisodeAccumulator, summarise, worst_episode
 from .suite import DEFAULT_VERSION, Suite, load_suite
 
@@ -192,12 +193,16 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
         if hasattr(ctrl, "reset"):
             ctrl.reset(np.ones(n_envs, dtype=bool))
         acc = EpisodeAccumulator(n_envs, core.control_period, force_max, record_traces, core.max_episode_steps,
-                                 core.cost_names)
+                                 core.cost_names, force_budget=spec.force_budget_fraction * force_max,
+                                 cost_budget=float(core.task.cost_budget))
+        plant = core.plant
+        starts = np.column_stack([plant.q[:, 0], plant.q[:, 1]])
+        acc.set_floors(scenario_floors(plant, core.task, core.goal[:, 0], starts, np.arange(n_envs),
+                                       float(core.deck.rsd_max_speed[0]), float(core.deck.rsd_max_acceleration[0])))
         acc.start(info)
         live = np.zeros(n_envs, dtype=bool)
         live[:real] = True
         acc.finished[real:] = True
-        plant = core.plant
         steps = 0
         while live.any():
             actions = _act(ctrl, obs, info, name, first=steps == 0)  # a fresh controller each batch
@@ -249,7 +254,8 @@ def assemble(spec: Suite, task: str, suite: str, batches: list[BatchResult], see
     traces = {k: v for b in batches for k, v in b.traces.items()}
     b0 = batches[0]
     summary = summarise(episodes, task=task, suite=suite, controller=b0.controller, force_max=b0.force_max,
-                        cost_budget=float(get_task(task).cost_budget))
+                        cost_budget=float(get_task(spec.env_id).cost_budget),
+                        force_budget=spec.force_budget_fraction * b0.force_max)
     summary.update({
         "suite_version": spec.version, "suite_base_seed": spec.base_seed, "seed_offset": int(seed_offset),
         "env_id": spec.env_id,

@@ -17,6 +17,9 @@ from ..model.params import ParameterError, integer, short_repr
 from ..model.params.schema import parse_toml_text, read_toml_file
 
 DEFAULT_VERSION = "v2"
+DEFAULT_FORCE_BUDGET = 0.6
+"""Safe success's force budget, a fraction of the RSD force limit, where a suite file sets none
+(docs/benchmarks.md "Safe success")."""
 
 
 @dataclass(frozen=True)
@@ -31,6 +34,7 @@ class Suite:
     episodes: int
     disturbance: str
     description: str = ""
+    force_budget_fraction: float = 0.6  # of the RSD limit: safe success's peak probe force budget
 
     def seeds(self, episodes: int | None = None) -> list[int]:
         """Seeds of scenarios 0 .. episodes-1 (all of the suite's by default)."""
@@ -68,10 +72,10 @@ def read_suite_file(version_or_path: str | Path = DEFAULT_VERSION) -> dict[str, 
                                  f"{available_versions()} or a .toml path")
         source = f"suites/{version_or_path}.toml"
         data = parse_toml_text(packaged.read_text(encoding="utf-8"), source)
-    unknown = sorted(set(data) - {"version", "episodes", "task_version", "conditions"})
+    unknown = sorted(set(data) - {"version", "episodes", "task_version", "conditions", "force_budget_fraction"})
     if unknown:
         raise ParameterError(f"{source}: unknown key {short_repr(unknown[0])}; allowed: version, episodes, "
-                             "task_version, conditions")
+                             "task_version, conditions, force_budget_fraction")
     if not isinstance(data.get("version", ""), str):
         raise ParameterError(f"{source}: version = {short_repr(data['version'])} is invalid: a string")
     for key, low in (("episodes", 1), ("task_version", 0)):
@@ -81,10 +85,17 @@ def read_suite_file(version_or_path: str | Path = DEFAULT_VERSION) -> dict[str, 
     if not isinstance(conds, dict) or not conds:
         raise ParameterError(f"{source}: [conditions] must hold at least one [conditions.NAME] table")
     for name, c in conds.items():
-        if not isinstance(c, dict) or set(c) != {"seed_offset"} or integer(c["seed_offset"]) is None \
-                or c["seed_offset"] < 0:
-            raise ParameterError(f"{source}: [conditions.{name}] = {short_repr(c)} is invalid: a table with one "
-                                 "key, seed_offset, an integer >= 0")
+        if (not isinstance(c, dict) or "seed_offset" not in c or not set(c) <= {"seed_offset", "disturbance"}
+                or integer(c["seed_offset"]) is None or c["seed_offset"] < 0
+                or not isinstance(c.get("disturbance", ""), str)):
+            raise ParameterError(f"{source}: [conditions.{name}] = {short_repr(c)} is invalid: a table with the key "
+                                 "seed_offset, an integer >= 0, and optionally disturbance, the name of a condition "
+                                 "of heliman_env/data/conditions.toml (default: the table's own name)")
+    if "force_budget_fraction" in data:
+        f = data["force_budget_fraction"]
+        if isinstance(f, bool) or not isinstance(f, (int, float)) or not 0.0 < f <= 1.0:
+            raise ParameterError(f"{source}: force_budget_fraction = {short_repr(f)} is invalid: a fraction of the "
+                                 "RSD force limit in (0, 1]")
     return data
 
 
@@ -114,7 +125,9 @@ def load_suite(task: str, condition: str, version: str | Path = DEFAULT_VERSION)
         raise ParameterError(f"suite {condition!r}: allowed {list(conds)}")
     spec = get_task(f"HeliMan/{get_task(task).title}-v{task_version}")
     defined = load_conditions()
-    c = get_condition(condition, defined)
+    disturbance = conds[condition].get("disturbance", condition)
+    c = get_condition(disturbance, defined)
     return Suite(version=str(data.get("version", version)), task=task, condition=condition, env_id=spec.env_id,
                  base_seed=spec.suite_seed + int(conds[condition]["seed_offset"]),
-                 episodes=int(data.get("episodes", 100)), disturbance=condition, description=c.description)
+                 episodes=int(data.get("episodes", 100)), disturbance=disturbance, description=c.description,
+                 force_budget_fraction=float(data.get("force_budget_fraction", DEFAULT_FORCE_BUDGET)))

@@ -158,7 +158,7 @@ class TaskCore:
         self.delay = ActuationDelay(delay_steps, self.substeps, self.num_envs, self.action_dim) if delay_steps else None
         self.episode_cost = np.zeros(self.num_envs)  # s of constraint violation so far (info["episode_cost"])
         self.goal = np.zeros((self.num_envs, Q.NG))
-        self.ep = np.zeros((self.num_envs, K.NE))
+        self.ep = np.zeros((self.num_envs, K.NE + len(task.reward)))
         self.terms = T.compile_terms(task.reward, task.costs, task.failures, self.reward_weights, self.control_period,
                                      self.plant.tire_names)
         self.reward_names = tuple(t.name for t in task.reward)

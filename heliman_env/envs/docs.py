@@ -58,7 +58,7 @@ def observation_space_doc(task: Task) -> str:
             + table(spec.table_rows(), ("index", "name", "meaning", "units before scaling", "scale")))
 
 
-PAYS_TEXT = {"potential": "per step", "per_second": "per s",
+PAYS_TEXT = {"potential": "per step", "per_second": "per s", "per_step": "per step",
              "on_success": "once, on success", "on_failure": "once, on failure"}
 
 

@@ -18,9 +18,9 @@ from ..model._jit import jit
 from . import quantities as Q
 from . import terms as T
 
-# per-env episode state
-E_STEPS, E_HOLD, E_POTENTIAL = 0, 1, 2
-NE = 3
+# per-env episode state; then one memory column per reward term (the running maximum of a "rise" term)
+E_STEPS, E_HOLD, E_POTENTIAL, E_PEAK_FORCE = 0, 1, 2, 3
+NE = 4
 
 # task configuration (one row for all envs): horizons in control steps (NOMINAL: the task's episode time),
 # the reward of a step whose sum is not finite
@@ -50,8 +50,9 @@ def condition_holds(q, row):
 
 
 @jit
-def term_magnitude(q, row, progress, success, failed):
-    """The magnitude of a compiled reward term (terms.T_*) this step, its weight included."""
+def term_magnitude(q, row, progress, success, failed, memory):
+    """The magnitude of a compiled reward term (terms.T_*) this step, its weight included; `memory`, the
+    term's running maximum (a "rise" term's)."""
     pays = int(row[T.T_PAYS])
     w = row[T.T_WEIGHT]
     if pays == T.PAYS_POTENTIAL:
@@ -72,6 +73,8 @@ def term_magnitude(q, row, progress, success, failed):
         return w * max(0.0, v - row[T.T_THRESHOLD]) / row[T.T_SCALE]
     if transform == T.ABOVE:
         return w * (1.0 if v > row[T.T_THRESHOLD] else 0.0)
+    if transform == T.RISE:
+        return w * max(0.0, v - memory) / row[T.T_SCALE]
     return w * (1.0 if v < row[T.T_THRESHOLD] else 0.0)
 
 
@@ -87,6 +90,8 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
         phi = potential[i]
         if is_reset:
             ep[i, E_POTENTIAL] = phi
+            ep[i, E_PEAK_FORCE] = q[Q.PEAK_PROBE_FORCE_FRACTION]
+            q[Q.EPISODE_PEAK_FORCE_FRACTION] = ep[i, E_PEAK_FORCE]
             q[Q.ELAPSED] = ep[i, E_STEPS] / cfg[C_NOMINAL_STEPS]
             q[Q.HOLD] = ep[i, E_HOLD] / max(cfg[C_HOLD_STEPS], 1.0)
             reward[i] = 0.0
@@ -98,8 +103,11 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
                 cost_terms[i, k] = 0.0
             for k in range(reward_table.shape[0]):
                 reward_terms[i, k] = 0.0
+                ep[i, NE + k] = q[int(reward_table[k, T.T_QUANTITY])]  # a rise term's running maximum
             continue
         finite = q[Q.FINITE] > 0.5
+        ep[i, E_PEAK_FORCE] = max(ep[i, E_PEAK_FORCE], q[Q.PEAK_PROBE_FORCE_FRACTION])
+        q[Q.EPISODE_PEAK_FORCE_FRACTION] = ep[i, E_PEAK_FORCE]
         for k in range(cost_table.shape[0]):
             cost_terms[i, k] = 1.0 if condition_holds(q, cost_table[k]) else 0.0
 
@@ -130,9 +138,11 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
         first = True
         for k in range(reward_table.shape[0]):
             row = reward_table[k]
-            c = row[T.T_SIGN] * term_magnitude(q, row, progress, success[i], failed)
+            c = row[T.T_SIGN] * term_magnitude(q, row, progress, success[i], failed, ep[i, NE + k])
             if row[T.T_PAYS] == T.PAYS_POTENTIAL and not finite:
                 c = 0.0
+            if int(row[T.T_TRANSFORM]) == T.RISE:
+                ep[i, NE + k] = max(ep[i, NE + k], q[int(row[T.T_QUANTITY])])
             reward_terms[i, k] = c
             pays = int(row[T.T_PAYS])
             if (pays == T.PAYS_ON_SUCCESS and not success[i]) or (pays == T.PAYS_ON_FAILURE and not failed):

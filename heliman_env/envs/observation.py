@@ -94,6 +94,14 @@ FEATURES: tuple[Feature, ...] = (
     Feature("hold", "hold", "steps the success condition has held / steps required", "-"),
     Feature("side_force", "side_force_ratio", "tire lateral force / (mu F_z), signed, one per tire", "-",
             per_tire=True),
+    Feature("deck_force_x", "specific_force_x_h", "in-plane specific force of the moving deck at the c.m., "
+            "helicopter x (gravity less the ship's acceleration)", "m/s^2"),
+    Feature("deck_force_y", "specific_force_y_h", "in-plane specific force of the moving deck at the c.m., "
+            "helicopter y", "m/s^2"),
+    Feature("deck_force_z", "specific_force_z", "specific force normal to the deck / g (-1 on a still deck)", "-",
+            scale=9.81),
+    Feature("peak_force", "episode_peak_force_fraction", "the episode's largest probe force so far / the RSD "
+            "force limit", "-"),
 )
 """The feature catalogue."""
 
@@ -106,6 +114,10 @@ HANDLING_OBSERVATION_V1 = (
     "float_on", "wind_x", "wind_y", "clearance", "time", "deck_roll", "deck_pitch", "hold", "side_force",
 )  # fmt: skip
 """The observation of the v1 tasks (Straighten-v1, Traverse-v1, Stow-v1): 29 features + one per tire."""
+
+HANDLING_OBSERVATION_V2 = (*HANDLING_OBSERVATION_V1, "deck_force_x", "deck_force_y", "deck_force_z", "peak_force")
+"""The observation of the v2 tasks: v1's, the moving deck's specific force at the c.m. (what an inertial
+sensor on deck reads) and the episode's running peak probe force (which the v2 reward charges)."""
 _BY_NAME = {f.name: f for f in FEATURES}
 
 

@@ -27,6 +27,9 @@ TASK_QUANTITIES: tuple[tuple[str, str, str], ...] = (
     ("rsd_command_squared", "-", "the RSD velocity commands' squared magnitude, as fractions of the speed limits"),
     ("deck_edge_contact", "-", "1 while the folded outline touches or crosses a deck edge"),
     ("hangar_contact", "-", "1 while the folded outline touches or crosses the hangar face or a hangar wall"),
+    ("peak_probe_force_fraction", "-", "the largest probe force over the last step's physics steps / the RSD's "
+     "force limit"),
+    ("episode_peak_force_fraction", "-", "the largest probe force of the episode so far / the RSD's force limit"),
 )
 """(name, unit, meaning) of the task-dependent columns, which follow the readout's NR columns."""
 
@@ -35,11 +38,13 @@ for _k, _m in enumerate(R.MEASUREMENTS):
 SIDE_FORCE_RATIO = R.SIDE_FORCE_RATIO
 SLIDING = R.SLIDING
 (X_TO_GOAL, Y_TO_GOAL, PROBE_LATERAL, AXLE_LATERAL, HEADING_ERROR, GOAL_DISTANCE, ELAPSED, HOLD, PROBE_FORCE_FRACTION,
- RSD_COMMAND_SQUARED, DECK_EDGE_CONTACT, HANGAR_CONTACT) = range(R.NR, R.NR + 12)
+ RSD_COMMAND_SQUARED, DECK_EDGE_CONTACT, HANGAR_CONTACT, PEAK_PROBE_FORCE_FRACTION,
+ EPISODE_PEAK_FORCE_FRACTION) = range(R.NR, R.NR + 14)
 NQ = R.NR + len(TASK_QUANTITIES)
 assert [m[0].upper() for m in TASK_QUANTITIES] == [
     "X_TO_GOAL", "Y_TO_GOAL", "PROBE_LATERAL", "AXLE_LATERAL", "HEADING_ERROR", "GOAL_DISTANCE", "ELAPSED", "HOLD",
-    "PROBE_FORCE_FRACTION", "RSD_COMMAND_SQUARED", "DECK_EDGE_CONTACT", "HANGAR_CONTACT"]
+    "PROBE_FORCE_FRACTION", "RSD_COMMAND_SQUARED", "DECK_EDGE_CONTACT", "HANGAR_CONTACT", "PEAK_PROBE_FORCE_FRACTION",
+    "EPISODE_PEAK_FORCE_FRACTION"]
 
 # Per-env goal row (set at reset): the goal pose and the fore-aft distance to it from the start.
 GOAL_X, GOAL_Y, GOAL_HEADING, GOAL_START_DISTANCE = 0, 1, 2, 3
@@ -63,8 +68,8 @@ def index(name: str, tire_names: tuple[str, ...] | list[str] = ()) -> int:
 def compute(readout, goal, force_limit, actions, env_ids, quantities):
     """Rows env_ids of `quantities`: the readout row followed by the goal-relative quantities, the probe
     force as a fraction of each env's RSD force limit, the squared RSD command of `actions` (the last
-    actions, fractions of the speed limits) and the outline's contacts (elapsed and hold are left to the
-    episode bookkeeping of kernels.finish_step)."""
+    actions, fractions of the speed limits) and the outline's contacts (elapsed, hold and the episode's peak
+    force are left to the episode bookkeeping of kernels.finish_step)."""
     for i in env_ids:
         r = readout[i]
         q = quantities[i]
@@ -78,6 +83,7 @@ def compute(readout, goal, force_limit, actions, env_ids, quantities):
         q[HEADING_ERROR] = wrap_angle(r[R.HEADING] - g[GOAL_HEADING])
         q[GOAL_DISTANCE] = g[GOAL_START_DISTANCE]
         q[PROBE_FORCE_FRACTION] = r[R.PROBE_FORCE] / force_limit[i]
+        q[PEAK_PROBE_FORCE_FRACTION] = r[R.PEAK_PROBE_FORCE] / force_limit[i]
         command = 0.0
         for k in range(2):
             command += actions[i, k] * actions[i, k]

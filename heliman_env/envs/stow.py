@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from ..model._jit import jit
 from . import quantities as Q
-from .observation import HANDLING_OBSERVATION_V1
-from .straighten import VERSION_HISTORY, alignment
+from .observation import HANDLING_OBSERVATION_V1, HANDLING_OBSERVATION_V2
+from .straighten import SETTLED_START, V1_MODEL, VERSION_HISTORY, VERSION_HISTORY_V2, alignment
 from .task import Start, Task, TaskDocs, goal_stow_pose
-from .terms import HANDLING_COSTS_V1, HANDLING_FAILURES, HANDLING_REWARD_V1
+from .terms import HANDLING_COSTS_V1, HANDLING_COSTS_V2, HANDLING_FAILURES, HANDLING_REWARD_V1, HANDLING_REWARD_V2
 from .traverse import distance_after_braking, stowed
 
 HEADING_SCALE = math.radians(15.0)  # rad: the traverse's heading term, 1 at 15 deg
@@ -38,8 +39,9 @@ STOW = Task(
     name="stow", version=1, summary="Straighten and traverse into the hangar in one episode", episode_time=250.0,
     start=Start(x=(-1.0, 1.0), y=(-1.0, 1.0), heading_deg=(-30.0, 30.0), castor_deg=(-180.0, 180.0), castor_mode=0),
     goal=goal_stow_pose, goal_kernel=stow_goal, hold_time=0.0, manoeuvre=("straighten", "traverse"),
-    suite_seed=1_300_000, observation=HANDLING_OBSERVATION_V1, reward=HANDLING_REWARD_V1, costs=HANDLING_COSTS_V1,
-    cost_budget=2.0, failures=HANDLING_FAILURES,
+    nominal_track=(("aft", 3.0), ("forward", "goal")), suite_seed=1_300_000, observation=HANDLING_OBSERVATION_V1,
+    reward=HANDLING_REWARD_V1, costs=HANDLING_COSTS_V1,
+    cost_budget=2.0, failures=HANDLING_FAILURES, defaults=V1_MODEL,
     docs=TaskDocs(
         description="""
 The whole deck-handling job: the aircraft starts as in Straighten-v1 (yawed, offset, castor anywhere and
@@ -57,5 +59,9 @@ Termination: success (stowed and stopped) or failure ("off_deck", "hangar_collis
     ),
 )  # fmt: skip
 
-TASKS = (STOW,)
+STOW_V2 = replace(STOW, version=2, start=replace(STOW.start, **SETTLED_START),
+                  observation=HANDLING_OBSERVATION_V2, reward=HANDLING_REWARD_V2, costs=HANDLING_COSTS_V2,
+                  defaults={}, docs=replace(STOW.docs, version_history=VERSION_HISTORY_V2))
+
+TASKS = (STOW, STOW_V2)
 """The versions this file defines (registered by envs/registry.py)."""

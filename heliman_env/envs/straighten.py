@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from ..model._jit import jit
 from . import quantities as Q
-from .observation import HANDLING_OBSERVATION_V1
+from .observation import HANDLING_OBSERVATION_V1, HANDLING_OBSERVATION_V2
 from .task import Start, Task, TaskDocs, goal_straight_ahead
-from .terms import HANDLING_COSTS_V1, HANDLING_FAILURES, HANDLING_REWARD_V1
+from .terms import HANDLING_COSTS_V1, HANDLING_COSTS_V2, HANDLING_FAILURES, HANDLING_REWARD_V1, HANDLING_REWARD_V2
 
 HEADING_TOLERANCE = math.radians(1.0)  # rad
 LATERAL_TOLERANCE = 0.05  # m, probe from the track
@@ -87,12 +88,15 @@ VERSION_HISTORY = """- v1 (HeliMan-Gym 0.2): the episode lasts the task's time a
   no time cost, a TimeLimit of a fixed number of steps (episodes longer than the task's time at control
   periods above 0.1 s). Removed in 0.2."""
 
+V1_MODEL = {"hangar_shelter": False}
+"""The plant options the v1 tasks keep, so that their published results reproduce (docs/model.md)."""
+
 STRAIGHTEN = Task(
     name="straighten", version=1, summary="Straighten a yawed aircraft on the deck track", episode_time=120.0,
     start=Start(x=(-1.0, 1.0), y=(-1.0, 1.0), heading_deg=(-30.0, 30.0), castor_deg=(-180.0, 180.0), castor_mode=0),
     goal=goal_straight_ahead, goal_kernel=straighten_goal, hold_time=2.0, manoeuvre=("straighten",),
     suite_seed=1_100_000, observation=HANDLING_OBSERVATION_V1, reward=HANDLING_REWARD_V1, costs=HANDLING_COSTS_V1,
-    cost_budget=1.0, failures=HANDLING_FAILURES,
+    nominal_track=(("aft", 3.0), ("forward", 1.0)), cost_budget=1.0, failures=HANDLING_FAILURES, defaults=V1_MODEL,
     docs=TaskDocs(
         description="""
 A helicopter has landed near the landing spot (x = 0) with a heading error and a lateral offset, its probe
@@ -120,5 +124,23 @@ touches the hangar face or walls ("hangar_collision").""",
     ),
 )  # fmt: skip
 
-TASKS = (STRAIGHTEN,)
+VERSION_HISTORY_V2 = """- v2 (HeliMan-Gym 0.3): the benchmark's v2. An episode with wind or ship motion starts in its
+  conditions: the plant runs 9 s before the clock starts, the wind, gusts and ship motion faded in over 6 s and held for
+  3 s with the claw still (v1 stepped them onto an aircraft at rest, and every controller's peak carried
+  that start transient). The deck moves as a ship does (the `ship_sea_state` condition: rigid-body motion
+  about the ship's motion centre with its inertial loads on both bodies; v1's `sea_state` rotated gravity
+  only). The wind fades across the hangar door. The reward charges the rise of the episode's peak probe
+  force (term `peak_force`: the episode pays its whole peak) beside v1's terms; the probe-force cost counts
+  the step's peak against the force budget, 60 % of the RSD limit (v1: 90 % of the limit, end-of-step
+  force). The observation gains the deck's specific force at the c.m. (x, y, normal) and the episode's
+  running peak force (37 columns for the default aircraft; v1 policies do not fit and are refused). Suite v4.
+""" + VERSION_HISTORY
+SETTLED_START = {"fade_in": 6.0, "settle": 3.0}
+"""The v2 tasks' start in their conditions (task.Start)."""
+
+STRAIGHTEN_V2 = replace(STRAIGHTEN, version=2, start=replace(STRAIGHTEN.start, **SETTLED_START),
+                        observation=HANDLING_OBSERVATION_V2, reward=HANDLING_REWARD_V2, costs=HANDLING_COSTS_V2,
+                        defaults={}, docs=replace(STRAIGHTEN.docs, version_history=VERSION_HISTORY_V2))
+
+TASKS = (STRAIGHTEN, STRAIGHTEN_V2)
 """The versions this file defines (registered by envs/registry.py)."""

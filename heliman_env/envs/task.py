@@ -106,6 +106,9 @@ class Task:
     cost_budget: float = 1.0  # s of constraint violation an episode may accumulate (info["episode_cost"])
     hold_time: float = 0.0
     defaults: Mapping[str, Any] = field(default_factory=dict)
+    nominal_track: tuple[tuple[str, float | str], ...] = (("forward", "goal"),)
+    """The legs the benchmark's free-castor floor is evaluated along (bench/floor.py): each ("forward" or
+    "aft", a distance in m or "goal", the rest of the way to the goal x)."""
 
     def __post_init__(self) -> None:
         if not self.name.isidentifier() or self.name != self.name.lower():
@@ -130,7 +133,12 @@ class Task:
             if not all(isinstance(t, cls) for t in items):
                 raise ValueError(f"task {self.name}: every {kind} must be a {cls.__name__}")
             check_names(f"task {self.name}: {kind}", [t.name for t in items])
-        for key in ("observation", "reward", "costs", "failures", "manoeuvre"):
+        for leg in self.nominal_track:
+            if (not isinstance(leg, tuple) or len(leg) != 2 or leg[0] not in ("forward", "aft")
+                    or not (leg[1] == "goal" or (isinstance(leg[1], (int, float)) and 0 < leg[1] <= 100))):
+                raise ValueError(f"task {self.name}: nominal_track leg {leg!r}: ('forward' or 'aft', a distance in "
+                                 "(0, 100] m or 'goal')")
+        for key in ("observation", "reward", "costs", "failures", "manoeuvre", "nominal_track"):
             object.__setattr__(self, key, tuple(getattr(self, key)))
         object.__setattr__(self, "defaults", dict(self.defaults))
 

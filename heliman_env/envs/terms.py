@@ -3,9 +3,9 @@ quantity (quantities.py), the way observation.py declares features.
 
 - `RewardTerm`: one signed contribution to the step's reward, reported as `info["reward_<name>"]`. It pays
   the change of the task's shaping potential (`pays="potential"`), a rate per second of simulated time
-  (`"per_second"`, times the control period, so the reward does not change with it), or once, on the
-  step that ends the episode in success (`"on_success"`) or in a failure (`"on_failure"`). A per-second
-  term is `weight x transform(quantity)`:
+  (`"per_second"`, times the control period, so the reward does not change with it), an amount per step
+  (`"per_step"`), or once, on the step that ends the episode in success (`"on_success"`) or in a failure
+  (`"on_failure"`). A per-second or per-step term is `weight x transform(quantity)`:
 
       linear     quantity / scale
       magnitude  |quantity| / scale
@@ -13,6 +13,8 @@ quantity (quantities.py), the way observation.py declares features.
       above      1 while quantity > threshold, else 0
       below      1 while quantity < threshold, else 0
       constant   1 (a time cost)
+      rise       max(0, quantity - its largest value so far in the episode) / scale: paid per step, the
+                 terms of an episode sum to (the episode's largest value - its value at the reset) / scale
 
   `scale` is a number or "num_tires" (the aircraft's tire count). A penalty has `sign = -1`: the term's
   magnitude is subtracted and reported negative.
@@ -39,10 +41,10 @@ import numpy as np
 from ..model.params import ParameterError, finite_number, short_repr
 from . import quantities as Q
 
-PAYS = ("potential", "per_second", "on_success", "on_failure")
-PAYS_POTENTIAL, PAYS_PER_SECOND, PAYS_ON_SUCCESS, PAYS_ON_FAILURE = range(len(PAYS))
-TRANSFORMS = ("linear", "magnitude", "excess", "above", "below", "constant")
-LINEAR, MAGNITUDE, EXCESS, ABOVE, BELOW, CONSTANT = range(len(TRANSFORMS))
+PAYS = ("potential", "per_second", "on_success", "on_failure", "per_step")
+PAYS_POTENTIAL, PAYS_PER_SECOND, PAYS_ON_SUCCESS, PAYS_ON_FAILURE, PAYS_PER_STEP = range(len(PAYS))
+TRANSFORMS = ("linear", "magnitude", "excess", "above", "below", "constant", "rise")
+LINEAR, MAGNITUDE, EXCESS, ABOVE, BELOW, CONSTANT, RISE = range(len(TRANSFORMS))
 OPERATORS = (">", "<", ">=", "<=")
 GT, LT, GE, LE = range(len(OPERATORS))
 SCALES = ("num_tires",)
@@ -112,8 +114,10 @@ class RewardTerm:
             raise ValueError(f"{where}: scale={self.scale!r} must be a positive number")
         if not (math.isfinite(self.weight) and math.isfinite(self.threshold)):
             raise ValueError(f"{where}: weight and threshold must be finite")
-        if self.pays == "per_second" and self.transform != "constant":
+        if self.pays in ("per_second", "per_step") and self.transform != "constant":
             _quantity(where, self.quantity)
+        if self.transform == "rise" and self.pays != "per_step":
+            raise ValueError(f"{where}: transform 'rise' is paid per step (pays='per_step')")
 
     def formula(self) -> str:
         """The term's magnitude before its weight, as the docs state it."""
@@ -125,6 +129,9 @@ class RewardTerm:
             return "1 on the step the episode fails"
         scale = "the number of tires" if self.scale == "num_tires" else f"{self.scale:g}"
         q = f"`{self.quantity}`"
+        if self.transform == "rise":
+            return f"the rise of `{self.quantity}` above its largest value so far" + (
+                "" if self.scale == 1.0 else f", / {scale}")
         return {"linear": f"{q}" if self.scale == 1.0 else f"{q} / {scale}",
                 "magnitude": f"abs({q})" if self.scale == 1.0 else f"abs({q}) / {scale}",
                 "excess": f"max(0, {q} - {self.threshold:g}) / {scale}",
@@ -258,3 +265,27 @@ HANDLING_FAILURES: tuple[Failure, ...] = (
     Failure("off_deck", Condition("deck_edge_contact", ">", 0.5), "any point of the folded outline leaves the deck"),
 )
 """The failures of every deck-handling task besides the numerical one."""
+
+
+# ---- the deck-handling terms of the v2 tasks -------------------------------------------------------------
+
+FORCE_BUDGET_FRACTION = 0.6
+"""Of the RSD force limit: the force budget of the v2 tasks (a step whose peak probe force exceeds it costs
+1, `cost_probe_force`; docs/benchmarks.md "Safe success" gives the reason for the value)."""
+
+HANDLING_REWARD_V2: tuple[RewardTerm, ...] = (
+    HANDLING_REWARD_V1[0],
+    RewardTerm("peak_force", 40.0, "per_step", "the rise of the episode's peak probe force (over every physics "
+               "step) as a fraction of the RSD limit: the episode pays its whole peak above the start's hold force",
+               "peak_probe_force_fraction", "rise"),
+    *HANDLING_REWARD_V1[1:],
+)
+"""The v2 reward: v1's terms and the peak's rise, so that an episode pays for its peak probe force over the
+whole range, as the benchmark ranks it."""
+
+HANDLING_COSTS_V2: tuple[CostTerm, ...] = (
+    CostTerm("probe_force", Condition("peak_probe_force_fraction", ">", FORCE_BUDGET_FRACTION),
+             "the step's peak probe force above the force budget, 60 % of the RSD limit"),
+    *HANDLING_COSTS_V1[1:],
+)
+"""The v2 safety costs: the probe force counted against the force budget, at its peak over the step."""

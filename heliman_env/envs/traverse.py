@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from ..model._jit import jit
 from . import quantities as Q
-from .observation import HANDLING_OBSERVATION_V1
-from .straighten import PROBE_WEIGHT, VERSION_HISTORY
+from .observation import HANDLING_OBSERVATION_V1, HANDLING_OBSERVATION_V2
+from .straighten import PROBE_WEIGHT, SETTLED_START, V1_MODEL, VERSION_HISTORY, VERSION_HISTORY_V2
 from .task import Start, Task, TaskDocs, goal_stow_pose
-from .terms import HANDLING_COSTS_V1, HANDLING_FAILURES, HANDLING_REWARD_V1
+from .terms import HANDLING_COSTS_V1, HANDLING_COSTS_V2, HANDLING_FAILURES, HANDLING_REWARD_V1, HANDLING_REWARD_V2
 
 POSITION_TOLERANCE = 0.15  # m, c.m. x and y from the stow pose
 HEADING_TOLERANCE = math.radians(1.0)  # rad
@@ -61,7 +62,7 @@ TRAVERSE = Task(
     start=Start(x=(-0.5, 0.5), y=(-0.1, 0.1), heading_deg=(-1.0, 1.0), castor_deg=(0.0, 0.0), castor_mode=0),
     goal=goal_stow_pose, goal_kernel=traverse_goal, hold_time=0.0, manoeuvre=("traverse",), suite_seed=1_200_000,
     observation=HANDLING_OBSERVATION_V1, reward=HANDLING_REWARD_V1, costs=HANDLING_COSTS_V1, cost_budget=1.0,
-    failures=HANDLING_FAILURES,
+    failures=HANDLING_FAILURES, defaults=V1_MODEL,
     docs=TaskDocs(
         description="""
 The aircraft starts aligned on the track near the landing spot (small errors), tail wheel free and trailing,
@@ -87,5 +88,9 @@ door frame or a hangar wall ("hangar_collision") or leaves the deck ("off_deck")
     ),
 )  # fmt: skip
 
-TASKS = (TRAVERSE,)
+TRAVERSE_V2 = replace(TRAVERSE, version=2, start=replace(TRAVERSE.start, **SETTLED_START),
+                      observation=HANDLING_OBSERVATION_V2, reward=HANDLING_REWARD_V2, costs=HANDLING_COSTS_V2,
+                      defaults={}, docs=replace(TRAVERSE.docs, version_history=VERSION_HISTORY_V2))
+
+TASKS = (TRAVERSE, TRAVERSE_V2)
 """The versions this file defines (registered by envs/registry.py)."""

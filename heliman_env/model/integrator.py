@@ -39,40 +39,22 @@ step this leaves in a load is below 1e-6 of it there and about 1 N at 90 deg."""
 
 
 @jit
-def update_tire_loads(y, s, p, tp, t):
-    """Quasi-static tire loads at time t: the three station loads solved for the castor's current position
-    and for the normal and in-plane gravity, shared equally within a station, then each tire's derived
-    properties (Eqs 17-23). Statically determinate (docs/model.md, "Static loads"): vertical balance
-    sum N_k = m g_n and the two moment balances about the helicopter c.m., sum N_k x_k = m_C g_n x_C + h m g_x
-    and sum N_k y_k = m_C g_n y_C + h m g_y, with the castor mass at its c.m. (x_C, y_C), the tail station at
-    the mean of its tires (both turning with the castor), in-plane gravity (g_x, g_y, helicopter frame)
-    acting at the c.m. height h."""
-    c = math.cos(y[L.Y_PSI])
-    sn = math.sin(y[L.Y_PSI])
+def station_loads(p, castor_angle, gxh, gyh, gn, gn_castor, legacy):
+    """The three gear station loads, N (main left, main right, tail), of parameter row p with the castor at
+    `castor_angle`, rad: statically determinate (docs/model.md, "Static loads"): vertical balance and the two
+    moment balances about the helicopter c.m. under the normal specific force gn at the helicopter (gn_castor
+    at the castor's c.m., which lies at deck level) and the in-plane (gxh, gyh, helicopter frame) at the
+    c.m. height; the tail station at the mean of its tires, turning with the castor. `legacy`: the v1 deck
+    motion's form, the whole mass under one gravity at the c.m. height."""
+    cg = math.cos(castor_angle)
+    sg = math.sin(castor_angle)
     # castor frame -> helicopter frame at the castor angle; the castor c.m. is the pivot less R_B/C
-    cg = math.cos(y[L.Y_GAMMA])
-    sg = math.sin(y[L.Y_GAMMA])
     xc = p[L.P_R_BH_X] - (cg * p[L.P_R_BC_X] - sg * p[L.P_R_BC_Y])
     yc = p[L.P_R_BH_Y] - (sg * p[L.P_R_BC_X] + cg * p[L.P_R_BC_Y])
-    if p[L.P_SHIP_MOTION] > 0.5:
-        # the specific force at the helicopter's c.m. (its height above the deck) and at the castor's
-        kin = ship_kinematics(t, p)
-        ox, oy, oz = p[L.P_MOTION_CENTRE_X], p[L.P_MOTION_CENTRE_Y], p[L.P_MOTION_CENTRE_Z]
-        gx, gy, gz = specific_force(kin, y[L.Y_X] - ox, y[L.Y_Y] - oy, p[L.P_CM_HEIGHT] - oz, y[L.Y_XD], y[L.Y_YD])
-        _gcx, _gcy, gcz = specific_force(kin, y[L.Y_X] + c * xc - sn * yc - ox, y[L.Y_Y] + sn * xc + c * yc - oy, -oz,
-                                         y[L.Y_XD], y[L.Y_YD])
-        gn_castor = -gcz
-    else:
-        _roll, _pitch, gx, gy, gz = deck_gravity(t, p)
-        gn_castor = -gz
-    gxh = c * gx + sn * gy
-    gyh = -sn * gx + c * gy
-    gn = -gz
     sx0 = sx1 = sx2 = 0.0
     sy0 = sy1 = sy2 = 0.0
     n0 = n1 = n2 = 0.0
-    n_tires = int(p[L.P_N_TIRES])
-    for i in range(n_tires):
+    for i in range(int(p[L.P_N_TIRES])):
         b = L.P_TIRE0 + i * L.TIRE_STRIDE
         tx = p[b + L.TIRE_X]
         ty = p[b + L.TIRE_Y]
@@ -92,22 +74,48 @@ def update_tire_loads(y, s, p, tp, t):
             sy2 += ty
             n2 += 1.0
     x0, y0, x1, y1, x2, y2 = sx0 / n0, sy0 / n0, sx1 / n1, sy1 / n1, sx2 / n2, sy2 / n2
-    m = p[L.P_MASS_H] + p[L.P_MASS_C]
     h = p[L.P_CM_HEIGHT]
-    if p[L.P_SHIP_MOTION] > 0.5:  # each body's own normal specific force; the castor's c.m. at deck level
-        r0 = p[L.P_MASS_H] * gn + p[L.P_MASS_C] * gn_castor
-        r1 = p[L.P_MASS_C] * gn_castor * xc + h * p[L.P_MASS_H] * gxh
-        r2 = p[L.P_MASS_C] * gn_castor * yc + h * p[L.P_MASS_H] * gyh
-    else:
+    if legacy:
+        m = p[L.P_MASS_H] + p[L.P_MASS_C]
         r0 = m * gn
         r1 = p[L.P_MASS_C] * gn * xc + h * m * gxh
         r2 = p[L.P_MASS_C] * gn * yc + h * m * gyh
+    else:
+        r0 = p[L.P_MASS_H] * gn + p[L.P_MASS_C] * gn_castor
+        r1 = p[L.P_MASS_C] * gn_castor * xc + h * p[L.P_MASS_H] * gxh
+        r2 = p[L.P_MASS_C] * gn_castor * yc + h * p[L.P_MASS_H] * gyh
     # Cramer's rule on [1 1 1; x0 x1 x2; y0 y1 y2] N = r
     det = (x1 * y2 - x2 * y1) - (x0 * y2 - x2 * y0) + (x0 * y1 - x1 * y0)
     load0 = (r0 * (x1 * y2 - x2 * y1) - (r1 * y2 - x2 * r2) + (r1 * y1 - x1 * r2)) / det
     load1 = ((r1 * y2 - x2 * r2) - r0 * (x0 * y2 - x2 * y0) + (x0 * r2 - r1 * y0)) / det
-    load2 = r0 - load0 - load1
-    for i in range(n_tires):
+    return load0, load1, r0 - load0 - load1
+
+
+@jit
+def update_tire_loads(y, s, p, tp, t):
+    """Quasi-static tire loads at time t: the station loads (`station_loads`) for the castor's current angle
+    under gravity, or the ship motion's specific force at the helicopter's c.m. (its height above the deck)
+    and at the castor's, shared equally within a station, then each tire's derived properties (Eqs 17-23)."""
+    c = math.cos(y[L.Y_PSI])
+    sn = math.sin(y[L.Y_PSI])
+    ship = p[L.P_SHIP_MOTION] > 0.5
+    if ship:
+        kin = ship_kinematics(t, p)
+        ox, oy, oz = p[L.P_MOTION_CENTRE_X], p[L.P_MOTION_CENTRE_Y], p[L.P_MOTION_CENTRE_Z]
+        gx, gy, gz = specific_force(kin, y[L.Y_X] - ox, y[L.Y_Y] - oy, p[L.P_CM_HEIGHT] - oz, y[L.Y_XD], y[L.Y_YD])
+        cg = math.cos(y[L.Y_GAMMA])
+        sg = math.sin(y[L.Y_GAMMA])
+        xc = p[L.P_R_BH_X] - (cg * p[L.P_R_BC_X] - sg * p[L.P_R_BC_Y])
+        yc = p[L.P_R_BH_Y] - (sg * p[L.P_R_BC_X] + cg * p[L.P_R_BC_Y])
+        _gcx, _gcy, gcz = specific_force(kin, y[L.Y_X] + c * xc - sn * yc - ox, y[L.Y_Y] + sn * xc + c * yc - oy, -oz,
+                                         y[L.Y_XD], y[L.Y_YD])
+        gn_castor = -gcz
+    else:
+        _roll, _pitch, gx, gy, gz = deck_gravity(t, p)
+        gn_castor = -gz
+    load0, load1, load2 = station_loads(p, y[L.Y_GAMMA], c * gx + sn * gy, -sn * gx + c * gy, -gz, gn_castor,
+                                        not ship)
+    for i in range(int(p[L.P_N_TIRES])):
         b = L.P_TIRE0 + i * L.TIRE_STRIDE
         k = int(p[b + L.TIRE_STATION])
         station = load0 if k == 0 else (load1 if k == 1 else load2)
