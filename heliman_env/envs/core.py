@@ -253,7 +253,7 @@ class TaskCore:
         start = self.task.start
         options = self.check_reset_options(options)
         randomised = False
-        pre_roll: list[int] = []  # envs that start in their conditions (Start.fade_in, settle)
+        settle: list[int] = []  # envs that start in the equilibrium of their conditions (Start.in_equilibrium)
         for i in env_ids:
             rng = self.rngs[i]
             x = rng.uniform(*self._start_range(start.x))
@@ -273,16 +273,12 @@ class TaskCore:
                 castor = self.aircraft.lock_angles[0] if start.castor_mode == 1 else castor
             wind = options.get("wind", drawn.wind)
             gusts = drawn.gusts if "wind" not in options else None
-            settled = start.pre_roll > 0.0 and (wind[0] != 0.0 or wind[1] != 0.0 or gusts is not None
-                                                or drawn.ship_motion is not None)
-            self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode,
-                             time=-start.pre_roll if settled else 0.0)
+            self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode)
             self.plant.set_wind(float(wind[0]), float(wind[1]), env_ids=int(i))
             if gusts is not None:
                 self.plant.set_gusts(*gusts, env_ids=int(i))
-            if settled:
-                self.plant.set_fade(-start.pre_roll, -start.settle, env_ids=int(i))
-                pre_roll.append(int(i))
+            if start.in_equilibrium:
+                settle.append(int(i))
             gx, gy, gpsi = self.task.goal(x, y, heading, self.deck)
             self.goal[i] = (gx, gy, gpsi, max(abs(gx - x), 1.0))
             self.ep[i] = 0.0
@@ -293,10 +289,8 @@ class TaskCore:
             self.lock_count[i] = 0
             self.needs_reset[i] = False
             self.episode_cost[i] = 0.0
-        if pre_roll:  # one compiled call for all of them; the episode clock starts after it
-            ids = np.asarray(pre_roll, dtype=np.int64)
-            self.plant.step_envs(ids, round(start.pre_roll / self.plant.dt))
-            self.plant.set_time(0.0, ids)
+        if settle:  # one compiled call for all of them
+            self.plant.settle(np.asarray(settle, dtype=np.int64))
         if self.delay is not None:
             self.delay.reset(np.asarray(env_ids, dtype=np.int64))
         self.plant.update_outputs(env_ids)  # the wind in the readout

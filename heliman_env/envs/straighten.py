@@ -124,10 +124,10 @@ touches the hangar face or walls ("hangar_collision").""",
     ),
 )  # fmt: skip
 
-VERSION_HISTORY_V2 = """- v2 (HeliMan-Gym 0.3): the benchmark's v2. An episode with wind or ship motion starts in its
-  conditions: the plant runs 9 s before the clock starts, the wind, gusts and ship motion faded in over 6 s and held for
-  3 s with the claw still (v1 stepped them onto an aircraft at rest, and every controller's peak carried
-  that start transient). The deck moves as a ship does (the `ship_sea_state` condition: rigid-body motion
+VERSION_HISTORY_V2 = """- v2 (HeliMan-Gym 0.3): the benchmark's v2. An episode starts in its conditions: at rest in the
+  held static equilibrium of its wind and deck attitude at t = 0, the probe preloaded and the main tires deflected
+  (model/equilibrium.py; v1 stepped them onto an aircraft at rest, and every controller's peak carried that
+  start transient). The deck moves as a ship does (the `ship_sea_state` condition: rigid-body motion
   about the ship's motion centre with its inertial loads on both bodies; v1's `sea_state` rotated gravity
   only). The wind fades across the hangar door. The reward charges the rise of the episode's peak probe
   force (term `peak_force`: the episode pays its whole peak) beside v1's terms; the probe-force cost counts
@@ -135,7 +135,7 @@ VERSION_HISTORY_V2 = """- v2 (HeliMan-Gym 0.3): the benchmark's v2. An episode w
   force). The observation gains the deck's specific force at the c.m. (x, y, normal) and the episode's
   running peak force (37 columns for the default aircraft; v1 policies do not fit and are refused). Suite v4.
 """ + VERSION_HISTORY
-SETTLED_START = {"fade_in": 6.0, "settle": 3.0}
+SETTLED_START = {"in_equilibrium": True}
 """The v2 tasks' start in their conditions (task.Start)."""
 
 STRAIGHTEN_V2 = replace(STRAIGHTEN, version=2, start=replace(STRAIGHTEN.start, **SETTLED_START),

@@ -24,32 +24,17 @@ class Start:
     """The start distribution: uniform ranges of the c.m. pose (deck frame, m; heading deg) and the castor
     angle (deg), and the castor mode (0 free, 1 locked at the aircraft's first lock angle).
 
-    `fade_in` and `settle`, s: an episode with wind or ship motion starts in its conditions. From the drawn
-    pose at rest, the claw holding the probe still, the plant runs `fade_in + settle` s before the episode
-    clock starts (env times -fade_in - settle .. 0), the wind, its gusts and the ship's motion faded in
-    over the first `fade_in` s (model/wind.py disturbance_envelope) and held for `settle` s; the episode's
-    t = 0 reads the conditions at their full strength on an aircraft that carries them (tires deflected,
-    probe preloaded). 0: the v1 tasks' start, the conditions stepped onto an aircraft at rest."""
+    `in_equilibrium`: the episode starts in its conditions, the aircraft at rest at the drawn pose in the
+    held static equilibrium of its loads at t = 0 (model/equilibrium.py: the probe preloaded, the main tires
+    deflected, the castor carrying its own side load). False: the v1 tasks' start, the conditions stepped
+    onto an aircraft at rest with nothing deflected."""
 
     x: Range
     y: Range
     heading_deg: Range
     castor_deg: Range
     castor_mode: int = 0
-    fade_in: float = 0.0
-    settle: float = 0.0
-
-    def __post_init__(self) -> None:
-        for name in ("fade_in", "settle"):
-            v = getattr(self, name)
-            if not (math.isfinite(v) and 0.0 <= v <= 60.0):
-                raise ValueError(f"start {name}={v!r} s: must lie in [0, 60]")
-        if self.settle > 0.0 and self.fade_in == 0.0:
-            raise ValueError("start settle without fade_in: the conditions would be stepped on")
-
-    @property
-    def pre_roll(self) -> float:
-        return self.fade_in + self.settle
+    in_equilibrium: bool = False
 
 
 @dataclass(frozen=True)

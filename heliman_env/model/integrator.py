@@ -338,17 +338,6 @@ def step_batch(state, params, tire_props, inputs, work, mats, outputs, readout, 
                  n_substeps)
 
 
-@jit
-def step_rows(state, params, tire_props, inputs, work, mats, outputs, readout, env_ids, dt, n_substeps):
-    """Advance the aircraft env_ids only by n_substeps RK4 steps (an episode's pre-roll, at a reset)."""
-    state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
-    work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
-    for k in range(env_ids.shape[0]):
-        i = env_ids[k]
-        step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i], dt,
-                 n_substeps)
-
-
 @njit(cache=True, parallel=True)
 def step_batch_parallel(state, params, tire_props, inputs, work, mats, outputs, readout, dt, n_substeps):
     """As step_batch, with the envs shared among numba's threads (numba.set_num_threads)."""

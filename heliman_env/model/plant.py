@@ -15,8 +15,9 @@ import numpy as np
 
 from . import layout as L
 from . import readout as R
+from .equilibrium import settle_rows
 from .geometry import geometry_parameters
-from .integrator import place_claws, record_batch, step_batch, step_batch_parallel, step_rows
+from .integrator import place_claws, record_batch, step_batch, step_batch_parallel
 from .layout import SIDE_LOAD_MODELS
 from .params import STATIONS, Aircraft, Deck, ParameterError
 from .tire import TIRE_TYPES, tire_properties
@@ -196,6 +197,7 @@ class Plant:
         self.readout = np.zeros((n, R.NR))
         self._work = np.zeros((n, L.NW))
         self._mats = np.zeros((n, 6, 8))
+        self._jacobians = np.zeros((n, 4, 5))  # the held equilibrium's Newton steps (equilibrium.py)
         self.tire_names = tuple(t.name for t in aircraft.tires)
         self.num_tires = len(aircraft.tires)
         self._initial_tire_props = np.zeros_like(self.tire_props)
@@ -296,16 +298,15 @@ class Plant:
         record_batch(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
                      self.readout, self._ids(env_ids))
 
-    def step_envs(self, env_ids: EnvIds, n_substeps: int) -> None:
-        """Advance only the envs env_ids by n_substeps RK4 steps of dt with their current inputs (the others
-        keep their state and outputs): an episode's pre-roll, while the other envs' episodes go on."""
+    def settle(self, env_ids: EnvIds = None) -> np.ndarray:
+        """Put envs, at rest at their poses with the claw on the probe, into the held static equilibrium of
+        their loads at their current time and inputs (equilibrium.py: the probe and the main tires carry
+        them; pre-rolling deflections zero); returns each env's largest residual acceleration."""
         ids = self._ids(env_ids)
-        step_rows(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
-                  self.readout, ids, self.dt, int(n_substeps))
-
-    def set_time(self, time: float | np.ndarray, env_ids: EnvIds = None) -> None:
-        """Set the env time, s, of some envs (the clock of an episode starts at 0 after its pre-roll)."""
-        self.state[self._ids(env_ids), L.S_TIME] = time
+        residuals = np.zeros(len(ids))
+        settle_rows(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
+                    self.readout, self._jacobians, ids, residuals)
+        return residuals
 
     def set_fade(self, start: float | np.ndarray | None, end: float | np.ndarray = 0.0,
                  env_ids: EnvIds = None) -> None:
