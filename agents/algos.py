@@ -23,6 +23,7 @@ _ON_POLICY_ALGO_KEYS = {
             "use_rms_prop", "normalize_advantage"),
 }  # fmt: skip
 _ON_POLICY_ALGO_KEYS["recurrent_ppo"] = _ON_POLICY_ALGO_KEYS["ppo"]
+_ON_POLICY_ALGO_KEYS["ppo_lagrangian"] = _ON_POLICY_ALGO_KEYS["ppo"]
 _OFF_POLICY_ALGO_KEYS = ("learning_rate", "buffer_size", "learning_starts", "batch_size", "tau", "gamma",
                          "train_freq", "gradient_steps")
 _EXTRA_ALGO_KEYS = {"sac": ("ent_coef",), "tqc": ("ent_coef", "top_quantiles_to_drop_per_net"),
@@ -41,7 +42,8 @@ def algorithm_class(algo: str) -> Any:
         return {"recurrent_ppo": sb3_contrib.RecurrentPPO, "tqc": sb3_contrib.TQC}[algo]
     import stable_baselines3 as sb3
 
-    return {"ppo": sb3.PPO, "a2c": sb3.A2C, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+    # ppo_lagrangian is PPO on the cost-penalised reward (agents/lagrangian.py): the same model and policy
+    return {"ppo": sb3.PPO, "ppo_lagrangian": sb3.PPO, "a2c": sb3.A2C, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
 
 
 def policy_kwargs_data(cfg: dict[str, Any]) -> dict[str, Any]:

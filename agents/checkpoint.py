@@ -54,7 +54,8 @@ CONTRIB_ALGORITHMS = ("recurrent_ppo", "tqc")
 def _algorithms() -> dict[str, Any]:
     from stable_baselines3 import A2C, PPO, SAC, TD3
 
-    algos: dict[str, Any] = {"ppo": PPO, "a2c": A2C, "sac": SAC, "td3": TD3}
+    # ppo_lagrangian trains a PPO model on the cost-penalised reward (agents/lagrangian.py)
+    algos: dict[str, Any] = {"ppo": PPO, "ppo_lagrangian": PPO, "a2c": A2C, "sac": SAC, "td3": TD3}
     try:
         from sb3_contrib import TQC, RecurrentPPO
 

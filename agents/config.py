@@ -29,6 +29,9 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "agent": {"base": "none", "correction": "additive", "residual_scale": 0.5, "peak_force_weight": 0.0,
               "critic_warmup_steps": 0},
     "curriculum": {"enabled": False, "start_scale": 0.2, "step": 0.1, "success_rate": 0.5, "window": 200},
+    # --algo ppo_lagrangian (agents/lagrangian.py): the episode-cost budget ("task": the task's cost_budget, s)
+    # and the multiplier's update gains (lr the integral gain; kp, kd those of the PID Lagrangian)
+    "lagrangian": {"cost_budget": "task", "lr": 0.05, "kp": 0.0, "kd": 0.0},
 }  # fmt: skip
 
 _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
@@ -44,12 +47,13 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
               "critic_warmup_steps": (int,)},
     "curriculum": {"enabled": (bool,), "start_scale": (float, int), "step": (float, int), "success_rate": (float,),
                    "window": (int,)},
+    "lagrangian": {"cost_budget": (str, float, int), "lr": (float, int), "kp": (float, int), "kd": (float, int)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
 
-ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
+ALGORITHMS = ("ppo", "ppo_lagrangian", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
 """The algorithms train.py trains (recurrent_ppo and tqc from sb3-contrib, the [contrib] extra)."""
-ON_POLICY = ("ppo", "a2c", "recurrent_ppo")
+ON_POLICY = ("ppo", "ppo_lagrangian", "a2c", "recurrent_ppo")
 _NET_KINDS: dict[str, tuple[type, ...]] = {"net_arch": (list,), "activation": (str,)}
 _OFF_POLICY_KINDS: dict[str, tuple[type, ...]] = {
     "learning_rate": (float, int), "buffer_size": (int,), "learning_starts": (int,), "batch_size": (int,),
@@ -59,6 +63,7 @@ _OFF_POLICY_DEFAULTS: dict[str, Any] = {
     "gamma": 0.99, "train_freq": 1, "gradient_steps": 1, "net_arch": [256, 256], "activation": "relu"}
 ALGORITHM_KINDS: dict[str, dict[str, tuple[type, ...]]] = {
     "ppo": _KINDS["ppo"],
+    "ppo_lagrangian": _KINDS["ppo"],
     "a2c": {"learning_rate": (float, int), "n_steps": (int,), "gamma": (float,), "gae_lambda": (float,),
             "ent_coef": (float, int), "vf_coef": (float, int), "max_grad_norm": (float, int),
             "use_rms_prop": (bool,), "normalize_advantage": (bool,), "log_std_init": (float, int), **_NET_KINDS},
@@ -73,6 +78,7 @@ ALGORITHM_KINDS: dict[str, dict[str, tuple[type, ...]]] = {
 """The hyperparameters of each algorithm's section and their types."""
 ALGORITHM_DEFAULTS: dict[str, dict[str, Any]] = {
     "ppo": DEFAULTS["ppo"],
+    "ppo_lagrangian": DEFAULTS["ppo"],
     "a2c": {"learning_rate": 7e-4, "n_steps": 8, "gamma": 0.99, "gae_lambda": 1.0, "ent_coef": 0.0, "vf_coef": 0.5,
             "max_grad_norm": 0.5, "use_rms_prop": True, "normalize_advantage": False, "log_std_init": -0.5,
             "net_arch": [128, 128], "activation": "tanh"},
@@ -207,6 +213,15 @@ def _validate(cfg: dict[str, Any], src: str, algo: str = "ppo") -> None:
     if "top_quantiles_to_drop_per_net" in p and p["top_quantiles_to_drop_per_net"] >= p["n_quantiles"]:
         raise ConfigError(f"{src}: {algo}.top_quantiles_to_drop_per_net = {p['top_quantiles_to_drop_per_net']}: "
                           f"must be less than n_quantiles = {p['n_quantiles']}")
+    lag = cfg["lagrangian"]
+    budget = lag["cost_budget"]
+    if (isinstance(budget, str) and budget != "task") or (not isinstance(budget, str) and not (
+            math.isfinite(budget) and budget >= 0)):
+        raise ConfigError(f"{src}: lagrangian.cost_budget = {budget!r}: 'task' (the task's cost budget) or a "
+                          "number of seconds >= 0")
+    for key in ("lr", "kp", "kd"):
+        if not (math.isfinite(lag[key]) and 0 <= lag[key] <= 1e3):
+            raise ConfigError(f"{src}: lagrangian.{key} = {lag[key]!r}: must be in [0, 1000]")
     a = cfg["agent"]
     from .residual import check_settings
 

@@ -305,13 +305,13 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     envs = make_envs(args, cfg, out, resume_from is not None, n_plant, tensorboard_dir is not None)
     model = build_model(cfg, envs.train, seed=args.seed, n_envs=args.n_envs,
                         tensorboard_log=str(tensorboard_dir) if tensorboard_dir else None)
-    done_steps = 0 if resume_from is None else restore(model, envs.train, resume_from, out)
-    save = model_saver(model, envs.train, cfg, {"task": args.task, **envs.trained_on})
+    done_steps = 0 if resume_from is None else restore(model, envs.train, resume_from, out, envs.penalty)
+    save = model_saver(model, envs.train, cfg, {"task": args.task, **envs.trained_on}, envs.penalty)
     write_json(out / "config.json", run_config(args, cfg, argv))
     evaluator = make_evaluator(args, cfg, out, envs.evaluation, save)
     if resume_from is not None:
         evaluator.keep_evaluations(done_steps)
-    callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None)
+    callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None, envs.penalty)
     wall = learn(model, callbacks, args.total_timesteps - done_steps, resumed=resume_from is not None)
     save(out, with_optimizer=False)  # the final policy, each file written to a temporary name and renamed
     timing = write_timing(args, cfg, out, model, envs.timer, evaluator, wall, done_steps, n_plant,
@@ -371,6 +371,7 @@ class TrainingEnvs:
     evaluation: Any
     timer: TimedVecEnv
     trained_on: dict[str, Any]
+    penalty: Any = None  # --algo ppo_lagrangian: the cost penalty and its multiplier (agents/lagrangian.py)
 
 
 def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed: bool, n_plant: int,
@@ -400,29 +401,52 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     venv = make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, wrap=wrap,
                             info_keys=info_keys, **env_kwargs)
     trained_on = env_record(venv.venv.unwrapped.core)  # task version, settings, observation columns
-    venv = VecMonitor(timer.wrap(venv), filename=monitor)
+    venv = VecMonitor(timer.wrap(venv), filename=monitor)  # the env's own rewards, before any penalty
+    penalty = None
+    if cfg["algo"] == "ppo_lagrangian":
+        from agents.lagrangian import CostPenalty, LagrangeMultiplier
+
+        lag = cfg["lagrangian"]
+        budget = get_task(args.task).cost_budget if lag["cost_budget"] == "task" else float(lag["cost_budget"])
+        multiplier = LagrangeMultiplier(budget=float(budget), lr=float(lag["lr"]), kp=float(lag["kp"]),
+                                        kd=float(lag["kd"]))
+        venv = penalty = CostPenalty(venv, multiplier, float(cfg["env"]["control_period"]))
     norm = cfg["normalize"]
     n_eval = int(cfg["eval"]["episodes"])
-    eval_env = VecNormalize(VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs)), training=False,
-                            norm_obs=norm["norm_obs"], norm_reward=False, clip_obs=norm["clip_obs"])
+    eval_venv = VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs))
+    if penalty is not None:
+        from agents.lagrangian import Unpenalised
+
+        eval_venv = Unpenalised(eval_venv)  # wrapped as the training env is (SB3's normalisation sync)
+    eval_env = VecNormalize(eval_venv, training=False, norm_obs=norm["norm_obs"], norm_reward=False,
+                            clip_obs=norm["clip_obs"])
     env = VecNormalize(venv, norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
                        clip_obs=norm["clip_obs"], gamma=norm["gamma"])
-    return TrainingEnvs(env, eval_env, timer, trained_on)
+    return TrainingEnvs(env, eval_env, timer, trained_on, penalty)
 
 
-def restore(model: Any, env: Any, checkpoint: Path, out: Path) -> int:
-    """The model, its optimizer and the env's normalization from `checkpoint`; returns its env steps."""
+def restore(model: Any, env: Any, checkpoint: Path, out: Path, penalty: Any = None) -> int:
+    """The model, its optimizer and the env's normalization (and a Lagrange multiplier's state) from
+    `checkpoint`; returns its env steps."""
     try:
         done_steps = restore_training(model, env, checkpoint)
     except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
         raise RunRefused(f"--resume: {exc}") from None
+    if penalty is not None:
+        from agents.lagrangian import load_state
+
+        try:
+            penalty.multiplier = load_state(checkpoint)
+        except ValueError as exc:
+            raise RunRefused(f"--resume: {exc}") from None
     print(f"resuming {out} from {checkpoint.name} ({done_steps} steps)")
     return done_steps
 
 
-def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any]) -> SaveModel:
+def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any], penalty: Any = None) -> SaveModel:
     """save(folder, with_optimizer): the model as data (agents/checkpoint.py), with the training env's
-    normalization and `extra` (the task and what it trains on) in its manifest."""
+    normalization and `extra` (the task and what it trains on) in its manifest, and a Lagrange multiplier's
+    state beside it (agents/lagrangian.py)."""
     from stable_baselines3.common.vec_env import VecNormalize  # lazy, as in `run`
 
     algorithm = cfg["algo"]
@@ -432,6 +456,10 @@ def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any]
         normalization = Normalization.of(env) if isinstance(env, VecNormalize) else None
         save_model(model, folder, algorithm=algorithm, policy_kwargs=policy_data, normalization=normalization,
                    with_optimizer=with_optimizer, extra=extra)
+        if penalty is not None:
+            from agents.lagrangian import save_state
+
+            save_state(penalty.multiplier, folder)
 
     return save
 
@@ -456,16 +484,19 @@ def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
 
 
 def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, evaluator: FixedSuiteEval,
-                   save: SaveModel, task_scalars: bool) -> Any:
+                   save: SaveModel, task_scalars: bool, penalty: Any = None) -> Any:
     """The run's callbacks, in the order SB3 calls them: the critic warm-up (PPO), the start curriculum, the
-    evaluation, the checkpoints, the task's TensorBoard scalars and the wall budget."""
+    Lagrange multiplier's update (ppo_lagrangian), the evaluation, the checkpoints, the task's TensorBoard
+    scalars and the wall budget."""
     from stable_baselines3.common.callbacks import CallbackList  # lazy, as in `run`
 
     from agents.callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
 
     c = cfg["curriculum"]
     return CallbackList([
-        *([CriticWarmup(int(cfg["agent"]["critic_warmup_steps"]))] if cfg["algo"] == "ppo" else []),
+        *([CriticWarmup(int(cfg["agent"]["critic_warmup_steps"]))] if cfg["algo"] in ("ppo", "ppo_lagrangian")
+          else []),
+        *([multiplier_update(penalty)] if penalty is not None else []),
         *([Curriculum(out / "curriculum.csv", start_scale=c["start_scale"], step=c["step"], window=c["window"],
                       success_rate=c["success_rate"])] if c["enabled"] else []),
         evaluator,
@@ -473,6 +504,12 @@ def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
         *([TaskScalars()] if task_scalars else []),
         *([WallBudget(args.wall_budget, lambda: evaluator.seconds)] if args.wall_budget else []),
     ])  # fmt: skip
+
+
+def multiplier_update(penalty: Any) -> Any:
+    from agents.lagrangian import MultiplierUpdate  # lazy, as in `run`
+
+    return MultiplierUpdate(penalty)
 
 
 def learn(model: Any, callbacks: Any, remaining: int, resumed: bool) -> float:

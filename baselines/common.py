@@ -63,6 +63,7 @@ class Measurements:
         q = decode(obs)
         self.x_to_goal = q["x_to_goal"]  # goal x minus c.m. x
         self.y_probe = q["probe_lateral"]  # probe minus goal y
+        self.y_axle = q["axle_lateral"]  # main-axle centre minus goal y
         self.psi = q["heading_error"]
         self.u = q["forward_speed"]
         self.v = q["side_speed"]

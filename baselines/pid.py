@@ -94,6 +94,15 @@ class PIDGains:
     float_on: float = 12e3  # N lateral probe force that engages float
     float_off: float = 3e3  # N below which float is released
     stop_speed: float = 0.01  # m/s: STOP -> HOLD
+    # castor management in the tow (Traverse, Stow's traverse): lock the tail wheel once aligned, so that the
+    # tail tires carry the side loads, and free it to correct a drift before it would miss the goal
+    castor_management: bool = False
+    manage_lock_heading: float = 0.005  # rad: lock when the heading ...
+    manage_lock_lateral: float = 0.05  # m: ... and the probe's offset are within these
+    manage_free_heading: float = 0.012  # rad: free the castor when the heading error exceeds this ...
+    manage_free_offset: float = 0.08  # m: ... or the main axle's offset, carried along the heading to the
+    #   goal, would exceed this
+    manage_lock_distance: float = 1.0  # m before the goal after which the lock is kept (no more correction)
 
 
 def load_pid_gains(config: str | Path | None, task: str) -> PIDGains:
@@ -288,6 +297,8 @@ class PIDController(BaselineController):
             arm = ((ph == ROLL) & (travelled > 0.5 * g.roll_distance) & tight) | (ph == STOP) | (ph == HOLD)
             keep = m.locked & (np.abs(m.psi) < g.done_heading)
             desired = np.where(arm | keep, 1, desired)
+        if g.castor_management and geo.traverses:
+            desired = np.where(ph == TOW, self._managed_castor(m), desired)
         steer = self.castor(desired, geo.actions == "full" and geo.n_locks > 0)
         # when locked, follow the aircraft's own path (no side slip) instead of steering
         w = np.where(m.locked, v_ff * np.tan(np.clip(m.psi, -1.3, 1.3)), w)
@@ -306,6 +317,19 @@ class PIDController(BaselineController):
         a[:, 2] = np.where(fl, 1.0, -1.0)
         a[:, 3] = steer
         return a[:, :2] if geo.actions == "rsd" else a
+
+    def _managed_castor(self, m: Measurements) -> np.ndarray:
+        """The castor mode the tow asks for (castor_management): a locked aircraft rolls straight along its
+        heading, so the main axle's offset at the goal is its offset now plus the heading times the distance
+        left. Lock once aligned; keep the lock while that prediction and the heading stay within their
+        tolerances (and in the last `manage_lock_distance` m, where a correction could not settle); otherwise
+        free the tail wheel, and the cascade steers."""
+        g = self.gains
+        aligned = (np.abs(m.psi) < g.manage_lock_heading) & (np.abs(m.y_probe) < g.manage_lock_lateral)
+        predicted = m.y_axle + np.sin(m.psi) * np.maximum(m.x_to_goal, 0.0)
+        drifting = (np.abs(m.psi) > g.manage_free_heading) | (np.abs(predicted) > g.manage_free_offset)
+        keep = (m.locked | m.armed) & (~drifting | (np.abs(m.x_to_goal) < g.manage_lock_distance))
+        return np.where(aligned | keep, 1, 0)
 
     def _commands(self, m: Measurements, v: np.ndarray, w: np.ndarray, v_ff: np.ndarray, direction: np.ndarray,
                   active: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -24,7 +24,7 @@ from .aero import drag_force, hangar_shelter
 from .castor import coulomb_friction_gain, friction_moment, kingpin_straightening_force, viscous_torque
 from .deck_motion import gravity_in_deck_frame, sinusoid_sum
 from .probe import damping_force, float_rate, spring_force, tail_probe_force
-from .ship_motion import ship_kinematics, specific_force
+from .ship_motion import cached_kinematics, specific_force
 from .tire import (
     lateral_deflection_rate,
     lateral_force,
@@ -175,7 +175,7 @@ def derivatives(y, tau, ax, ay, p, tp, u, s, mat, dy, out, record):
     t = s[L.S_TIME] + tau
     heave = 0.0
     if p[L.P_SHIP_MOTION] > 0.5:
-        kin = ship_kinematics(t, p)
+        kin = cached_kinematics(t, p, s)
         roll, pitch, heave = kin[0], kin[1], kin[15]
         ox, oy, oz = p[L.P_MOTION_CENTRE_X], p[L.P_MOTION_CENTRE_Y], p[L.P_MOTION_CENTRE_Z]
         gx, gy, gz = specific_force(kin, y[L.Y_X] - ox, y[L.Y_Y] - oy, p[L.P_CM_HEIGHT] - oz, xd, yd)

@@ -25,7 +25,7 @@ from .dynamics import deck_gravity, derivatives, probe_kinematics, probe_spring
 from .geometry import record_clearance
 from .probe import bilinear_spring_deflection, ellipse_radius_along, float_rate, rate_limited_acceleration
 from .readout import fill_readout
-from .ship_motion import ship_kinematics, specific_force
+from .ship_motion import cached_kinematics, specific_force
 from .tire import rolling_resistance_level, side_load_resistance, sliding_deflection_limit, tire_properties
 
 TRAVEL_CONTACT = 0.005
@@ -100,7 +100,7 @@ def update_tire_loads(y, s, p, tp, t):
     sn = math.sin(y[L.Y_PSI])
     ship = p[L.P_SHIP_MOTION] > 0.5
     if ship:
-        kin = ship_kinematics(t, p)
+        kin = cached_kinematics(t, p, s)
         ox, oy, oz = p[L.P_MOTION_CENTRE_X], p[L.P_MOTION_CENTRE_Y], p[L.P_MOTION_CENTRE_Z]
         gx, gy, gz = specific_force(kin, y[L.Y_X] - ox, y[L.Y_Y] - oy, p[L.P_CM_HEIGHT] - oz, y[L.Y_XD], y[L.Y_YD])
         cg = math.cos(y[L.Y_GAMMA])

@@ -28,7 +28,14 @@ S_TIME = NY + 2  # env time, s
 S_LOCK_ENGAGED = NY + 3  # 1.0 when the castor is held by its lock at the selected angle
 S_MODE = NY + 4  # castor mode last applied (0 free, k: lock angle k-1)
 S_LOADS_CASTOR = NY + 5  # castor angle at which the tire loads were last solved (integrator.update_tire_loads)
-NS = NY + 6
+# the ship's kinematics at the last time they were evaluated (ship_motion.cached_kinematics): RK4 reads them
+# at three distinct times per step (its two mid stages and the tire loads share theirs); 0 in S_SHIP_VALID:
+# none yet (a reset or restore clears it with the row)
+S_SHIP_VALID = NY + 6
+S_SHIP_TIME = NY + 7
+S_SHIP_K0 = NY + 8  # SHIP_KINEMATICS entries
+SHIP_KINEMATICS = 16
+NS = S_SHIP_K0 + SHIP_KINEMATICS
 
 # ---- per-tire derived properties (change per step only with deck motion) --------------------------
 T_LOAD, T_DZ, T_STIFFNESS, T_LU, T_LY, T_CORNERING = 0, 1, 2, 3, 4, 5

@@ -233,6 +233,7 @@ class Plant:
         self.params[ids] = row
         self.tire_props[ids] = tp
         self._initial_tire_props[ids] = tp
+        self.state[ids, L.S_SHIP_VALID] = 0.0  # the ship's kinematics kept for the old parameters
 
     def set_enabled(self, *, tires: bool | None = None, drag: bool | None = None, probe: bool | None = None,
                     joint_friction: bool | None = None, env_ids: EnvIds = None) -> None:
@@ -313,6 +314,7 @@ class Plant:
         """Fade the wind, its gusts and the ship's motion in over the env times [start, end], s (a quintic
         smootherstep: wind.disturbance_envelope); None: no fade (full disturbances at every time)."""
         ids = self._ids(env_ids)
+        self.state[ids, L.S_SHIP_VALID] = 0.0
         if start is None:
             self.params[ids, L.P_FADE] = 0.0
             return

@@ -107,6 +107,23 @@ def ship_kinematics(t, p):
 
 
 @jit
+def cached_kinematics(t, p, s):
+    """ship_kinematics(t, p), kept in the state row s (layout S_SHIP_*) and read back when asked again for the
+    same time: the plant's RK4 step reads the ship at its start, twice at its middle and at its end, and the
+    tire loads at its start (the same values bit for bit: one evaluation per distinct time)."""
+    if s[L.S_SHIP_VALID] > 0.5 and s[L.S_SHIP_TIME] == t:
+        c = L.S_SHIP_K0
+        return (s[c], s[c + 1], s[c + 2], s[c + 3], s[c + 4], s[c + 5], s[c + 6], s[c + 7], s[c + 8], s[c + 9],
+                s[c + 10], s[c + 11], s[c + 12], s[c + 13], s[c + 14], s[c + 15])
+    k = ship_kinematics(t, p)
+    for i in range(L.SHIP_KINEMATICS):
+        s[L.S_SHIP_K0 + i] = k[i]
+    s[L.S_SHIP_TIME] = t
+    s[L.S_SHIP_VALID] = 1.0
+    return k
+
+
+@jit
 def attitude_kinematics(phi, theta, psi, dphi, dtheta, dpsi, ddphi, ddtheta, ddpsi, surge_acc, sway_acc,
                         heave_acc, heave, g):
     """ship_kinematics' 16 floats from the attitude, its rates and accelerations, the motion centre's
