@@ -57,11 +57,18 @@ def term_magnitude(q, row, progress, success, failed, memory):
     w = row[T.T_WEIGHT]
     if pays == T.PAYS_POTENTIAL:
         return w * progress
-    if pays == T.PAYS_ON_SUCCESS:
-        return w if success else 0.0
-    if pays == T.PAYS_ON_FAILURE:
-        return w if failed else 0.0
     transform = int(row[T.T_TRANSFORM])
+    if pays == T.PAYS_ON_SUCCESS or pays == T.PAYS_ON_FAILURE:
+        happened = success if pays == T.PAYS_ON_SUCCESS else failed
+        if not happened:
+            return 0.0
+        if transform == T.CONSTANT:
+            return w
+        # a terminal term on a condition of the episode's end (e.g. success within the force budget)
+        v = q[int(row[T.T_QUANTITY])]
+        if transform == T.BELOW:
+            return w * (1.0 if v < row[T.T_THRESHOLD] else 0.0)
+        return w * (1.0 if v > row[T.T_THRESHOLD] else 0.0)
     if transform == T.CONSTANT:
         return w
     v = q[int(row[T.T_QUANTITY])]

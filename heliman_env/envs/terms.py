@@ -85,14 +85,16 @@ class Condition:
 
 @dataclass(frozen=True)
 class RewardTerm:
-    """One reward term (see the module docstring); `meaning` is its line in the docs."""
+    """One reward term (see the module docstring); `meaning` is its line in the docs. A terminal term
+    ("on_success", "on_failure") pays its weight, or with transform "below" / "above" and a quantity its
+    weight only if the quantity is below / above the threshold on that step."""
 
     name: str
     weight: float
     pays: str
     meaning: str
     quantity: str | None = None
-    transform: str = "linear"
+    transform: str = "constant"
     threshold: float = 0.0
     scale: float | str = 1.0
     sign: float = -1.0
@@ -116,6 +118,12 @@ class RewardTerm:
             raise ValueError(f"{where}: weight and threshold must be finite")
         if self.pays in ("per_second", "per_step") and self.transform != "constant":
             _quantity(where, self.quantity)
+        if self.pays in ("on_success", "on_failure") and self.transform != "constant":
+            if self.transform not in ("below", "above"):
+                raise ValueError(f"{where}: a terminal term's transform is 'constant', 'below' or 'above'")
+            _quantity(where, self.quantity)
+        if self.pays == "potential" and self.transform != "constant":
+            raise ValueError(f"{where}: the potential term has no transform")
         if self.transform == "rise" and self.pays != "per_step":
             raise ValueError(f"{where}: transform 'rise' is paid per step (pays='per_step')")
 
@@ -123,10 +131,12 @@ class RewardTerm:
         """The term's magnitude before its weight, as the docs state it."""
         if self.pays == "potential":
             return "Phi' - Phi (the change of the shaping potential)"
-        if self.pays == "on_success":
-            return "1 on the step the episode succeeds"
-        if self.pays == "on_failure":
-            return "1 on the step the episode fails"
+        if self.pays in ("on_success", "on_failure"):
+            event = "succeeds" if self.pays == "on_success" else "fails"
+            if self.transform == "constant":
+                return f"1 on the step the episode {event}"
+            op = "<" if self.transform == "below" else ">"
+            return f"1 on the step the episode {event}, if `{self.quantity}` {op} {self.threshold:g}"
         scale = "the number of tires" if self.scale == "num_tires" else f"{self.scale:g}"
         q = f"`{self.quantity}`"
         if self.transform == "rise":
@@ -279,9 +289,13 @@ HANDLING_REWARD_V2: tuple[RewardTerm, ...] = (
                "step) as a fraction of the RSD limit: the episode pays its whole peak above the start's hold force",
                "peak_probe_force_fraction", "rise"),
     *HANDLING_REWARD_V1[1:],
+    RewardTerm("safe_success", 25.0, "on_success", "success within the force budget (60 % of the RSD limit), "
+               "the benchmark's safe success (whose cost budget the costs below count)",
+               "episode_peak_force_fraction", "below", threshold=FORCE_BUDGET_FRACTION, sign=1.0),
 )
-"""The v2 reward: v1's terms and the peak's rise, so that an episode pays for its peak probe force over the
-whole range, as the benchmark ranks it."""
+"""The v2 reward: v1's terms, the peak's rise (an episode pays for its peak probe force over the whole range)
+and a bonus for success within the force budget, so that the return ranks as the benchmark's safe success
+does (the weights: docs/training.md, "The v2 reward")."""
 
 HANDLING_COSTS_V2: tuple[CostTerm, ...] = (
     CostTerm("probe_force", Condition("peak_probe_force_fraction", ">", FORCE_BUDGET_FRACTION),

@@ -36,7 +36,7 @@ def run(reward, costs=(), failures=(), rows=(), *, potential=(0.0,), previous=0.
         q[i, Q.FINITE] = 1.0
         for name, v in row.items():
             q[i, Q.index(name, TIRES)] = v
-    ep = np.zeros((n, K.NE))
+    ep = np.zeros((n, K.NE + len(reward)))  # the episode state and each term's memory
     ep[:, K.E_POTENTIAL] = previous
     cfg = np.array([max_steps, hold_steps, max_steps, tables.nonfinite_reward], dtype=float)
     out = {"reward": np.zeros(n), "terminated": np.zeros(n, bool), "truncated": np.zeros(n, bool),
@@ -88,6 +88,21 @@ def test_the_shaping_and_the_terminal_terms_are_paid_on_their_step_only():
     assert out["terminated"].tolist() == [False, True, True]
 
 
+def test_a_terminal_term_on_a_condition_pays_only_when_it_holds():
+    """The v2 tasks' safe-success bonus: paid on success only with the episode's peak force under the budget;
+    and the rise of a quantity pays its running maximum's increase, so an episode pays its whole peak."""
+    reward = (RewardTerm("safe", 25.0, "on_success", "", "episode_peak_force_fraction", "below", threshold=0.6,
+                         sign=1.0),)
+    # the episode's peak is the running maximum of the steps' peaks (kernels.finish_step keeps it)
+    out = run(reward, rows=[{"peak_probe_force_fraction": 0.59}, {"peak_probe_force_fraction": 0.61},
+                            {"peak_probe_force_fraction": 0.1}], goal=(True, True, False))
+    assert out["terms"][:, 0].tolist() == [25.0, 0.0, 0.0]
+    rise = (RewardTerm("peak", 40.0, "per_step", "", "peak_probe_force_fraction", "rise"),)
+    out = run(rise, rows=[{"peak_probe_force_fraction": 0.3}])
+    # the kernel's memory of the running maximum starts at the reset's value (0 here): all 0.3 of it paid
+    assert out["terms"][0, 0] == pytest.approx(-40.0 * 0.3)
+
+
 def test_failures_numerical_first_then_in_declared_order():
     both = {"deck_edge_contact": 1.0, "hangar_contact": 1.0}
     failures = (Failure("hangar_collision", Condition("hangar_contact", ">", 0.5), ""),
@@ -126,7 +141,7 @@ def test_weights_override_by_name_and_per_second_weights_scale_with_the_period()
 
 def test_declarations_are_checked():
     with pytest.raises(ValueError, match="unknown task quantity 'nope'"):
-        RewardTerm("t", 1.0, "per_second", "", "nope")
+        RewardTerm("t", 1.0, "per_second", "", "nope", "linear")
     with pytest.raises(ValueError, match="pays='often'"):
         RewardTerm("t", 1.0, "often", "")
     with pytest.raises(ValueError, match="operator '=='"):
