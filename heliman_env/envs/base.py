@@ -39,23 +39,6 @@ def _core(task: Task, num_envs: int, kwargs: dict[str, Any]) -> TaskCore:
     return TaskCore(task, num_envs, **{**task.defaults, **kwargs})
 
 
-def _single_info(info: dict[str, np.ndarray], i: int) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for k, v in info.items():
-        x = v[i]
-        if isinstance(x, np.ndarray):
-            out[k] = x
-        elif isinstance(x, np.bool_):
-            out[k] = bool(x)
-        elif isinstance(x, np.integer):
-            out[k] = int(x)
-        elif isinstance(x, np.floating):
-            out[k] = float(x)
-        else:
-            out[k] = x
-    return out
-
-
 class HeliManEnv(gym.Env):
     """Base single environment; `register_task` subclasses it with the task and its docstring."""
 
@@ -81,7 +64,7 @@ class HeliManEnv(gym.Env):
         self.core.observe_reset(ids)
         if self.render_mode == "human":
             self.render()
-        return self.core.buf["obs"][0].copy(), _single_info(self.core.info_arrays(), 0)
+        return self.core.buf["obs"][0].copy(), self.core.single_info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         try:
@@ -94,7 +77,7 @@ class HeliManEnv(gym.Env):
                                  f"{list(self.core.action_names)} in [-1, 1]")
         self.core.step(a.reshape(1, -1))
         b = self.core.buf
-        info = _single_info(self.core.info_arrays(), 0)
+        info = self.core.single_info()
         if self.render_mode == "human":
             self.render()
         return (b["obs"][0].copy(), float(b["reward"][0]), bool(b["terminated"][0]), bool(b["truncated"][0]), info)

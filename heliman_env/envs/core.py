@@ -45,6 +45,7 @@ from .conditions import (
     load_conditions,
 )
 from .disturbances import ActuationDelay, ObservationNoise, check_delay
+from .info import InfoLayout, fill_info, single_info, vector_info
 from .observation import ObservationSpec, observe
 from .task import Task
 
@@ -166,6 +167,9 @@ class TaskCore:
         self._failure_names = np.array(task.failure_names, dtype=object)
         self.cfg = self._config()
         self.buf = K.empty_arrays(self.num_envs, self.obs_dim, len(self.reward_names), len(self.cost_names))
+        self.info_layout = InfoLayout.of(self.n_tires, self.cost_names, self.reward_names)
+        self._info_rows = np.zeros((self.num_envs, self.info_layout.size))
+        self._one = [np.array([i], dtype=np.int64) for i in range(self.num_envs)]
         self.last_actions = np.zeros((self.num_envs, self.action_dim))
         self.float_on = np.zeros(self.num_envs, dtype=bool)  # the switches' states and the steps each has
         self.locked = np.zeros(self.num_envs, dtype=bool)  # asked to change for
@@ -391,24 +395,16 @@ class TaskCore:
                                  f"{a[env, comp]}: actions must be finite numbers in [-1, 1]")
         return np.clip(a, -1.0, 1.0)
 
-    def _switch(self, position: np.ndarray, state: np.ndarray, count: np.ndarray) -> np.ndarray:
-        """Advance switches (see the module docstring): the envs whose state flips this step."""
-        asks = np.where(state, position < SWITCH_OFF, position > SWITCH_ON)
-        count[:] = np.where(asks, count + 1, 0)
-        flip = count >= self.switch_steps
-        state[flip] = ~state[flip]
-        count[flip] = 0
-        return flip
-
     def apply_actions(self, a: np.ndarray) -> None:
         """RSD velocity commands (fractions of the RSD's speed limits) and, with the full action set, the
         float and steer switches (the castor locked at the aircraft's first lock angle, or free)."""
         p = self.plant
         p.set_rsd_velocity(a[:, 0] * self.speed_limit[:, 0], a[:, 1] * self.speed_limit[:, 1])
         if self.actions == "full":
-            self._switch(a[:, 2], self.float_on, self.float_count)
+            K.advance_switches(a[:, 2], self.float_on, self.float_count, self.switch_steps, SWITCH_ON, SWITCH_OFF)
             p.set_float(self.float_on)
-            if self.n_locks and self._switch(a[:, 3], self.locked, self.lock_count).any():
+            if self.n_locks and K.advance_switches(a[:, 3], self.locked, self.lock_count, self.switch_steps,
+                                                   SWITCH_ON, SWITCH_OFF):
                 p.set_castor_mode(self.locked.astype(np.int64))
         self.last_actions[:] = a
 
@@ -442,42 +438,21 @@ class TaskCore:
 
     # ------------------------------------------------------------------ info
     def info_arrays(self, env_ids: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Raw SI quantities, success, failure reason and safety costs for envs (vectorised). Every array is a
-        fresh one, never a view of the plant's or the env's state: the vector env's infos hand them out."""
-        ids = slice(None) if env_ids is None else env_ids
-        p = self.plant
+        """Raw SI quantities, success, failure reason and safety costs for envs (envs/info.py: one compiled pass,
+        then fresh arrays, never views of the plant's or the env's state)."""
+        ids = self._all if env_ids is None else np.asarray(env_ids, dtype=np.int64)
+        self._fill_info(ids)
+        return vector_info(self.info_layout, self._info_rows, ids, self._failure_names, self.episode_condition)
+
+    def single_info(self, i: int = 0) -> dict[str, Any]:
+        """Env i's info as Python scalars (and arrays for the vector entries): the single env's."""
+        self._fill_info(self._one[i])
+        return single_info(self.info_layout, self._info_rows[i], self._failure_names, self.episode_condition[i])
+
+    def _fill_info(self, ids: np.ndarray) -> None:
         b = self.buf
-        r = p.readout
-        costs = b["cost_terms"][ids]
-        return {
-            "time": p.time[ids].copy(),
-            "x": p.q[ids, 0].copy(),
-            "y": p.q[ids, 1].copy(),
-            "heading": p.q[ids, 2].copy(),
-            "castor_angle": p.q[ids, 3].copy(),
-            "castor_mode": p.castor_mode[ids],
-            "castor_locked": p.castor_locked[ids],
-            "float": p.float_engaged[ids],
-            "rsd_position": p.claw_position[ids].copy(),
-            "probe_force": p.probe_force[ids].copy(),
-            "probe_force_helicopter": p.probe_force_helicopter[ids].copy(),
-            "probe_force_magnitude": r[ids, Q.PROBE_FORCE].copy(),
-            "peak_probe_force": r[ids, Q.PEAK_PROBE_FORCE].copy(),
-            "tire_side_force_ratio": p.tire_side_force_ratio[ids],
-            "tire_sliding": p.tire_sliding[ids],
-            "lock_side_load": p.lock_side_load[ids].copy(),
-            "travel_limit_hit": r[ids, Q.TRAVEL_LIMIT_HIT] > 0.5,
-            "lock_overload": r[ids, Q.LOCK_OVERLOAD] > 0.5,
-            "hangar_clearance": r[ids, Q.CLEARANCE].copy(),
-            "wind_speed": np.hypot(r[ids, Q.WIND_X_H], r[ids, Q.WIND_Y_H]),
-            "condition": self.episode_condition[ids].copy(),
-            "is_success": b["success"][ids].copy(),
-            "failure": self._failure_names[b["failure"][ids]],
-            "cost": costs.sum(axis=1),
-            "episode_cost": self.episode_cost[ids].copy(),
-            **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(self.cost_names)},
-            **{f"reward_{n}": b["reward_terms"][ids, k].copy() for k, n in enumerate(self.reward_names)},
-        }
+        fill_info(self.plant.readout, self.plant.q, b["success"], b["failure"], b["cost_terms"], b["reward_terms"],
+                  self.episode_cost, self.n_tires, ids, self._info_rows)
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
         """Task quantities (SI) of all envs recovered from a batch of their observations (observation.py)."""

@@ -163,6 +163,21 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
         ep[i, E_POTENTIAL] = phi
 
 
+@jit
+def advance_switches(position, state, count, switch_steps, on, off):
+    """Advance switches (envs/core.py's module docstring: a position above `on` asks for on, below `off` for
+    off, and the state flips once it has asked for `switch_steps` steps); True if any state flipped."""
+    flipped = False
+    for i in range(state.shape[0]):
+        asks = position[i] < off if state[i] else position[i] > on
+        count[i] = count[i] + 1 if asks else 0
+        if count[i] >= switch_steps:
+            state[i] = not state[i]
+            count[i] = 0
+            flipped = True
+    return flipped
+
+
 def empty_arrays(n: int, n_obs: int, n_reward_terms: int, n_costs: int) -> dict[str, np.ndarray]:
     """Preallocated per-step buffers for n envs."""
     return {
