@@ -84,7 +84,7 @@ class ShootingFilter:
         n = n_env * n_cand
         if self._planner is None or self._planner.num_envs != n:
             p = self.plant
-            self._planner = Plant(p.aircraft, p.deck, num_envs=n, dt=p.dt)
+            self._planner = Plant(p.aircraft, p.deck, num_envs=n, dt=p.dt, integrator=p.integrator)
         q = self._planner
         snap = self.plant.held_snapshot(ids)  # the nominal model, the wind and deck attitude of now held
         q.restore(snap.tiled(n), env_ids=np.arange(n))  # row c * n_env + j: candidate c of env j

@@ -5,12 +5,13 @@ Modules mirror the paper's section II.A: `tire` (3), `castor` (2), `probe` (4), 
 """
 
 from .params import Aircraft, Deck, ParameterError, load_aircraft, load_deck
-from .plant import DEFAULT_DT, DT_RANGE, Plant, PlantSnapshot
+from .plant import DEFAULT_DT, DT_RANGE, INTEGRATORS, Plant, PlantSnapshot
 from .tire import SmileyHorneTire
 
 __all__ = [
     "DEFAULT_DT",
     "DT_RANGE",
+    "INTEGRATORS",
     "Aircraft",
     "Deck",
     "ParameterError",

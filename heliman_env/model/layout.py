@@ -28,7 +28,8 @@ S_TIME = NY + 2  # env time, s
 S_LOCK_ENGAGED = NY + 3  # 1.0 when the castor is held by its lock at the selected angle
 S_MODE = NY + 4  # castor mode last applied (0 free, k: lock angle k-1)
 S_LOADS_CASTOR = NY + 5  # castor angle at which the tire loads were last solved (integrator.update_tire_loads)
-NS = NY + 6
+S_STEP_PROPOSAL = NY + 6  # the adaptive integrator's next internal step, s (adaptive.py; 0: none yet, rk4 ignores it)
+NS = NY + 7
 
 # ---- per-tire derived properties (change per step only with deck motion) --------------------------
 T_LOAD, T_DZ, T_STIFFNESS, T_LU, T_LY, T_CORNERING = 0, 1, 2, 3, 4, 5
@@ -171,4 +172,11 @@ W_K4 = 3 * NY
 W_YTMP = 4 * NY
 W_Y0 = 5 * NY
 W_MAT = 6 * NY  # 6 x 8 augmented matrix (two right-hand sides)
-NW = W_MAT + 48
+# the adaptive integrator (adaptive.py): the end-of-step derivative, the trial state row, and its counters
+W_K5 = W_MAT + 48
+W_TRIAL = W_K5 + NY  # NS entries: a whole state row
+W_STATS = W_TRIAL + NS
+STAT_EVALUATIONS, STAT_ACCEPTED, STAT_REJECTED = 0, 1, 2  # counts since the plant was built
+STAT_LIMITING = 3  # NY counts: the state component whose error estimate was the largest, per attempted step
+NSTATS = STAT_LIMITING + NY
+NW = W_STATS + NSTATS

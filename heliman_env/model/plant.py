@@ -15,6 +15,7 @@ import numpy as np
 
 from . import layout as L
 from . import readout as R
+from .adaptive import adaptive_step_batch, adaptive_step_batch_parallel
 from .geometry import geometry_parameters
 from .integrator import place_claws, record_batch, step_batch, step_batch_parallel
 from .layout import SIDE_LOAD_MODELS
@@ -27,7 +28,41 @@ validation trajectories by far less than 0.5 %)."""
 DT_RANGE = (1e-4, 0.1)
 """s: the RK4 steps that scenario files and env arguments may ask for (below 0.1 ms a run only takes longer)."""
 
+ADAPTIVE_DT = 0.1
+"""Default step of the "adaptive" integrator, s: the plant's step, within which the error control takes its own
+internal steps (at most adaptive.MAX_INTERNAL_STEP); 0.1 s is the shortest control period the tasks use."""
+
+
+@dataclass(frozen=True)
+class IntegratorSpec:
+    """How a named integrator advances the plant: its default step and the longest step it takes, s."""
+
+    default_dt: float
+    max_dt: float
+    description: str
+
+
+INTEGRATORS: dict[str, IntegratorSpec] = {
+    "rk4": IntegratorSpec(DEFAULT_DT, 0.1, "classical RK4 at the fixed step dt (integrator.py)"),
+    "adaptive": IntegratorSpec(ADAPTIVE_DT, 0.1, "RK4 steps with an embedded third-order error estimate (FSAL), "
+                               "chosen by error control within each step dt; the claw's rate limit in continuous "
+                               "time (adaptive.py)"),
+}
+"""The integrators a Plant can use (`Plant(..., integrator=NAME)`); "rk4" is the default."""
+
 EnvIds = "int | Sequence[int] | np.ndarray | slice | None"
+
+
+def checked_step(integrator: str, dt: float | None) -> float:
+    """The step dt, s, of the named integrator (its default for None); a ParameterError names a bad one."""
+    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator={integrator!r}: allowed {list(INTEGRATORS)}")
+    spec = INTEGRATORS[integrator]
+    if dt is None:
+        return spec.default_dt
+    if isinstance(dt, bool) or not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= spec.max_dt):
+        raise ParameterError(f"dt={dt!r} s: the {integrator!r} integrator's step must be in (0, {spec.max_dt:g}]")
+    return float(dt)
 
 
 @dataclass(frozen=True)
@@ -169,15 +204,15 @@ class Plant:
     probe engagement, or prescribed probe forces in place of the RSD. After each step every force and
     deflection of the model can be read per env (properties below, SI units)."""
 
-    def __init__(self, aircraft: Aircraft, deck: Deck, num_envs: int = 1, dt: float = DEFAULT_DT,
-                 parallel: bool = False) -> None:
+    def __init__(self, aircraft: Aircraft, deck: Deck, num_envs: int = 1, dt: float | None = None,
+                 parallel: bool = False, integrator: str = "rk4") -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ParameterError(f"num_envs={num_envs!r}: must be a positive integer")
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 0.1):
-            raise ParameterError(f"dt={dt!r} s: must be in (0, 0.1]")
+        dt = checked_step(integrator, dt)
         self.aircraft = aircraft
         self.deck = deck
         self.num_envs = int(num_envs)
+        self.integrator = integrator
         self.dt = float(dt)
         self.parallel = bool(parallel)
         n = self.num_envs
@@ -288,10 +323,31 @@ class Plant:
                      self.readout, self._ids(env_ids))
 
     def step(self, n_substeps: int = 1) -> None:
-        """Advance every env by n_substeps RK4 steps of dt with the current inputs."""
-        kernel = step_batch_parallel if self.parallel else step_batch
+        """Advance every env by n_substeps steps of dt with the current inputs (RK4 steps, or with the
+        "adaptive" integrator error-controlled RK4 steps within each)."""
+        if self.integrator == "adaptive":
+            kernel = adaptive_step_batch_parallel if self.parallel else adaptive_step_batch
+        else:
+            kernel = step_batch_parallel if self.parallel else step_batch
         kernel(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
                self.readout, self.dt, int(n_substeps))
+
+    def set_integrator(self, integrator: str, dt: float | None = None) -> None:
+        """Advance this plant with another integrator from now on (INTEGRATORS), at step dt (None: keep the
+        current step). The state carries over; a caller that sized its steps from plant.dt (an env's physics
+        substeps) must keep dt."""
+        self.dt = checked_step(integrator, self.dt if dt is None else dt)
+        self.integrator = integrator
+
+    @property
+    def integrator_statistics(self) -> dict[str, np.ndarray]:
+        """(N,) counts of the adaptive integrator since the plant was built: derivative evaluations, accepted
+        and rejected internal steps, and (N, NY) how often each state component's error estimate was the
+        largest (the state that bounded the step; layout Y_* order). Zero for the rk4 integrator."""
+        w = self._work[:, L.W_STATS : L.W_STATS + L.NSTATS]
+        return {"evaluations": w[:, L.STAT_EVALUATIONS].copy(), "accepted": w[:, L.STAT_ACCEPTED].copy(),
+                "rejected": w[:, L.STAT_REJECTED].copy(),
+                "limiting": w[:, L.STAT_LIMITING : L.STAT_LIMITING + L.NY].copy()}
 
     # ---------------------------------------------------------------- inputs
     def set_rsd_velocity(self, vx: float | np.ndarray, vy: float | np.ndarray, env_ids: EnvIds = None) -> None:

@@ -1,0 +1,319 @@
+"""The error-controlled integrator of the batched plant ("adaptive"; docs/model.md, "Integration").
+
+The same model as integrator.py: the state derivative is `dynamics.derivatives` (every force of the model is
+evaluated there and nowhere else) and the discrete parts between steps are the same functions
+(`enforce_discrete_limits`, `capture_lock`, `update_tire_loads`, `travel_limited_command`). What differs is
+how a step of the plant, `dt`, is cut into internal steps:
+
+- **Error control.** Each internal step is classical RK4 (the same stages as `integrator.rk4_step`), with an
+  embedded third-order solution that needs no extra evaluation: with k5 = f(y_n+1), the derivative at the
+  step's end, which is the next step's k1 ("first same as last"),
+
+      y4 = y_n + h/6 (k1 + 2 k2 + 2 k3 + k4)          (RK4, the solution kept)
+      y3 = y_n + h/6 (k1 + 2 k2 + 2 k3 + k5)          (order 3: the four order-3 conditions hold, b4 c4^2
+                                                      breaks the order-4 one with a5j = bj)
+
+  so the error estimate is y4 - y3 = h/6 (k4 - k5). A step is accepted when every state component's
+  estimate is within its tolerance (LOCAL_ERROR_TOLERANCE, SI units, chosen from what a component's error
+  does to the forces: 0.1 um of position is 0.2 N on the probe's 2 MN/m branch); the next step is
+  h 0.9 (tolerance / error)^(1/4), at most 4 times longer and never beyond the plant's step. A rejected step
+  is retried shorter from the same start. The step proposal is part of the state row (S_STEP_PROPOSAL), so a
+  snapshot restores the continuation bit for bit.
+- **Why the step can grow.** docs/stiffness_table.md: the fast modes of the plant are the castor's swivel on
+  its tail tires (about 80 rad/s when rolling, a real 164 /s at rest where the tail tires' pre-rolling
+  damper acts) and the pre-rolling relaxation |u| / z_max; with the castor locked nothing is faster than
+  15 rad/s (the aircraft on the probe's large stiffness and on its tires). A fixed step must suit the worst
+  of them all the time; the error control takes long steps while the aircraft tows steadily and short ones
+  through the transients (claw starts and stops, breakaway, a swinging castor), and it finds the castor's
+  stability limit by itself (an unstable step shows as a growing error estimate and is rejected).
+- **The RSD claw's rate limit in continuous time.** The claw tracks its command at the RSD's acceleration
+  limit (docs/model.md, "RSD and probe"); the rk4 path applies it per step (the acceleration that reaches the
+  command at the step's end), so the claw's velocity profile depends on the step, and through the probe's
+  2 MN/m stiffness a claw 10 um off is 20 N. Here an internal step ends where the claw reaches its command,
+  so the claw follows the continuous law exactly (piecewise constant acceleration, integrated exactly by
+  RK4) whatever the step.
+
+The discrete limits act after every accepted internal step, as after every rk4 step. Everything runs in one
+compiled call over the envs with preallocated work arrays (layout W_K5, W_TRIAL, W_STATS); each env's steps
+depend only on that env, so a batch gives every env the same bits as a batch of one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from . import layout as L
+from ._jit import borrowed, jit
+from .castor import wrap_angle
+from .dynamics import derivatives, probe_kinematics
+from .integrator import (
+    apply_castor_mode,
+    capture_lock,
+    enforce_discrete_limits,
+    record_env,
+    tire_loads_stale,
+    travel_limited_command,
+    update_tire_loads,
+)
+from .probe import float_rate
+
+
+def _local_error_tolerance() -> np.ndarray:
+    """Largest local error estimate accepted per step, per state component (layout Y_*), SI units."""
+    tol = np.zeros(L.NY)
+    tol[L.Y_X] = tol[L.Y_Y] = 1e-7  # m: 0.2 N on the probe's 2 MN/m branch
+    tol[L.Y_PSI] = 1e-7  # rad: 0.1 um at 1 m from the c.m. (probe 0.1 m, main axle 1.5 m)
+    tol[L.Y_GAMMA] = 1e-6  # rad: 0.2 um at the tail tires' 0.2 m trail
+    tol[L.Y_XD] = tol[L.Y_YD] = 1e-6  # m/s: 0.02 N on the probe's 20 kN s/m damper
+    tol[L.Y_PSID] = 1e-6  # rad/s
+    tol[L.Y_GAMMAD] = 1e-4  # rad/s: the castor's own fast swivel, felt through its angle
+    tol[L.Y_CLAW_X] = tol[L.Y_CLAW_Y] = 1e-7  # m (kinematic unless floating or yielding)
+    tol[L.Y_TIRE_D : L.Y_TIRE_D + L.MAX_TIRES] = 2e-7  # m: at most 0.1 N on K_y = 0.29-0.53 MN/m
+    tol[L.Y_TIRE_Z : L.Y_TIRE_Z + L.MAX_TIRES] = 2e-7  # m: at most 0.02 N on sigma_0 = 33-77 kN/m
+    return tol
+
+
+LOCAL_ERROR_TOLERANCE = _local_error_tolerance()
+"""Per state component (layout Y_*), SI: the local error estimate |h/6 (k4 - k5)| a step may have."""
+
+MAX_INTERNAL_STEP = 0.05
+"""s: the longest internal step. With the castor locked the fastest mode is 15 rad/s (docs/stiffness_table.md),
+0.75 rad a step here, well inside RK4's region; the error control usually keeps the step shorter."""
+
+MIN_INTERNAL_STEP = 1e-5
+"""s: a step this short is accepted whatever its error estimate (a state that has gone non-finite, or a
+discontinuity no step resolves), so that a step of the plant always ends."""
+
+STEP_SAFETY = 0.9
+STEP_GROWTH_MAX = 4.0
+STEP_SHRINK_MIN = 0.2
+
+CLAW_SWITCH_MIN_TIME = 1e-6
+"""s: a claw that reaches its command within this time is set to it at once (a velocity step of at most
+1e-6 a_max: 2.5e-7 m/s on the frigate's RSD) rather than ending an internal step there."""
+
+
+@jit
+def claw_acceleration_until_command(velocity, command, max_acceleration, h):
+    """The claw's acceleration toward `command` at the RSD's limit, m/s^2, and the time it reaches it, s
+    (h or more: not within the step). The continuous rate limit: v(t) = v + a t until |v(t) - command| = 0."""
+    dv = command - velocity
+    if dv == 0.0:
+        return 0.0, 2.0 * h + 1.0
+    return math.copysign(max_acceleration, dv), abs(dv) / max_acceleration
+
+
+LOCK_APPROACH_OVERSHOOT = 0.02
+"""The step that brings an armed lock's castor to its capture band is this fraction longer than the linear
+prediction (a castor slightly slower than predicted then still ends the step inside the band)."""
+
+
+@jit
+def lock_approach_time(error, castor_rate, capture, h):
+    """The time, s, at which a castor `error` rad from its armed lock angle and turning toward it at castor_rate
+    rad/s reaches the capture band |error| <= capture (at constant rate, plus LOCK_APPROACH_OVERSHOOT), or h if
+    not within h. The pin engages at a step's end (integrator.capture_lock): ending the step there instead of
+    up to a step later keeps the engagement's timing, and what the snap to the lock angle takes away, as a
+    fine fixed step has it."""
+    if error * castor_rate >= 0.0:
+        return h
+    distance = abs(error) - capture
+    if distance <= 0.0:
+        return h
+    reach = distance / abs(castor_rate) * (1.0 + LOCK_APPROACH_OVERSHOOT)
+    return max(reach, MIN_INTERNAL_STEP) if reach < h else h
+
+
+@jit
+def snap_claw_to_command(s, y, p, cmd_x, cmd_y, floating, h):
+    """Set a claw velocity that is within CLAW_SWITCH_MIN_TIME of its command (for a step h) to the command;
+    True if nothing changed (the derivative at the step's start still holds)."""
+    unchanged = True
+    vx_cmd = travel_limited_command(cmd_x, y[L.Y_CLAW_X], p[L.P_RSD_X_MIN], p[L.P_RSD_X_MAX], p[L.P_RSD_AMAX_X], h)
+    if vx_cmd != s[L.S_CLAW_VX] and abs(vx_cmd - s[L.S_CLAW_VX]) <= CLAW_SWITCH_MIN_TIME * p[L.P_RSD_AMAX_X]:
+        s[L.S_CLAW_VX] = vx_cmd
+        unchanged = False
+    if not floating:
+        vy_cmd = travel_limited_command(cmd_y, y[L.Y_CLAW_Y], p[L.P_RSD_Y_MIN], p[L.P_RSD_Y_MAX], p[L.P_RSD_AMAX_Y],
+                                        h)
+        if vy_cmd != s[L.S_CLAW_VY] and abs(vy_cmd - s[L.S_CLAW_VY]) <= CLAW_SWITCH_MIN_TIME * p[L.P_RSD_AMAX_Y]:
+            s[L.S_CLAW_VY] = vy_cmd
+            unchanged = False
+    return unchanged
+
+
+@jit
+def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
+    """Advance one aircraft by n_substeps steps of dt, s, with inputs u held, each cut into error-controlled
+    RK4 steps (module docstring); write its outputs and readout row as integrator.step_env does."""
+    n = L.NY
+    y = state[: L.NY]
+    s = state
+    k1 = work[L.W_K1 : L.W_K1 + n]
+    k2 = work[L.W_K2 : L.W_K2 + n]
+    k3 = work[L.W_K3 : L.W_K3 + n]
+    k4 = work[L.W_K4 : L.W_K4 + n]
+    k5 = work[L.W_K5 : L.W_K5 + n]
+    yt = work[L.W_YTMP : L.W_YTMP + n]
+    trial = work[L.W_TRIAL : L.W_TRIAL + L.NS]
+    stats = work[L.W_STATS : L.W_STATS + L.NSTATS]
+    out[L.O_FORCE_LIMITED] = 0.0
+    out[L.O_TRAVEL_HIT_X] = 0.0
+    out[L.O_TRAVEL_HIT_Y] = 0.0
+    out[L.O_LOCK_OVERLOAD] = 0.0
+    out[L.O_PEAK_PROBE_FORCE] = 0.0
+    apply_castor_mode(s, y, p, float(int(u[L.U_CASTOR_MODE])))
+    force_mode = u[L.U_PROBE_FORCE_MODE] > 0.5
+    vmax_x = p[L.P_RSD_VMAX_X]
+    vmax_y = p[L.P_RSD_VMAX_Y]
+    cmd_x = min(max(u[L.U_RSD_VX], -vmax_x), vmax_x)
+    cmd_y = min(max(u[L.U_RSD_VY], -vmax_y), vmax_y)
+    floating = u[L.U_FLOAT] > 0.5
+    longest = min(dt, MAX_INTERNAL_STEP)
+    proposal = s[L.S_STEP_PROPOSAL]
+    if not proposal > 0.0:
+        proposal = longest
+    k1_current = False  # k1 holds f(y) at the current state and inputs (the last step's k5, when unchanged)
+    for _ in range(n_substeps):
+        t_end = s[L.S_TIME] + dt  # the plant's step ends exactly here, as rk4's s[S_TIME] += dt
+        while s[L.S_TIME] < t_end:
+            if tire_loads_stale(y, s, p):
+                update_tire_loads(y, s, p, tp, s[L.S_TIME])
+                k1_current = False
+            remaining = t_end - s[L.S_TIME]
+            h = min(proposal, longest, remaining)
+            if remaining - h < 0.05 * h:  # no sliver of a step left for later
+                h = remaining
+            if not force_mode:
+                k1_current = snap_claw_to_command(s, y, p, cmd_x, cmd_y, floating, h) and k1_current
+            if not k1_current:
+                derivatives(y, 0.0, 0.0, 0.0, p, tp, u, s, mat, k1, out, False)
+                stats[L.STAT_EVALUATIONS] += 1.0
+                k1_current = True
+            mode = int(s[L.S_MODE])
+            previous_error = wrap_angle(y[L.Y_GAMMA] - p[L.P_LOCK_0 + mode - 1]) if mode > 0 else 0.0
+            if mode > 0 and s[L.S_LOCK_ENGAGED] <= 0.5:
+                h = min(h, lock_approach_time(previous_error, y[L.Y_GAMMAD], p[L.P_LOCK_CAPTURE], h))
+            tried = h
+            rejected = False
+            while True:
+                ax = 0.0
+                ay = 0.0
+                vx_cmd = 0.0
+                vy_cmd = 0.0
+                reach_x = False
+                reach_y = False
+                if not force_mode:
+                    # the claw's command and the time it reaches it at the acceleration limit; the step ends
+                    # at the earlier of the two axes' switches if it falls inside
+                    vx_cmd = travel_limited_command(cmd_x, y[L.Y_CLAW_X], p[L.P_RSD_X_MIN], p[L.P_RSD_X_MAX],
+                                                    p[L.P_RSD_AMAX_X], h)
+                    ax, tx = claw_acceleration_until_command(s[L.S_CLAW_VX], vx_cmd, p[L.P_RSD_AMAX_X], h)
+                    ty = 2.0 * h + 1.0
+                    if not floating:
+                        vy_cmd = travel_limited_command(cmd_y, y[L.Y_CLAW_Y], p[L.P_RSD_Y_MIN], p[L.P_RSD_Y_MAX],
+                                                        p[L.P_RSD_AMAX_Y], h)
+                        ay, ty = claw_acceleration_until_command(s[L.S_CLAW_VY], vy_cmd, p[L.P_RSD_AMAX_Y], h)
+                    if tx <= CLAW_SWITCH_MIN_TIME:  # only after a shorter retry moved the travel slowdown
+                        ax = 0.0
+                        tx = 2.0 * h + 1.0
+                    if ty <= CLAW_SWITCH_MIN_TIME:
+                        ay = 0.0
+                        ty = 2.0 * h + 1.0
+                    switch = min(tx, ty)
+                    if switch <= h:
+                        h = switch
+                        reach_x = tx == switch
+                        reach_y = ty == switch
+                for j in range(n):
+                    yt[j] = y[j] + 0.5 * h * k1[j]
+                derivatives(yt, 0.5 * h, ax, ay, p, tp, u, s, mat, k2, out, False)
+                for j in range(n):
+                    yt[j] = y[j] + 0.5 * h * k2[j]
+                derivatives(yt, 0.5 * h, ax, ay, p, tp, u, s, mat, k3, out, False)
+                for j in range(n):
+                    yt[j] = y[j] + h * k3[j]
+                derivatives(yt, h, ax, ay, p, tp, u, s, mat, k4, out, False)
+                for j in range(n):
+                    trial[j] = y[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+                for j in range(n, L.NS):
+                    trial[j] = s[j]
+                last = h >= remaining
+                trial[L.S_TIME] = t_end if last else s[L.S_TIME] + h
+                if not force_mode:
+                    trial[L.S_CLAW_VX] = vx_cmd if reach_x else s[L.S_CLAW_VX] + ax * h
+                    if floating:
+                        _px, py, _pvx, pvy, _rpx, _rpy = probe_kinematics(trial, p)
+                        trial[L.S_CLAW_VY] = float_rate(trial[L.Y_CLAW_Y], py, pvy, p[L.P_FLOAT_TAU])
+                    else:
+                        trial[L.S_CLAW_VY] = vy_cmd if reach_y else s[L.S_CLAW_VY] + ay * h
+                # k5 = f(y_n+1) at the end state as the next step starts it (tau = 0 there, so it also
+                # records the running peak probe force, as rk4's first stage does)
+                peak = out[L.O_PEAK_PROBE_FORCE]
+                derivatives(trial[: L.NY], 0.0, 0.0, 0.0, p, tp, u, trial, mat, k5, out, False)
+                stats[L.STAT_EVALUATIONS] += 4.0
+                error = 0.0
+                limiting = 0
+                for j in range(n):
+                    e = abs(h / 6.0 * (k4[j] - k5[j])) / LOCAL_ERROR_TOLERANCE[j]
+                    if e > error:
+                        error = e
+                        limiting = j
+                if not math.isfinite(error):
+                    error = 0.0  # a non-finite state: nothing to control any more (the readout flags it)
+                stats[L.STAT_LIMITING + limiting] += 1.0
+                if error <= 1.0 or h <= MIN_INTERNAL_STEP:
+                    break
+                out[L.O_PEAK_PROBE_FORCE] = peak
+                stats[L.STAT_REJECTED] += 1.0
+                rejected = True
+                h = max(h * max(STEP_SHRINK_MIN, STEP_SAFETY * error**-0.25), MIN_INTERNAL_STEP)
+                tried = h
+            stats[L.STAT_ACCEPTED] += 1.0
+            grown = h * min(STEP_GROWTH_MAX, STEP_SAFETY * max(error, 1e-12) ** -0.25)
+            # a step cut short by the claw's switch or the plant's step end says nothing against the proposal
+            proposal = max(grown, proposal) if (h < tried or h < proposal) and not rejected else grown
+            proposal = min(proposal, longest)
+            for j in range(L.NS):
+                state[j] = trial[j]
+            for j in range(n):
+                yt[j] = y[j]
+            enforce_discrete_limits(y, h, p, tp, u, s, out)
+            capture_lock(s, y, p, previous_error, True)
+            if s[L.S_LOCK_ENGAGED] > 0.5:
+                y[L.Y_GAMMAD] = 0.0
+            unchanged = True
+            for j in range(n):
+                if yt[j] != y[j]:
+                    unchanged = False
+            if unchanged:
+                for j in range(n):
+                    k1[j] = k5[j]
+            else:
+                k1_current = False
+    s[L.S_STEP_PROPOSAL] = proposal
+    # Outputs at the end state (claw acceleration zero: the velocity at the start of the next step).
+    record_env(state, p, tp, u, work, mat, out, readout)
+
+
+@jit
+def adaptive_step_batch(state, params, tire_props, inputs, work, mats, outputs, readout, dt, n_substeps):
+    """Advance all N aircraft (rows) by n_substeps steps of dt, serially, in one compiled call."""
+    state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
+    work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
+    for i in range(state.shape[0]):
+        adaptive_step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i],
+                          dt, n_substeps)
+
+
+@njit(cache=True, parallel=True)
+def adaptive_step_batch_parallel(state, params, tire_props, inputs, work, mats, outputs, readout, dt, n_substeps):
+    """As adaptive_step_batch, with the envs shared among numba's threads (numba.set_num_threads)."""
+    state, params, tire_props, inputs = borrowed(state), borrowed(params), borrowed(tire_props), borrowed(inputs)
+    work, mats, outputs, readout = borrowed(work), borrowed(mats), borrowed(outputs), borrowed(readout)
+    for i in prange(state.shape[0]):
+        adaptive_step_env(state[i], params[i], tire_props[i], inputs[i], work[i], mats[i], outputs[i], readout[i],
+                          dt, n_substeps)
