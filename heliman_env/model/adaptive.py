@@ -106,6 +106,39 @@ def claw_acceleration_until_command(velocity, command, max_acceleration, h):
     return math.copysign(max_acceleration, dv), abs(dv) / max_acceleration
 
 
+RK4_REAL_AXIS_LIMIT = 2.785
+"""|lambda| h at which RK4's stability region ends on the negative real axis."""
+
+STABILITY_MARGIN = 0.9
+
+CASTOR_RATE_PROBE = 1e-6
+"""rad/s (times max(1, |gamma'|)): the castor-rate step of the difference that measures the castor's damping."""
+
+
+@jit
+def castor_damping_step_limit(y, p, tp, u, s, mat, k1, yt, scratch, out, longest):
+    """The longest step, s, for which RK4 keeps the free castor's damped swivel stable: 0.9 x 2.785 / c with
+    c = -d(gamma'')/d(gamma') measured on the plant's own derivative (one evaluation at gamma' + delta, k1 the
+    derivative at y). At rest the tail tires' pre-rolling damper makes c about 210 /s (the real eigenvalue of
+    -164 /s, docs/stiffness_table.md: a 17 ms RK4 limit); rolling, it is clipped off and c is about 32 /s. An
+    unexcited mode beyond the limit would grow from round-off until the error estimate saw it; bounding the step
+    keeps it decaying. With the lock engaged gamma'' is 0: no limit. Measured once per step of the plant (the
+    castor's state of rolling changes slowly against it)."""
+    if s[L.S_LOCK_ENGAGED] > 0.5:
+        return longest
+    delta = CASTOR_RATE_PROBE * max(1.0, abs(y[L.Y_GAMMAD]))
+    for j in range(L.NY):
+        yt[j] = y[j]
+    yt[L.Y_GAMMAD] += delta
+    peak = out[L.O_PEAK_PROBE_FORCE]
+    derivatives(yt, 0.0, 0.0, 0.0, p, tp, u, s, mat, scratch, out, False)
+    out[L.O_PEAK_PROBE_FORCE] = peak
+    damping = -(scratch[L.Y_GAMMAD] - k1[L.Y_GAMMAD]) / delta
+    if not damping > 0.0:
+        return longest
+    return min(longest, max(STABILITY_MARGIN * RK4_REAL_AXIS_LIMIT / damping, MIN_INTERNAL_STEP))
+
+
 LOCK_APPROACH_OVERSHOOT = 0.02
 """The step that brings an armed lock's castor to its capture band is this fraction longer than the linear
 prediction (a castor slightly slower than predicted then still ends the step inside the band)."""
@@ -179,6 +212,8 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
     k1_current = False  # k1 holds f(y) at the current state and inputs (the last step's k5, when unchanged)
     for _ in range(n_substeps):
         t_end = s[L.S_TIME] + dt  # the plant's step ends exactly here, as rk4's s[S_TIME] += dt
+        castor_limit_due = True
+        castor_limit = longest
         while s[L.S_TIME] < t_end:
             if tire_loads_stale(y, s, p):
                 update_tire_loads(y, s, p, tp, s[L.S_TIME])
@@ -193,6 +228,12 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
                 derivatives(y, 0.0, 0.0, 0.0, p, tp, u, s, mat, k1, out, False)
                 stats[L.STAT_EVALUATIONS] += 1.0
                 k1_current = True
+            if castor_limit_due:
+                castor_limit = castor_damping_step_limit(y, p, tp, u, s, mat, k1, yt, k5, out, longest)
+                if s[L.S_LOCK_ENGAGED] <= 0.5:
+                    stats[L.STAT_EVALUATIONS] += 1.0
+                castor_limit_due = False
+            h = min(h, castor_limit)
             mode = int(s[L.S_MODE])
             previous_error = wrap_angle(y[L.Y_GAMMA] - p[L.P_LOCK_0 + mode - 1]) if mode > 0 else 0.0
             if mode > 0 and s[L.S_LOCK_ENGAGED] <= 0.5:
