@@ -200,8 +200,13 @@ def test_lagrangian_mass_matrix_is_b_transpose_m_b(lagrangian):
 
 # ------------------------------------------------------------------------------------------------
 # The plant set-up shared by the tests
-def make_plant(n, dt=0.01, tires=False, drag=False, probe=False, joint_friction=False):
-    plant = Plant(AIRCRAFT, DECK, num_envs=n, dt=dt)
+INTEGRATORS = pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+"""The invariant and dissipation checks below hold for each of the plant's integrators (model/plant.py)."""
+
+
+def make_plant(n, dt=None, tires=False, drag=False, probe=False, joint_friction=False, integrator="rk4"):
+    """n envs, the chosen sub-models on, joint damping off; dt None: the integrator's own step."""
+    plant = Plant(AIRCRAFT, DECK, num_envs=n, dt=dt, integrator=integrator)
     plant.set_enabled(tires=tires, drag=drag, probe=probe, joint_friction=joint_friction)
     plant.params[:, L.P_JOINT_DAMPING] = 0.0
     return plant
@@ -570,22 +575,25 @@ def test_joint_reaction_does_no_work_in_the_plant(lagrangian):
 
 # ------------------------------------------------------------------------------------------------
 # Invariants
-def free_plant(n, rng, dt=0.01):
+def free_plant(n, rng, dt=None, integrator="rk4"):
     """Tires, drag and probe off, joint friction and damping off, castor free, all rates nonzero."""
-    plant = make_plant(n, dt=dt)
+    plant = make_plant(n, dt=dt, integrator=integrator)
     randomize_geometry(plant, rng)
     random_reset(plant, rng)
     return plant
 
 
-def test_momentum_and_energy_conserved_without_external_forces():
+@INTEGRATORS
+def test_momentum_and_energy_conserved_without_external_forces(integrator):
+    """Both integrators at a 0.01 s step (the adaptive one then takes internal steps of at most 0.01 s), where
+    RK4's own error is far below the bounds: any drift beyond them would be a force the model does not have."""
     rng = np.random.default_rng(30)
-    plant = free_plant(4, rng)
+    plant = free_plant(4, rng, dt=0.01, integrator=integrator)
     p0 = momentum(plant.q, plant.qd, plant.params)
     e0 = kinetic_energy(plant.q, plant.qd, plant.params)
     worst_p = worst_l = worst_e = 0.0
     for _ in range(20):
-        plant.step(100)
+        plant.step(round(1.0 / plant.dt))
         p = momentum(plant.q, plant.qd, plant.params)
         worst_p = max(worst_p, np.max(np.hypot(*(p - p0)[:, :2].T) / np.hypot(*p0[:, :2].T)))
         worst_l = max(worst_l, np.max(np.abs(p - p0)[:, 2] / np.abs(p0[:, 2])))
@@ -687,16 +695,17 @@ def assert_dissipative(e, min_loss):
     assert np.all(e[-1] < (1.0 - min_loss) * e[0]), f"overall loss only {1 - (e[-1] / e[0]).max():.2e}"
 
 
-def moving_free_plant(n, **enabled):
+def moving_free_plant(n, integrator="rk4", **enabled):
     """Tires, drag and probe off (unless enabled), joint friction and damping off, everything moving."""
-    plant = make_plant(n, **enabled)
+    plant = make_plant(n, integrator=integrator, **enabled)
     plant.reset(velocity=np.array([[0.3, 0.0], [0.0, 0.2], [0.1, -0.1]])[:n], yaw_rate=0.05,
                 castor_rate=np.array([2.0, -3.0, 1.0])[:n], castor_angle=np.array([0.0, 1.0, 2.0])[:n])
     return plant
 
 
-def test_castor_coulomb_friction_alone_dissipates():
-    plant = moving_free_plant(3, joint_friction=True)
+@INTEGRATORS
+def test_castor_coulomb_friction_alone_dissipates(integrator):
+    plant = moving_free_plant(3, integrator, joint_friction=True)
     plant.params[:, L.P_JOINT_FRICTION] = 0.5
     plant.params[:, L.P_KINGPIN_RADIUS] = 0.1
     powers = []
@@ -705,25 +714,28 @@ def test_castor_coulomb_friction_alone_dissipates():
     assert_dissipative(e, min_loss=0.01)
 
 
-def test_castor_viscous_damping_alone_dissipates():
-    plant = moving_free_plant(3)
+@INTEGRATORS
+def test_castor_viscous_damping_alone_dissipates(integrator):
+    plant = moving_free_plant(3, integrator)
     plant.params[:, L.P_JOINT_DAMPING] = 8000.0
     e = energy_history(plant, 20.0)
     assert_dissipative(e, min_loss=0.01)
     assert np.all(np.abs(plant.qd[:, 3]) < 0.01)  # the relative rotation is damped out
 
 
-def test_probe_damping_alone_dissipates():
-    plant = moving_free_plant(3, probe=True)
+@INTEGRATORS
+def test_probe_damping_alone_dissipates(integrator):
+    plant = moving_free_plant(3, integrator, probe=True)
     plant.params[:, L.P_RSD_FORCE_MAX] = 1e9  # no claw yield: the damper is the only loss
     plant.reset(velocity=np.array([[0.05, 0.0], [0.0, 0.02], [0.01, -0.01]]), yaw_rate=0.01, castor_rate=0.5)
     e = energy_history(plant, 10.0, probe=True)
     assert_dissipative(e, min_loss=0.1)
 
 
-def test_rolling_resistance_alone_dissipates():
+@INTEGRATORS
+def test_rolling_resistance_alone_dissipates(integrator):
     """Rolling straight (no slip, so no lateral tire force): Eq 16 alone slows the aircraft."""
-    plant = make_plant(3, tires=True)
+    plant = make_plant(3, tires=True, integrator=integrator)
     heading = np.array([0.0, math.pi, 1.0])
     speed = np.array([0.3, -0.2, 0.1])
     plant.reset(heading=heading, velocity=np.stack([speed * np.cos(heading), speed * np.sin(heading)], axis=1))
@@ -734,11 +746,11 @@ def test_rolling_resistance_alone_dissipates():
     assert_dissipative(e, min_loss=0.5)
 
 
-def pushed_sideways(damping):
+def pushed_sideways(damping, integrator="rk4"):
     """Tires on, mu_rr = 0, the aircraft at rest pushed sideways along its own y axis. Yaw is frozen
     (huge I_H) and the castor locked trailing, so no tire rolls: each hub moves only laterally, d' = -v,
     and the lateral damping C_y is the one loss (or none with damping=False)."""
-    plant = make_plant(3, tires=True)
+    plant = make_plant(3, tires=True, integrator=integrator)
     p = plant.params
     p[:, L.P_MU_RR] = 0.0
     p[:, L.P_INERTIA_H] = 1e12
@@ -753,24 +765,26 @@ def pushed_sideways(damping):
     return plant
 
 
-def test_tire_lateral_damping_alone_dissipates():
+@INTEGRATORS
+def test_tire_lateral_damping_alone_dissipates(integrator):
     sliding = []
-    e = energy_history(pushed_sideways(True), 5.0, tires=True,
+    e = energy_history(pushed_sideways(True, integrator), 5.0, tires=True,
                        each_step=lambda pl: sliding.append(pl.tire_sliding.any()))
     assert not any(sliding)
     assert_dissipative(e, min_loss=0.5)
     # The same motion without C_y keeps its energy (to RK4 accuracy): the loss above is the damping's.
-    e0 = energy_history(pushed_sideways(False), 5.0, tires=True)
+    e0 = energy_history(pushed_sideways(False, integrator), 5.0, tires=True)
     assert np.max(np.abs(e0[-1] / e0[0] - 1.0)) < 1e-3
 
 
-def test_tires_pushed_sideways_do_not_add_energy_default_aircraft():
+@INTEGRATORS
+def test_tires_pushed_sideways_do_not_add_energy_default_aircraft(integrator):
     """The default aircraft at rest pushed sideways, tires on, mu_rr = 0, castor free, yaw free. The tire
     forces yaw it, so the main tires roll slowly at small slip while their force builds: KE + sum 1/2 K d^2
     must still never rise. (With Eq 28's build-up length L_y it rose by about 2.6e-4 of E0 in one step: the
     tire charged K d faster than the hub travelled, by 1 + L_h/L_y; the secant build-up length fixes it,
     see test_rolling_tire_transient_returns_no_net_work_over_a_cycle.)"""
-    plant = make_plant(3, tires=True)
+    plant = make_plant(3, tires=True, integrator=integrator)
     plant.params[:, L.P_MU_RR] = 0.0
     plant.reset(heading=np.array([0.0, 0.5, 1.0]), velocity=np.array([[0.0, 0.2], [0.0, -0.1], [0.0, 0.3]]))
     e = energy_history(plant, 5.0, tires=True)
