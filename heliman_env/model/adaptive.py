@@ -88,6 +88,7 @@ MIN_INTERNAL_STEP = 1e-5
 discontinuity no step resolves), so that a step of the plant always ends."""
 
 STEP_SAFETY = 0.9
+REJECTED_STEP_RELAXATION = 1.02
 STEP_GROWTH_MAX = 4.0
 STEP_SHRINK_MIN = 0.2
 
@@ -207,6 +208,7 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
     floating = u[L.U_FLOAT] > 0.5
     longest = min(dt, MAX_INTERNAL_STEP)
     proposal = s[L.S_STEP_PROPOSAL]
+    rejected_step = s[L.S_STEP_LIMIT]
     if not proposal > 0.0:
         proposal = longest
     k1_current = False  # k1 holds f(y) at the current state and inputs (the last step's k5, when unchanged)
@@ -311,6 +313,7 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
                 out[L.O_PEAK_PROBE_FORCE] = peak
                 stats[L.STAT_REJECTED] += 1.0
                 rejected = True
+                rejected_step = h if not rejected_step > 0.0 else min(rejected_step, h)
                 h = max(h * max(STEP_SHRINK_MIN, STEP_SAFETY * error**-0.25), MIN_INTERNAL_STEP)
                 tried = h
             stats[L.STAT_ACCEPTED] += 1.0
@@ -318,6 +321,11 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
             # a step cut short by the claw's switch or the plant's step end says nothing against the proposal
             proposal = max(grown, proposal) if (h < tried or h < proposal) and not rejected else grown
             proposal = min(proposal, longest)
+            if rejected_step > 0.0:
+                # where a step was rejected (mostly RK4's stability edge for the castor's swivel, 36.6 ms rolling)
+                # the next ones stay below it, the memory relaxing over about 35 steps per doubling
+                proposal = min(proposal, STEP_SAFETY * rejected_step)
+                rejected_step *= REJECTED_STEP_RELAXATION
             for j in range(L.NS):
                 state[j] = trial[j]
             for j in range(n):
@@ -336,6 +344,7 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
             else:
                 k1_current = False
     s[L.S_STEP_PROPOSAL] = proposal
+    s[L.S_STEP_LIMIT] = rejected_step
     # Outputs at the end state (claw acceleration zero: the velocity at the start of the next step).
     record_env(state, p, tp, u, work, mat, out, readout)
 

@@ -29,7 +29,8 @@ S_LOCK_ENGAGED = NY + 3  # 1.0 when the castor is held by its lock at the select
 S_MODE = NY + 4  # castor mode last applied (0 free, k: lock angle k-1)
 S_LOADS_CASTOR = NY + 5  # castor angle at which the tire loads were last solved (integrator.update_tire_loads)
 S_STEP_PROPOSAL = NY + 6  # the adaptive integrator's next internal step, s (adaptive.py; 0: none yet, rk4 ignores it)
-NS = NY + 7
+S_STEP_LIMIT = NY + 7  # the adaptive integrator's memory of its last rejected step, s (0: none)
+NS = NY + 8
 
 # ---- per-tire derived properties (change per step only with deck motion) --------------------------
 T_LOAD, T_DZ, T_STIFFNESS, T_LU, T_LY, T_CORNERING = 0, 1, 2, 3, 4, 5
