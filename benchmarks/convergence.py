@@ -51,15 +51,16 @@ INITIAL = {"x": 0.0, "y": 0.0, "heading": math.radians(10.0), "castor_angle": ma
            "castor_mode": 0}
 
 
-def run_trajectory(dt: float, aircraft=None, deck=None) -> dict[str, np.ndarray]:
-    """The signals of the convergence trajectory at step dt, sampled every SAMPLE s (first sample t = 0)."""
+def run_trajectory(dt: float, aircraft=None, deck=None, integrator: str = "rk4") -> dict[str, np.ndarray]:
+    """The signals of the convergence trajectory at step dt with the named integrator (Plant's INTEGRATORS),
+    sampled every SAMPLE s (first sample t = 0)."""
     aircraft = aircraft or load_aircraft("sh60b")
     deck = deck or load_deck("frigate")
     per_sample = SAMPLE / dt
     n_sub = round(per_sample)
     if abs(per_sample - n_sub) > 1e-9:
         raise ValueError(f"dt={dt} s must divide the sample interval {SAMPLE} s")
-    plant = Plant(aircraft, deck, num_envs=1, dt=dt)
+    plant = Plant(aircraft, deck, num_envs=1, dt=dt, integrator=integrator)
     plant.reset(**INITIAL)
     n_samples = round(DURATION / SAMPLE)
     starts = [round(t / SAMPLE) for t, *_ in SCHEDULE]
