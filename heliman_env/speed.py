@@ -11,7 +11,11 @@ Figures (printed as a table, and written as JSON with --json):
      (see `_peak_rss_mb` for why Linux reads VmHWM rather than ru_maxrss);
   6. environment steps per second (HeliMan/Traverse-v1, control period 0.1 s and step 0.01 s):
      the single env through gym.make, the native vector env for several N, Gymnasium's SyncVectorEnv of
-     single envs, AsyncVectorEnv with 2 workers, and the peak memory of a native env with N = 1024.
+     single envs, AsyncVectorEnv with 2 workers, and the peak memory of a native env with N = 1024;
+  7. the integrators side by side (model/plant.py INTEGRATORS): plant time per simulated second per aircraft,
+     serial, of rk4 at 0.01 s and of the adaptive integrator at its step, N = 1 and 256, their ratio, and the
+     adaptive one's derivative evaluations per simulated second (rk4: 400). The two are timed in alternating
+     repeats in one process, from the same snapshot (`--integrators` runs this figure alone).
 
 The state timed is a representative tow: the RSD traversing the aircraft aft (tail first) along the
 track at 0.25 m/s with some lateral motion, the aircraft starting yawed and already moving, castor free
@@ -57,11 +61,16 @@ TARGET_SINGLE_ENV = 5_000.0  # steps/s
 TARGET_NATIVE_256 = 40_000.0  # env-steps/s
 TARGET_NATIVE_OVER_SYNC_64 = 20.0
 
+INTEGRATOR_N = (1, 256)
+INTEGRATOR_CALL_S = 0.2  # simulated s per plant.step call in figure 7 (20 rk4 steps, 2 adaptive ones)
+INTEGRATOR_TARGET_RATIO = 1.0 / 3.0  # issue 27: a third of rk4's plant time per simulated second
+
 FULL = {"n_values": (1, 16, 256, 4096), "repeat_s": 0.2, "per_n_s": 1.5, "min_repeats": 5,
         "interp_steps": 100, "interp_repeats": 3, "env_native": (1, 16, 64, 256, 1024), "env_sync": (16, 64),
-        "env_s": 1.0}
+        "env_s": 1.0, "integrator_sim_s": 30.0, "integrator_repeats": 5}
 QUICK = {"n_values": (1, 256), "repeat_s": 0.02, "per_n_s": 0.1, "min_repeats": 2,
-         "interp_steps": 20, "interp_repeats": 1, "env_native": (1, 16, 64), "env_sync": (16,), "env_s": 0.2}
+         "interp_steps": 20, "interp_repeats": 1, "env_native": (1, 16, 64), "env_sync": (16,), "env_s": 0.2,
+         "integrator_sim_s": 2.0, "integrator_repeats": 2}
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 
@@ -139,6 +148,59 @@ def measure_steps(n_values: tuple[int, ...], cfg: dict[str, Any], threads: int, 
     finally:
         numba.set_num_threads(previous)
     return rows
+
+
+def measure_integrators(cfg: dict[str, Any], out: Any) -> dict[str, Any]:
+    """Figure 7: plant time per simulated second per aircraft, serial, rk4 at its 0.01 s step against the
+    adaptive integrator at its own step, on the representative tow; best of alternating repeats, each from the
+    same snapshot over cfg["integrator_sim_s"] simulated s."""
+    import numpy as np
+
+    from .model import INTEGRATORS, Plant
+
+    rows = []
+    for n in INTEGRATOR_N:
+        seed, snap = moving_plant(n)
+        plants = {name: Plant(seed.aircraft, seed.deck, num_envs=n, integrator=name) for name in ("rk4", "adaptive")}
+        best = {name: math.inf for name in plants}
+        evaluations = math.nan
+        for repeat in range(cfg["integrator_repeats"] + 1):  # the first round warms up (compiles or loads)
+            for name, plant in plants.items():
+                substeps = round(INTEGRATOR_CALL_S / plant.dt)
+                calls = max(1, round(cfg["integrator_sim_s"] / INTEGRATOR_CALL_S))
+                plant.restore(snap)
+                before = plant.integrator_statistics["evaluations"].copy()
+                t = time.perf_counter()
+                for _ in range(calls):
+                    plant.step(substeps)
+                wall = time.perf_counter() - t
+                if not plant.finite.all():
+                    raise RuntimeError(f"non-finite plant state with the {name} integrator (N = {n})")
+                simulated = calls * substeps * plant.dt
+                if repeat > 0:
+                    best[name] = min(best[name], wall / simulated / n * 1e6)
+                if name == "adaptive":
+                    evaluations = float(np.mean(plant.integrator_statistics["evaluations"] - before) / simulated)
+        row = {"n": n, "rk4_dt_s": plants["rk4"].dt, "adaptive_dt_s": plants["adaptive"].dt,
+               "rk4_us_per_sim_s": best["rk4"], "adaptive_us_per_sim_s": best["adaptive"],
+               "ratio": best["adaptive"] / best["rk4"], "adaptive_evaluations_per_sim_s": evaluations,
+               "rk4_evaluations_per_sim_s": 4.0 / plants["rk4"].dt}
+        rows.append(row)
+        print(f"  {n:>6d}  {row['rk4_us_per_sim_s']:>14.1f}  {row['adaptive_us_per_sim_s']:>19.1f}  "
+              f"{row['ratio']:>7.3f}  {evaluations:>10.0f}", file=out, flush=True)
+    ratios = [r["ratio"] for r in rows]
+    print(f"  target adaptive / rk4 <= {INTEGRATOR_TARGET_RATIO:.3f} at N = {', '.join(map(str, INTEGRATOR_N))}: "
+          f"{', '.join(f'{r:.3f}' for r in ratios)} ({_fmt_status(max(ratios) <= INTEGRATOR_TARGET_RATIO)})",
+          file=out)
+    return {"rows": rows, "target_ratio": INTEGRATOR_TARGET_RATIO, "simulated_s": cfg["integrator_sim_s"],
+            "repeats": cfg["integrator_repeats"], "adaptive_default_dt_s": INTEGRATORS["adaptive"].default_dt}
+
+
+def print_integrator_header(out: Any) -> None:
+    print("\n7. Integrators side by side: us of plant time per simulated second per aircraft, serial, the "
+          "representative tow", file=out)
+    print(f"  {'N':>6}  {'rk4, dt 0.01 s':>14}  {'adaptive, dt 0.1 s':>19}  {'ratio':>7}  {'evals/s':>10}", file=out,
+          flush=True)
 
 
 # ------------------------------------------------------------------------------------------------ workers
@@ -429,6 +491,9 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
     print(f"  peak memory, native env N = {n_mem}: {envs['memory']['delta_mb']:.1f} MB over an import-only "
           f"process (peak RSS {envs['memory']['peak_mb']:.1f} MB)", file=out, flush=True)
 
+    print_integrator_header(out)
+    integrators = measure_integrators(cfg, out)
+
     changed = _model_fingerprint() != sources
     if changed:
         print("\nWarning: model sources changed during the run; the start-up and memory figures "
@@ -439,12 +504,30 @@ def run_speed(quick: bool = False, out: Any = None) -> dict[str, Any]:
     return {"quick": quick, "model_sources_changed": changed, "environment": env, "dt_s": DEFAULT_DT,
             "n_substeps": N_SUBSTEPS, "step": rows, "target_serial_us_at_256": TARGET_SERIAL_US_AT_256,
             "interpreted": interp, "startup": {**startup, "target_cached_s": TARGET_CACHED_START_S},
-            "memory": memory, "envs": envs}
+            "memory": memory, "envs": envs, "integrators": integrators}
 
 
 def add_speed_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quick", action="store_true", help="fewer repetitions (smoke run)")
     p.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    p.add_argument("--integrators", action="store_true",
+                   help="only figure 7: the integrators side by side (rk4 and adaptive)")
+
+
+def run_integrators(quick: bool = False, out: Any = None) -> dict[str, Any]:
+    """Figure 7 alone (`heliman speed --integrators`), with the machine's description."""
+    import numba
+    import numpy as np
+
+    out = out or sys.stdout
+    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+    env = {"python": platform.python_version(), "numba": numba.__version__, "numpy": np.__version__,
+           "machine": platform.machine(), "cpus": os.cpu_count() or 1, "load_average_1min": load[0]}
+    print(f"heliman speed --integrators{' --quick' if quick else ''}: Python {env['python']}, numba {env['numba']}, "
+          f"{env['cpus']} CPUs, load average {load[0]:.2f}", file=out)
+    print_integrator_header(out)
+    figures = measure_integrators(QUICK if quick else FULL, out)
+    return {"quick": quick, "environment": env, "integrators": figures}
 
 
 def run_speed_cli(args: argparse.Namespace) -> int:
@@ -454,7 +537,10 @@ def run_speed_cli(args: argparse.Namespace) -> int:
 
         check_output_file(args.json)  # before the benchmark, not after it
     try:
-        figures = run_speed(quick=bool(args.quick))
+        if getattr(args, "integrators", False):
+            figures = run_integrators(quick=bool(args.quick))
+        else:
+            figures = run_speed(quick=bool(args.quick))
     except RuntimeError as exc:
         print(f"heliman speed: error: {exc}", file=sys.stderr)
         return 1

@@ -21,7 +21,7 @@ def test_speed_quick_writes_every_figure(tmp_path: Path, capsys: pytest.CaptureF
     out = tmp_path / "s.json"
     assert main(["speed", "--quick", "--json", str(out)]) == 0
     printed = capsys.readouterr().out
-    for heading in ("1-2.", "3.", "4.", "5."):
+    for heading in ("1-2.", "3.", "4.", "5.", "7. Integrators side by side"):
         assert heading in printed
 
     fig = json.loads(out.read_text())
@@ -43,6 +43,23 @@ def test_speed_quick_writes_every_figure(tmp_path: Path, capsys: pytest.CaptureF
         for key in keys:
             assert _positive_finite(fig[section][key]), (section, key, fig[section])
     assert fig["memory"]["n"] == 4096
+    integrators = fig["integrators"]
+    assert [r["n"] for r in integrators["rows"]] == [1, 256]
+    for row in integrators["rows"]:
+        for key in ("rk4_us_per_sim_s", "adaptive_us_per_sim_s", "ratio", "adaptive_evaluations_per_sim_s"):
+            assert _positive_finite(row[key]), (key, row)
+        assert row["ratio"] == pytest.approx(row["adaptive_us_per_sim_s"] / row["rk4_us_per_sim_s"])
+        assert (row["rk4_dt_s"], row["rk4_evaluations_per_sim_s"]) == (0.01, 400.0)
     # start-up: the first step comes after the import in the same process
     for label in ("uncached", "cached"):
         assert fig["startup"][f"{label}_first_step_s"] > fig["startup"][f"{label}_import_s"]
+
+
+def test_speed_integrators_alone_writes_the_side_by_side_figure(tmp_path: Path,
+                                                               capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "i.json"
+    assert main(["speed", "--integrators", "--quick", "--json", str(out)]) == 0
+    assert "7. Integrators side by side" in capsys.readouterr().out
+    fig = json.loads(out.read_text())
+    assert set(fig) == {"quick", "environment", "integrators"}
+    assert all(_positive_finite(r["ratio"]) for r in fig["integrators"]["rows"])
