@@ -3,7 +3,8 @@
 For the aircraft at rest and towed straight at 0.1 and 0.25 m/s forward and aft, castor free and locked
 (heliman_env.model.systems.steady_tow: the batched plant settled to the steady tow), the Jacobian A of the
 plant's own derivative (dynamics.derivatives, through systems.PlantRows; every state, the tires' pre-rolling
-deflections z included, the tire loads held as over a step) by central differences, and per eigenvalue:
+deflections z included, the tire loads solved for the operating point and held, as over a step) by central
+differences, and per eigenvalue:
 
 - the participation factors p_k = |v_k w_k| / sum_j |v_j w_j| of the states k (v the right eigenvector, w the
   left one, the row of V^-1): how much of the mode lives in each state, independent of the states' units;
@@ -123,9 +124,10 @@ def operating_points() -> list[dict[str, Any]]:
         for speed in SPEEDS:
             point = steady_tow(speed, castor)
             rows = PlantRows(a, d, castor)
-            rows.follow_loads = False  # the loads are held over a step in the plant
             x0 = rows.state_vector(point)
             u0 = point.input_vector()
+            rows.derivative(x0, u0)  # the tire loads solved for the operating point (its castor angle) ...
+            rows.follow_loads = False  # ... and held, as over a step of the plant
             found = modes(jacobian(rows, x0, u0), list(rows.states))
             bounded = [m for m in found if math.isfinite(m["rk4_step_limit_s"])]
             binding = min(bounded, key=lambda m: m["rk4_step_limit_s"])
@@ -205,8 +207,8 @@ def markdown(points: list[dict[str, Any]], adaptive: dict[str, Any]) -> str:
         "",
         "Rolling, each pre-rolling deflection sits at its level z_max, a corner of Dahl's law (z is held within "
         "+-z_max): from inside it relaxes at |u| / z_max (25 /s at 0.25 m/s, z_max = 1 cm), from outside it is "
-        "held, so central differences there give half that rate on the tires whose z is at +z_max (the -12.5 /s "
-        "and -5.0 /s rows).",
+        "held, so central differences there give half that rate (the z rows: -12.5 to -13.0 /s at 0.25 m/s, "
+        "-5.0 to -5.2 /s at 0.1 m/s, z_max following each tire's load).",
         "",
         f"Not at these operating points: the pre-rolling relaxation |u| / z_max grows with the hub's rolling speed, "
         f"capped at {dahl:.0f} /s (tire.PRE_ROLLING_MIN_TIME, reached at 2 m/s of hub speed with z_max = 1 cm), "
