@@ -39,7 +39,6 @@ from typing import Any
 import numpy as np
 
 from heliman_env.model import Plant, load_aircraft, load_deck
-from heliman_env.model import layout as L
 from heliman_env.model.systems import PlantRows, steady_tow
 from heliman_env.model.tire import PRE_ROLLING_MIN_TIME
 
@@ -148,22 +147,13 @@ def adaptive_limiting_states(duration: float = 20.0) -> dict[str, Any]:
     plant.restore(snap)
     plant.step(round(duration / plant.dt))
     stats = plant.integrator_statistics
-    counts = stats["limiting"].sum(axis=0)
-    names = _layout_names(plant)
-    share = {names[i]: float(counts[i] / counts.sum()) for i in np.argsort(-counts) if counts[i] > 0}
+    counts = {name: float(c.sum()) for name, c in stats["limiting"].items()}
+    total = sum(counts.values())
+    share = {name: c / total for name, c in sorted(counts.items(), key=lambda kv: -kv[1]) if c > 0}
     return {"duration_s": duration, "envs": 16, "share_of_steps_bounded_by": share,
             "mean_internal_step_s": float(duration * 16 / stats["accepted"].sum()),
             "rejected_per_accepted": float(stats["rejected"].sum() / stats["accepted"].sum()),
             "evaluations_per_s": float(stats["evaluations"].mean() / duration)}
-
-
-def _layout_names(plant: Plant) -> dict[int, str]:
-    names = {L.Y_X: "x", L.Y_Y: "y", L.Y_PSI: "psi", L.Y_GAMMA: "gamma", L.Y_XD: "x_dot", L.Y_YD: "y_dot",
-             L.Y_PSID: "psi_dot", L.Y_GAMMAD: "gamma_dot", L.Y_CLAW_X: "claw_x", L.Y_CLAW_Y: "claw_y"}
-    for k, t in enumerate(plant.tire_names):
-        names[L.Y_TIRE_D + k] = f"d_{t}"
-        names[L.Y_TIRE_Z + k] = f"z_{t}"
-    return {i: names.get(i, f"unused_{i}") for i in range(L.NY)}
 
 
 def _eig_text(m: dict[str, Any]) -> str:

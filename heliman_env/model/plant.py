@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -340,14 +341,27 @@ class Plant:
         self.integrator = integrator
 
     @property
-    def integrator_statistics(self) -> dict[str, np.ndarray]:
-        """(N,) counts of the adaptive integrator since the plant was built: derivative evaluations, accepted
-        and rejected internal steps, and (N, NY) how often each state component's error estimate was the
-        largest (the state that bounded the step; layout Y_* order). Zero for the rk4 integrator."""
+    def integrated_state_names(self) -> dict[str, int]:
+        """Names of the integrated state's components (x, y, psi, gamma, their rates x_dot ... gamma_dot, claw_x,
+        claw_y, then d_<tire> and z_<tire>: each tire's lateral and pre-rolling deflection) and their columns."""
+        base = ("x", "y", "psi", "gamma", "x_dot", "y_dot", "psi_dot", "gamma_dot", "claw_x", "claw_y")
+        names = dict(zip(base, (L.Y_X, L.Y_Y, L.Y_PSI, L.Y_GAMMA, L.Y_XD, L.Y_YD, L.Y_PSID, L.Y_GAMMAD,
+                                L.Y_CLAW_X, L.Y_CLAW_Y)))
+        names.update({f"d_{t}": L.Y_TIRE_D + k for k, t in enumerate(self.tire_names)})
+        names.update({f"z_{t}": L.Y_TIRE_Z + k for k, t in enumerate(self.tire_names)})
+        return names
+
+    @property
+    def integrator_statistics(self) -> dict[str, Any]:
+        """Counts of the adaptive integrator per env since the plant was built ((N,) arrays): derivative
+        evaluations, accepted and rejected internal steps, and under "limiting", per integrated state component
+        (`integrated_state_names`), how often its error estimate was the largest: the state that bounded the
+        step. All zero for the rk4 integrator."""
         w = self._work[:, L.W_STATS : L.W_STATS + L.NSTATS]
         return {"evaluations": w[:, L.STAT_EVALUATIONS].copy(), "accepted": w[:, L.STAT_ACCEPTED].copy(),
                 "rejected": w[:, L.STAT_REJECTED].copy(),
-                "limiting": w[:, L.STAT_LIMITING : L.STAT_LIMITING + L.NY].copy()}
+                "limiting": {name: w[:, L.STAT_LIMITING + j].copy()
+                             for name, j in self.integrated_state_names.items()}}
 
     # ---------------------------------------------------------------- inputs
     def set_rsd_velocity(self, vx: float | np.ndarray, vy: float | np.ndarray, env_ids: EnvIds = None) -> None:
