@@ -13,7 +13,8 @@ how a step of the plant, `dt`, is cut into internal steps:
       y3 = y_n + h/6 (k1 + 2 k2 + 2 k3 + k5)          (order 3: the four order-3 conditions hold, b4 c4^2
                                                       breaks the order-4 one with a5j = bj)
 
-  so the error estimate is y4 - y3 = h/6 (k4 - k5). A step is accepted when every state component's
+  so the error estimate is y4 - y3 = h/6 (k4 - k5) (for the exponential castor rate below, the same
+  replacement of its N(c4) by N(y_n+1)). A step is accepted when every state component's
   estimate is within its tolerance (LOCAL_ERROR_TOLERANCE, SI units, chosen from what a component's error
   does to the forces: 0.1 um of position is 0.2 N on the probe's 2 MN/m branch); the next step is
   h 0.9 (tolerance / error)^(1/4), at most 4 times longer and never beyond the plant's step. A rejected step
@@ -24,14 +25,30 @@ how a step of the plant, `dt`, is cut into internal steps:
   damper acts) and the pre-rolling relaxation |u| / z_max; with the castor locked nothing is faster than
   15 rad/s (the aircraft on the probe's large stiffness and on its tires). A fixed step must suit the worst
   of them all the time; the error control takes long steps while the aircraft tows steadily and short ones
-  through the transients (claw starts and stops, breakaway, a swinging castor), and it finds the castor's
-  stability limit by itself (an unstable step shows as a growing error estimate and is rejected).
-- **The RSD claw's rate limit in continuous time.** The claw tracks its command at the RSD's acceleration
-  limit (docs/model.md, "RSD and probe"); the rk4 path applies it per step (the acceleration that reaches the
-  command at the step's end), so the claw's velocity profile depends on the step, and through the probe's
-  2 MN/m stiffness a claw 10 um off is 20 N. Here an internal step ends where the claw reaches its command,
-  so the claw follows the continuous law exactly (piecewise constant acceleration, integrated exactly by
-  RK4) whatever the step.
+  through the transients (claw starts and stops, breakaway, a swinging castor). It never asks for less than
+  ERROR_CONTROL_FLOOR = 0.01 s, rk4's own step, where RK4 holds every mode of the plant: below it a step is
+  accepted at what rk4 would give (only an event, below, ends a step sooner).
+- **The castor's damping by its exponential.** At rest the free castor's rate is damped at c = -d(gamma'')/
+  d(gamma') of about 210 /s (RK4 needs c h < 2.785, 13 ms). c is measured once per step of the plant on the
+  plant's own derivative (one evaluation at gamma' + delta), and where RK4 could not hold it at the longest
+  internal step the castor rate is advanced by ETDRK4 (Cox and Matthews 2002) on the linear part -c gamma':
+  with N = f - (-c) gamma' for that component and z = -c h,
+
+      a = e^(z/2) y + h/2 phi1(z/2) N(y),   b = e^(z/2) y + h/2 phi1(z/2) N(a),
+      c4 = e^(z/2) a + h/2 phi1(z/2) (2 N(b) - N(y)),
+      y_n+1 = e^z y + h [(phi1 - 3 phi2 + 4 phi3) N(y) + 2 (phi2 - 2 phi3) (N(a) + N(b)) + (4 phi3 - phi2) N(c4)]
+
+  (phi1..3 of z), which is classical RK4 where the linear part is 0 (every other component, and the castor
+  rate when rolling) and exact for a castor damped at the measured rate (tests/model/test_integrators.py).
+  Linearised about rest it is stable at every step up to 0.05 s (RK4: 17 ms); rolling, the swivel's 79 rad/s
+  oscillation is left to RK4 and the error control (36.6 ms), which remembers its last rejected step
+  (S_STEP_LIMIT) and proposes 0.9 of it, relaxing 2 % a step, rather than probing that edge every few steps.
+- **Events end a step.** The claw tracks its command at the RSD's acceleration limit (docs/model.md, "RSD
+  and probe"); the rk4 path applies it per step (the acceleration that reaches the command at the step's end),
+  so the claw's velocity profile depends on the step, and through the probe's 2 MN/m stiffness a claw 10 um off
+  is 20 N. Here an internal step ends where the claw reaches its command, so the claw follows the continuous
+  law exactly (piecewise constant acceleration, integrated exactly by RK4) whatever the step. Likewise a step
+  ends where an armed lock's castor reaches its capture band, so the pin engages there.
 
 The discrete limits act after every accepted internal step, as after every rk4 step. Everything runs in one
 compiled call over the envs with preallocated work arrays (layout W_K5, W_TRIAL, W_STATS); each env's steps
@@ -84,9 +101,14 @@ MAX_INTERNAL_STEP = 0.05
 0.75 rad a step here, well inside RK4's region; the error control usually keeps the step shorter."""
 
 MIN_INTERNAL_STEP = 1e-5
-"""s: a step this short is accepted whatever its error estimate (a state that has gone non-finite, or a
-discontinuity no step resolves), so that a step of the plant always ends."""
+"""s: the shortest step a lock approach asks for (a castor already at its band's edge)."""
 
+ERROR_CONTROL_FLOOR = 0.01
+"""s: the error control asks for no step shorter than rk4's default (there RK4 holds every mode of the plant,
+docs/stiffness_table.md); a step of this length is accepted whatever its estimate. Only an event (the claw
+reaching its command, an armed lock its band, the plant's step its end) cuts a step shorter. Without it a
+transient-rich run (random commands every 0.5 s to a free castor at walking pace) took more evaluations than
+rk4 at 0.01 s."""
 STEP_SAFETY = 0.9
 REJECTED_STEP_RELAXATION = 1.02
 STEP_GROWTH_MAX = 4.0
@@ -110,23 +132,19 @@ def claw_acceleration_until_command(velocity, command, max_acceleration, h):
 RK4_REAL_AXIS_LIMIT = 2.785
 """|lambda| h at which RK4's stability region ends on the negative real axis."""
 
-STABILITY_MARGIN = 0.9
-
-CASTOR_RATE_PROBE = 1e-6
-"""rad/s (times max(1, |gamma'|)): the castor-rate step of the difference that measures the castor's damping."""
+CASTOR_RATE_PROBE = 1e-5
+"""rad/s (times max(1, |gamma'|)): the castor-rate step of the difference that measures the castor's damping (its
+round-off in c is 1e-11 relative; the curvature of the joint's Coulomb smoothing, beta = 5 s/rad, biases it by 1e-5)."""
 
 
 @jit
-def castor_damping_step_limit(y, p, tp, u, s, mat, k1, yt, scratch, out, longest):
-    """The longest step, s, for which RK4 keeps the free castor's damped swivel stable: 0.9 x 2.785 / c with
-    c = -d(gamma'')/d(gamma') measured on the plant's own derivative (one evaluation at gamma' + delta, k1 the
-    derivative at y). At rest the tail tires' pre-rolling damper makes c about 210 /s (the real eigenvalue of
-    -164 /s, docs/stiffness_table.md: a 17 ms RK4 limit); rolling, it is clipped off and c is about 32 /s. An
-    unexcited mode beyond the limit would grow from round-off until the error estimate saw it; bounding the step
-    keeps it decaying. With the lock engaged gamma'' is 0: no limit. Measured once per step of the plant (the
-    castor's state of rolling changes slowly against it)."""
+def castor_damping_rate(y, p, tp, u, s, mat, k1, yt, scratch, out):
+    """c = -d(gamma'')/d(gamma'), 1/s, of the free castor, measured on the plant's own derivative (one evaluation
+    at gamma' + delta, k1 the derivative at y; 0 with the lock engaged, where gamma'' is 0, or if not positive).
+    At rest the tail tires' pre-rolling dampers make it about 210 /s (the plant's fastest mode, -164 /s,
+    docs/stiffness_table.md); rolling, they are clipped off and it is about 32 /s."""
     if s[L.S_LOCK_ENGAGED] > 0.5:
-        return longest
+        return 0.0
     delta = CASTOR_RATE_PROBE * max(1.0, abs(y[L.Y_GAMMAD]))
     for j in range(L.NY):
         yt[j] = y[j]
@@ -135,9 +153,26 @@ def castor_damping_step_limit(y, p, tp, u, s, mat, k1, yt, scratch, out, longest
     derivatives(yt, 0.0, 0.0, 0.0, p, tp, u, s, mat, scratch, out, False)
     out[L.O_PEAK_PROBE_FORCE] = peak
     damping = -(scratch[L.Y_GAMMAD] - k1[L.Y_GAMMAD]) / delta
-    if not damping > 0.0:
-        return longest
-    return min(longest, max(STABILITY_MARGIN * RK4_REAL_AXIS_LIMIT / damping, MIN_INTERNAL_STEP))
+    return damping if damping > 0.0 else 0.0
+
+
+@jit
+def phi_functions(z):
+    """e^z and phi_1(z) = (e^z - 1)/z, phi_2(z) = (e^z - 1 - z)/z^2, phi_3(z) = (e^z - 1 - z - z^2/2)/z^3 (their
+    limits 1, 1/2, 1/6 at z = 0), for real z <= 0; a series where the closed forms cancel."""
+    if abs(z) < 0.5:
+        t1, t2, t3 = 1.0, 0.5, 1.0 / 6.0  # z^k / (k + 1)!, z^k / (k + 2)!, z^k / (k + 3)! at k = 0
+        p1, p2, p3 = t1, t2, t3
+        for k in range(1, 16):  # |z| < 0.5: the terms fall below 1e-17 of the sums
+            t1 *= z / (k + 1.0)
+            t2 *= z / (k + 2.0)
+            t3 *= z / (k + 3.0)
+            p1 += t1
+            p2 += t2
+            p3 += t3
+        return math.exp(z), p1, p2, p3
+    em1 = math.expm1(z)
+    return math.exp(z), em1 / z, (em1 - z) / (z * z), (em1 - z - 0.5 * z * z) / (z * z * z)
 
 
 LOCK_APPROACH_OVERSHOOT = 0.02
@@ -212,10 +247,10 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
     if not proposal > 0.0:
         proposal = longest
     k1_current = False  # k1 holds f(y) at the current state and inputs (the last step's k5, when unchanged)
+    lam = 0.0  # the castor rate's linear part, -c, 1/s (castor_damping_rate)
     for _ in range(n_substeps):
         t_end = s[L.S_TIME] + dt  # the plant's step ends exactly here, as rk4's s[S_TIME] += dt
-        castor_limit_due = True
-        castor_limit = longest
+        castor_rate_due = True  # the castor's damping is measured once per step of the plant
         while s[L.S_TIME] < t_end:
             if tire_loads_stale(y, s, p):
                 update_tire_loads(y, s, p, tp, s[L.S_TIME])
@@ -230,12 +265,14 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
                 derivatives(y, 0.0, 0.0, 0.0, p, tp, u, s, mat, k1, out, False)
                 stats[L.STAT_EVALUATIONS] += 1.0
                 k1_current = True
-            if castor_limit_due:
-                castor_limit = castor_damping_step_limit(y, p, tp, u, s, mat, k1, yt, k5, out, longest)
+            if castor_rate_due:
+                damping = castor_damping_rate(y, p, tp, u, s, mat, k1, yt, k5, out)
                 if s[L.S_LOCK_ENGAGED] <= 0.5:
                     stats[L.STAT_EVALUATIONS] += 1.0
-                castor_limit_due = False
-            h = min(h, castor_limit)
+                # the exponential update only where RK4 could not hold the damping at the longest step (at rest);
+                # rolling (about 32 /s) plain RK4 integrates the castor's swivel more accurately
+                lam = -damping if damping * longest > RK4_REAL_AXIS_LIMIT else 0.0
+                castor_rate_due = False
             mode = int(s[L.S_MODE])
             previous_error = wrap_angle(y[L.Y_GAMMA] - p[L.P_LOCK_0 + mode - 1]) if mode > 0 else 0.0
             if mode > 0 and s[L.S_LOCK_ENGAGED] <= 0.5:
@@ -271,17 +308,36 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
                         h = switch
                         reach_x = tx == switch
                         reach_y = ty == switch
+                # RK4 stages; the castor rate by ETDRK4 (Cox and Matthews) on its damping lam = -c, N = f - lam y:
+                # exact for the damping, RK4 itself where lam = 0 (every other component)
+                g = L.Y_GAMMAD
+                e_half, p1_half, _p2_half, _p3_half = phi_functions(0.5 * lam * h)
+                e_full, p1, p2, p3 = phi_functions(lam * h)
+                w1 = p1 - 3.0 * p2 + 4.0 * p3
+                w2 = p2 - 2.0 * p3
+                w4 = 4.0 * p3 - p2
+                n1 = k1[g] - lam * y[g]
                 for j in range(n):
                     yt[j] = y[j] + 0.5 * h * k1[j]
+                yt[g] = e_half * y[g] + 0.5 * h * p1_half * n1
+                stage2_castor_rate = yt[g]
                 derivatives(yt, 0.5 * h, ax, ay, p, tp, u, s, mat, k2, out, False)
+                n2 = k2[g] - lam * stage2_castor_rate
                 for j in range(n):
                     yt[j] = y[j] + 0.5 * h * k2[j]
+                yt[g] = e_half * y[g] + 0.5 * h * p1_half * n2
+                stage3_castor_rate = yt[g]
                 derivatives(yt, 0.5 * h, ax, ay, p, tp, u, s, mat, k3, out, False)
+                n3 = k3[g] - lam * stage3_castor_rate
                 for j in range(n):
                     yt[j] = y[j] + h * k3[j]
+                yt[g] = e_half * stage2_castor_rate + 0.5 * h * p1_half * (2.0 * n3 - n1)
+                stage4_castor_rate = yt[g]
                 derivatives(yt, h, ax, ay, p, tp, u, s, mat, k4, out, False)
+                n4 = k4[g] - lam * stage4_castor_rate
                 for j in range(n):
                     trial[j] = y[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+                trial[g] = e_full * y[g] + h * (w1 * n1 + 2.0 * w2 * (n2 + n3) + w4 * n4)
                 for j in range(n, L.NS):
                     trial[j] = s[j]
                 last = h >= remaining
@@ -301,26 +357,29 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
                 error = 0.0
                 limiting = 0
                 for j in range(n):
-                    e = abs(h / 6.0 * (k4[j] - k5[j])) / LOCAL_ERROR_TOLERANCE[j]
+                    if j == g:  # its third-order estimate: N(y_n+1) in place of N4, weighted as N4 is
+                        e = abs(h * w4 * (n4 - (k5[g] - lam * trial[g]))) / LOCAL_ERROR_TOLERANCE[j]
+                    else:
+                        e = abs(h / 6.0 * (k4[j] - k5[j])) / LOCAL_ERROR_TOLERANCE[j]
                     if e > error:
                         error = e
                         limiting = j
                 if not math.isfinite(error):
                     error = 0.0  # a non-finite state: nothing to control any more (the readout flags it)
                 stats[L.STAT_LIMITING + limiting] += 1.0
-                if error <= 1.0 or h <= MIN_INTERNAL_STEP:
+                if error <= 1.0 or h <= ERROR_CONTROL_FLOOR:
                     break
                 out[L.O_PEAK_PROBE_FORCE] = peak
                 stats[L.STAT_REJECTED] += 1.0
                 rejected = True
                 rejected_step = h if not rejected_step > 0.0 else min(rejected_step, h)
-                h = max(h * max(STEP_SHRINK_MIN, STEP_SAFETY * error**-0.25), MIN_INTERNAL_STEP)
+                h = max(h * max(STEP_SHRINK_MIN, STEP_SAFETY * error**-0.25), ERROR_CONTROL_FLOOR)
                 tried = h
             stats[L.STAT_ACCEPTED] += 1.0
             grown = h * min(STEP_GROWTH_MAX, STEP_SAFETY * max(error, 1e-12) ** -0.25)
             # a step cut short by the claw's switch or the plant's step end says nothing against the proposal
             proposal = max(grown, proposal) if (h < tried or h < proposal) and not rejected else grown
-            proposal = min(proposal, longest)
+            proposal = max(min(proposal, longest), ERROR_CONTROL_FLOOR)
             if rejected_step > 0.0:
                 # where a step was rejected (mostly RK4's stability edge for the castor's swivel, 36.6 ms rolling)
                 # the next ones stay below it, the memory relaxing over about 35 steps per doubling

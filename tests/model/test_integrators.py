@@ -86,6 +86,37 @@ def test_the_adaptive_claw_follows_the_continuous_rate_limit_exactly():
     assert np.max(np.abs(finals["rk4"][0] - [x, y])) > 1e-4  # the closed form is not what a per-step limit gives
 
 
+def test_the_exponential_castor_rate_update_is_exact_for_a_damped_castor():
+    """The helicopter held (mass and yaw inertia 1e12), tires, probe, drag and Coulomb friction off, the castor
+    spinning on its viscous joint alone: I_p gamma'' = -C_B r_mu^2 gamma' about the pivot, I_p = I_C + m_C R_B/C^2,
+    so gamma'(t) = gamma'(0) exp(-c t) with c = C_B r_mu^2 / I_p. With C_B raised to make c = 139 /s, RK4 needs
+    c h < 2.785 (20 ms); the adaptive integrator takes 50 ms steps and updates the castor rate by its exponential,
+    exact up to the difference that measures c (1e-10 of it, times c t = 14)."""
+    from heliman_env.model import layout as L
+
+    finals = {}
+    for integrator, dt in (("adaptive", 0.1), ("rk4", 0.01)):
+        plant = Plant(AIRCRAFT, DECK, dt=dt, integrator=integrator)
+        plant.set_enabled(tires=False, probe=False, drag=False, joint_friction=False)
+        p = plant.params
+        p[:, L.P_MASS_H] = 1e12
+        p[:, L.P_INERTIA_H] = 1e12
+        p[:, L.P_JOINT_DAMPING] = 2e5  # N s/m: C_B r_mu^2 = 500 N m s
+        plant.reset(castor_rate=3.0)
+        plant.step(round(0.1 / dt))
+        finals[integrator] = float(plant.qd[0, 3])
+        if integrator == "adaptive":
+            assert plant.integrator_statistics["accepted"][0] <= 3  # 50 ms steps: 7 times c h = 2.785
+    inertia = AIRCRAFT.castor_yaw_inertia + AIRCRAFT.castor_mass * (AIRCRAFT.r_bc()[0] ** 2 + AIRCRAFT.r_bc()[1] ** 2)
+    c = 2e5 * AIRCRAFT.kingpin_radius**2 / inertia
+    exact = 3.0 * math.exp(-c * 0.1)
+    print(f"c = {c:.1f} /s: gamma'(0.1 s) exact {exact:.6e}, adaptive {finals['adaptive']:.6e}, "
+          f"rk4 {finals['rk4']:.3e}")
+    assert c > 2.785 / 0.05  # the step it takes is beyond RK4's stability region for this damping
+    assert abs(finals["adaptive"] - exact) <= 1e-7 * exact
+    assert abs(finals["rk4"] - exact) > exact  # at 0.01 s RK4 holds it (c h = 1.4) but is 2.7 times off
+
+
 SCHEDULE = ((0.0, 0.0, 0.0, False), (1.0, 0.0, 0.08, False), (3.0, 0.0, 0.0, True), (4.0, 0.2, 0.0, False),
             (7.0, 0.2, 0.0, True), (9.0, 0.0, 0.0, True))
 """(start s, claw vx, vy m/s, float): settle, claw to port, float, traverse, float again, stop."""
