@@ -14,8 +14,10 @@ Figures (printed as a table, and written as JSON with --json):
      single envs, AsyncVectorEnv with 2 workers, and the peak memory of a native env with N = 1024;
   7. the integrators side by side (model/plant.py INTEGRATORS): plant time per simulated second per aircraft,
      serial, of rk4 at 0.01 s and of the adaptive integrator at its step, N = 1 and 256, their ratio, and the
-     adaptive one's derivative evaluations per simulated second (rk4: 400). The two are timed in alternating
-     repeats in one process, from the same snapshot (`--integrators` runs this figure alone).
+     adaptive one's derivative evaluations per simulated second (rk4: 400), on the representative tow and
+     under random commands (claw velocities, float and castor lock drawn anew every 0.5 s, as an untrained
+     policy explores). The two are timed in alternating repeats in one process, from the same snapshot
+     (`--integrators` runs this figure alone).
 
 The state timed is a representative tow: the RSD traversing the aircraft aft (tail first) along the
 track at 0.25 m/s with some lateral motion, the aircraft starting yawed and already moving, castor free
@@ -64,6 +66,8 @@ TARGET_NATIVE_OVER_SYNC_64 = 20.0
 INTEGRATOR_N = (1, 256)
 INTEGRATOR_CALL_S = 0.2  # simulated s per plant.step call in figure 7 (20 rk4 steps, 2 adaptive ones)
 INTEGRATOR_TARGET_RATIO = 1.0 / 3.0  # issue 27: a third of rk4's plant time per simulated second
+INTEGRATOR_WORKLOADS = ("tow", "random commands")
+RANDOM_COMMAND_PERIOD = 0.5  # s: the shipped control period
 
 FULL = {"n_values": (1, 16, 256, 4096), "repeat_s": 0.2, "per_n_s": 1.5, "min_repeats": 5,
         "interp_steps": 100, "interp_repeats": 3, "env_native": (1, 16, 64, 256, 1024), "env_sync": (16, 64),
@@ -150,57 +154,86 @@ def measure_steps(n_values: tuple[int, ...], cfg: dict[str, Any], threads: int, 
     return rows
 
 
-def measure_integrators(cfg: dict[str, Any], out: Any) -> dict[str, Any]:
-    """Figure 7: plant time per simulated second per aircraft, serial, rk4 at its 0.01 s step against the
-    adaptive integrator at its own step, on the representative tow; best of alternating repeats, each from the
-    same snapshot over cfg["integrator_sim_s"] simulated s."""
+def _random_commands(n: int, calls: int, seed: int = 0) -> Any:
+    """(calls, n, 4) commands of the random workload: claw velocities within the RSD's speed limits, float and
+    castor lock on or off, drawn anew every RANDOM_COMMAND_PERIOD (an untrained policy's exploration)."""
     import numpy as np
 
+    rng = np.random.default_rng(seed)
+    return np.stack([rng.uniform(-0.25, 0.25, (calls, n)), rng.uniform(-0.10, 0.10, (calls, n)),
+                     rng.integers(0, 2, (calls, n)), rng.integers(0, 2, (calls, n))], axis=2)
+
+
+def _integrator_time(plant: Plant, snap: PlantSnapshot, sim_s: float, commands: Any) -> tuple[float, float]:
+    """Wall time of `sim_s` simulated s from the snapshot, s, and the adaptive integrator's derivative
+    evaluations per simulated s (mean over the envs; 0 for rk4). commands None: the snapshot's held commands
+    in calls of INTEGRATOR_CALL_S; else one call of RANDOM_COMMAND_PERIOD per row of commands."""
+    import numpy as np
+
+    period = INTEGRATOR_CALL_S if commands is None else RANDOM_COMMAND_PERIOD
+    substeps = round(period / plant.dt)
+    calls = max(1, round(sim_s / period)) if commands is None else len(commands)
+    plant.restore(snap)
+    before = plant.integrator_statistics["evaluations"].copy()
+    t = time.perf_counter()
+    for k in range(calls):
+        if commands is not None:
+            plant.set_rsd_velocity(commands[k, :, 0], commands[k, :, 1])
+            plant.set_float(commands[k, :, 2] > 0.5)
+            plant.set_castor_mode(commands[k, :, 3].astype(int))
+        plant.step(substeps)
+    wall = time.perf_counter() - t
+    if not plant.finite.all():
+        raise RuntimeError(f"non-finite plant state with the {plant.integrator} integrator (N = {plant.num_envs})")
+    simulated = calls * substeps * plant.dt
+    return wall / simulated, float(np.mean(plant.integrator_statistics["evaluations"] - before) / simulated)
+
+
+def measure_integrators(cfg: dict[str, Any], out: Any) -> dict[str, Any]:
+    """Figure 7: plant time per simulated second per aircraft, serial, rk4 at its 0.01 s step against the
+    adaptive integrator at its own step, best of alternating repeats from the same snapshot over
+    cfg["integrator_sim_s"] simulated s: on the representative tow (the target's workload) and under random
+    commands every 0.5 s (the same draws for both)."""
     from .model import INTEGRATORS, Plant
 
     rows = []
-    for n in INTEGRATOR_N:
-        seed, snap = moving_plant(n)
-        plants = {name: Plant(seed.aircraft, seed.deck, num_envs=n, integrator=name) for name in ("rk4", "adaptive")}
-        best = {name: math.inf for name in plants}
-        evaluations = math.nan
-        for repeat in range(cfg["integrator_repeats"] + 1):  # the first round warms up (compiles or loads)
-            for name, plant in plants.items():
-                substeps = round(INTEGRATOR_CALL_S / plant.dt)
-                calls = max(1, round(cfg["integrator_sim_s"] / INTEGRATOR_CALL_S))
-                plant.restore(snap)
-                before = plant.integrator_statistics["evaluations"].copy()
-                t = time.perf_counter()
-                for _ in range(calls):
-                    plant.step(substeps)
-                wall = time.perf_counter() - t
-                if not plant.finite.all():
-                    raise RuntimeError(f"non-finite plant state with the {name} integrator (N = {n})")
-                simulated = calls * substeps * plant.dt
-                if repeat > 0:
-                    best[name] = min(best[name], wall / simulated / n * 1e6)
-                if name == "adaptive":
-                    evaluations = float(np.mean(plant.integrator_statistics["evaluations"] - before) / simulated)
-        row = {"n": n, "rk4_dt_s": plants["rk4"].dt, "adaptive_dt_s": plants["adaptive"].dt,
-               "rk4_us_per_sim_s": best["rk4"], "adaptive_us_per_sim_s": best["adaptive"],
-               "ratio": best["adaptive"] / best["rk4"], "adaptive_evaluations_per_sim_s": evaluations,
-               "rk4_evaluations_per_sim_s": 4.0 / plants["rk4"].dt}
-        rows.append(row)
-        print(f"  {n:>6d}  {row['rk4_us_per_sim_s']:>14.1f}  {row['adaptive_us_per_sim_s']:>19.1f}  "
-              f"{row['ratio']:>7.3f}  {evaluations:>10.0f}", file=out, flush=True)
-    ratios = [r["ratio"] for r in rows]
-    print(f"  target adaptive / rk4 <= {INTEGRATOR_TARGET_RATIO:.3f} at N = {', '.join(map(str, INTEGRATOR_N))}: "
-          f"{', '.join(f'{r:.3f}' for r in ratios)} ({_fmt_status(max(ratios) <= INTEGRATOR_TARGET_RATIO)})",
-          file=out)
+    for workload in INTEGRATOR_WORKLOADS:
+        for n in INTEGRATOR_N:
+            seed, snap = moving_plant(n)
+            commands = None
+            if workload == "random commands":
+                commands = _random_commands(n, max(1, round(cfg["integrator_sim_s"] / RANDOM_COMMAND_PERIOD)))
+            plants = {name: Plant(seed.aircraft, seed.deck, num_envs=n, integrator=name)
+                      for name in ("rk4", "adaptive")}
+            best = {name: math.inf for name in plants}
+            evaluations = math.nan
+            for repeat in range(cfg["integrator_repeats"] + 1):  # the first round warms up (compiles or loads)
+                for name, plant in plants.items():
+                    wall_per_s, per_s = _integrator_time(plant, snap, cfg["integrator_sim_s"], commands)
+                    if repeat > 0:
+                        best[name] = min(best[name], wall_per_s / n * 1e6)
+                    if name == "adaptive":
+                        evaluations = per_s
+            row = {"workload": workload, "n": n, "rk4_dt_s": plants["rk4"].dt, "adaptive_dt_s": plants["adaptive"].dt,
+                   "rk4_us_per_sim_s": best["rk4"], "adaptive_us_per_sim_s": best["adaptive"],
+                   "ratio": best["adaptive"] / best["rk4"], "adaptive_evaluations_per_sim_s": evaluations,
+                   "rk4_evaluations_per_sim_s": 4.0 / plants["rk4"].dt}
+            rows.append(row)
+            print(f"  {workload:<16} {n:>6d}  {row['rk4_us_per_sim_s']:>14.1f}  {row['adaptive_us_per_sim_s']:>19.1f}  "
+                  f"{row['ratio']:>7.3f}  {evaluations:>10.0f}", file=out, flush=True)
+    ratios = [r["ratio"] for r in rows if r["workload"] == INTEGRATOR_WORKLOADS[0]]
+    print(f"  target adaptive / rk4 <= {INTEGRATOR_TARGET_RATIO:.3f} on the tow at N = "
+          f"{', '.join(map(str, INTEGRATOR_N))}: {', '.join(f'{r:.3f}' for r in ratios)} "
+          f"({_fmt_status(max(ratios) <= INTEGRATOR_TARGET_RATIO)})", file=out)
     return {"rows": rows, "target_ratio": INTEGRATOR_TARGET_RATIO, "simulated_s": cfg["integrator_sim_s"],
             "repeats": cfg["integrator_repeats"], "adaptive_default_dt_s": INTEGRATORS["adaptive"].default_dt}
 
 
 def print_integrator_header(out: Any) -> None:
-    print("\n7. Integrators side by side: us of plant time per simulated second per aircraft, serial, the "
-          "representative tow", file=out)
-    print(f"  {'N':>6}  {'rk4, dt 0.01 s':>14}  {'adaptive, dt 0.1 s':>19}  {'ratio':>7}  {'evals/s':>10}", file=out,
-          flush=True)
+    print("\n7. Integrators side by side: us of plant time per simulated second per aircraft, serial; the "
+          "representative tow, and random commands every 0.5 s", file=out)
+    print(f"  {'workload':<16} {'N':>6}  {'rk4, dt 0.01 s':>14}  {'adaptive, dt 0.1 s':>19}  {'ratio':>7}  "
+          f"{'evals/s':>10}", file=out, flush=True)
 
 
 # ------------------------------------------------------------------------------------------------ workers

@@ -44,7 +44,8 @@ def test_speed_quick_writes_every_figure(tmp_path: Path, capsys: pytest.CaptureF
             assert _positive_finite(fig[section][key]), (section, key, fig[section])
     assert fig["memory"]["n"] == 4096
     integrators = fig["integrators"]
-    assert [r["n"] for r in integrators["rows"]] == [1, 256]
+    assert [(r["workload"], r["n"]) for r in integrators["rows"]] == [
+        ("tow", 1), ("tow", 256), ("random commands", 1), ("random commands", 256)]
     for row in integrators["rows"]:
         for key in ("rk4_us_per_sim_s", "adaptive_us_per_sim_s", "ratio", "adaptive_evaluations_per_sim_s"):
             assert _positive_finite(row[key]), (key, row)
