@@ -379,12 +379,13 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
             grown = h * min(STEP_GROWTH_MAX, STEP_SAFETY * max(error, 1e-12) ** -0.25)
             # a step cut short by the claw's switch or the plant's step end says nothing against the proposal
             proposal = max(grown, proposal) if (h < tried or h < proposal) and not rejected else grown
-            proposal = max(min(proposal, longest), ERROR_CONTROL_FLOOR)
+            proposal = min(proposal, longest)
             if rejected_step > 0.0:
                 # where a step was rejected (mostly RK4's stability edge for the castor's swivel, 36.6 ms rolling)
                 # the next ones stay below it, the memory relaxing over about 35 steps per doubling
                 proposal = min(proposal, STEP_SAFETY * rejected_step)
                 rejected_step *= REJECTED_STEP_RELAXATION
+            proposal = max(proposal, ERROR_CONTROL_FLOOR)
             for j in range(L.NS):
                 state[j] = trial[j]
             for j in range(n):
