@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from . import layout as L
 from . import readout as R
+from .adaptive import adaptive_step_batch, adaptive_step_batch_parallel
 from .equilibrium import settle_rows
 from .geometry import geometry_parameters
 from .integrator import place_claws, record_batch, step_batch, step_batch_parallel
@@ -28,7 +30,41 @@ validation trajectories by far less than 0.5 %)."""
 DT_RANGE = (1e-4, 0.1)
 """s: the RK4 steps that scenario files and env arguments may ask for (below 0.1 ms a run only takes longer)."""
 
+ADAPTIVE_DT = 0.1
+"""Default step of the "adaptive" integrator, s: the plant's step, within which the error control takes its own
+internal steps (at most adaptive.MAX_INTERNAL_STEP); 0.1 s is the shortest control period the tasks use."""
+
+
+@dataclass(frozen=True)
+class IntegratorSpec:
+    """How a named integrator advances the plant: its default step and the longest step it takes, s."""
+
+    default_dt: float
+    max_dt: float
+    description: str
+
+
+INTEGRATORS: dict[str, IntegratorSpec] = {
+    "rk4": IntegratorSpec(DEFAULT_DT, 0.1, "classical RK4 at the fixed step dt (integrator.py)"),
+    "adaptive": IntegratorSpec(ADAPTIVE_DT, 0.1, "RK4 steps with an embedded third-order error estimate (FSAL), "
+                               "chosen by error control within each step dt; the claw's rate limit in continuous "
+                               "time (adaptive.py)"),
+}
+"""The integrators a Plant can use (`Plant(..., integrator=NAME)`); "rk4" is the default."""
+
 EnvIds = "int | Sequence[int] | np.ndarray | slice | None"
+
+
+def checked_step(integrator: str, dt: float | None) -> float:
+    """The step dt, s, of the named integrator (its default for None); a ParameterError names a bad one."""
+    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator={integrator!r}: allowed {list(INTEGRATORS)}")
+    spec = INTEGRATORS[integrator]
+    if dt is None:
+        return spec.default_dt
+    if isinstance(dt, bool) or not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= spec.max_dt):
+        raise ParameterError(f"dt={dt!r} s: the {integrator!r} integrator's step must be in (0, {spec.max_dt:g}]")
+    return float(dt)
 
 
 @dataclass(frozen=True)
@@ -177,15 +213,15 @@ class Plant:
     probe engagement, or prescribed probe forces in place of the RSD. After each step every force and
     deflection of the model can be read per env (properties below, SI units)."""
 
-    def __init__(self, aircraft: Aircraft, deck: Deck, num_envs: int = 1, dt: float = DEFAULT_DT,
-                 parallel: bool = False) -> None:
+    def __init__(self, aircraft: Aircraft, deck: Deck, num_envs: int = 1, dt: float | None = None,
+                 parallel: bool = False, integrator: str = "rk4") -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ParameterError(f"num_envs={num_envs!r}: must be a positive integer")
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 0.1):
-            raise ParameterError(f"dt={dt!r} s: must be in (0, 0.1]")
+        dt = checked_step(integrator, dt)
         self.aircraft = aircraft
         self.deck = deck
         self.num_envs = int(num_envs)
+        self.integrator = integrator
         self.dt = float(dt)
         self.parallel = bool(parallel)
         n = self.num_envs
@@ -327,10 +363,44 @@ class Plant:
         self.params[ids, L.P_FADE_T1] = end
 
     def step(self, n_substeps: int = 1) -> None:
-        """Advance every env by n_substeps RK4 steps of dt with the current inputs."""
-        kernel = step_batch_parallel if self.parallel else step_batch
+        """Advance every env by n_substeps steps of dt with the current inputs (RK4 steps, or with the
+        "adaptive" integrator error-controlled RK4 steps within each)."""
+        if self.integrator == "adaptive":
+            kernel = adaptive_step_batch_parallel if self.parallel else adaptive_step_batch
+        else:
+            kernel = step_batch_parallel if self.parallel else step_batch
         kernel(self.state, self.params, self.tire_props, self.inputs, self._work, self._mats, self.outputs,
                self.readout, self.dt, int(n_substeps))
+
+    def set_integrator(self, integrator: str, dt: float | None = None) -> None:
+        """Advance this plant with another integrator from now on (INTEGRATORS), at step dt (None: keep the
+        current step). The state carries over; a caller that sized its steps from plant.dt (an env's physics
+        substeps) must keep dt."""
+        self.dt = checked_step(integrator, self.dt if dt is None else dt)
+        self.integrator = integrator
+
+    @property
+    def integrated_state_names(self) -> dict[str, int]:
+        """Names of the integrated state's components (x, y, psi, gamma, their rates x_dot ... gamma_dot, claw_x,
+        claw_y, then d_<tire> and z_<tire>: each tire's lateral and pre-rolling deflection) and their columns."""
+        base = ("x", "y", "psi", "gamma", "x_dot", "y_dot", "psi_dot", "gamma_dot", "claw_x", "claw_y")
+        names = dict(zip(base, (L.Y_X, L.Y_Y, L.Y_PSI, L.Y_GAMMA, L.Y_XD, L.Y_YD, L.Y_PSID, L.Y_GAMMAD,
+                                L.Y_CLAW_X, L.Y_CLAW_Y)))
+        names.update({f"d_{t}": L.Y_TIRE_D + k for k, t in enumerate(self.tire_names)})
+        names.update({f"z_{t}": L.Y_TIRE_Z + k for k, t in enumerate(self.tire_names)})
+        return names
+
+    @property
+    def integrator_statistics(self) -> dict[str, Any]:
+        """Counts of the adaptive integrator per env since the plant was built ((N,) arrays): derivative
+        evaluations, accepted and rejected internal steps, and under "limiting", per integrated state component
+        (`integrated_state_names`), how often its error estimate was the largest: the state that bounded the
+        step. All zero for the rk4 integrator."""
+        w = self._work[:, L.W_STATS : L.W_STATS + L.NSTATS]
+        return {"evaluations": w[:, L.STAT_EVALUATIONS].copy(), "accepted": w[:, L.STAT_ACCEPTED].copy(),
+                "rejected": w[:, L.STAT_REJECTED].copy(),
+                "limiting": {name: w[:, L.STAT_LIMITING + j].copy()
+                             for name, j in self.integrated_state_names.items()}}
 
     # ---------------------------------------------------------------- inputs
     def set_rsd_velocity(self, vx: float | np.ndarray, vy: float | np.ndarray, env_ids: EnvIds = None) -> None:

@@ -144,8 +144,13 @@ def matrix_d(psi, gam, rbh_h, rbc_c):
 
 # ------------------------------------------------------------------------------------------------
 # The plant set-up shared by the tests
-def make_plant(n, dt=0.01, tires=False, drag=False, probe=False, joint_friction=False):
-    plant = Plant(AIRCRAFT, DECK, num_envs=n, dt=dt)
+INTEGRATORS = ("rk4", "adaptive")
+"""The plant's integrators (model/plant.py): the invariant and dissipation checks hold for each."""
+
+
+def make_plant(n, dt=None, tires=False, drag=False, probe=False, joint_friction=False, integrator="rk4"):
+    """n envs, the chosen sub-models on, joint damping off; dt None: the integrator's own step."""
+    plant = Plant(AIRCRAFT, DECK, num_envs=n, dt=dt, integrator=integrator)
     plant.set_enabled(tires=tires, drag=drag, probe=probe, joint_friction=joint_friction)
     plant.params[:, L.P_JOINT_DAMPING] = 0.0
     return plant
