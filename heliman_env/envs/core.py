@@ -30,7 +30,7 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from ..errors import ResetNeededError
-from ..model import DEFAULT_DT, DT_RANGE, Plant, load_aircraft, load_deck
+from ..model import DT_RANGE, INTEGRATORS, Plant, load_aircraft, load_deck
 from ..model.params import MAX_WIND_SPEED, Aircraft, Deck, ParameterError, finite_number, integer, short_repr
 from ..model.params.deck import SIDE_LOAD_ROLLING
 from . import kernels as K
@@ -73,15 +73,20 @@ class TaskCore:
     """N envs of one task on one batched plant (see module docstring)."""
 
     def __init__(self, task: Task, num_envs: int = 1, *, control_period: float = DEFAULT_CONTROL_PERIOD,
-                 physics_dt: float = DEFAULT_DT, aircraft: str | Path | Aircraft = "sh60b",
+                 physics_dt: float | None = None, aircraft: str | Path | Aircraft = "sh60b",
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
                  actions: str = "full", switch_time: float = 1.0, reward_weights: dict[str, float] | None = None,
                  max_episode_steps: int | None = None, parallel: bool = False,
                  side_load_rolling: str | None = None, observation_noise: dict[str, float] | None = None,
-                 actuation_delay: float | None = None, hangar_shelter: bool | None = None) -> None:
+                 actuation_delay: float | None = None, hangar_shelter: bool | None = None,
+                 integrator: str = "rk4") -> None:
         if not isinstance(actions, str) or actions not in ACTION_SETS:
             raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
+        if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+            raise ParameterError(f"integrator={short_repr(integrator)}: allowed {list(INTEGRATORS)}")
+        if physics_dt is None:
+            physics_dt = INTEGRATORS[integrator].default_dt
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
             if finite_number(v) is None or not v > 0:
                 raise ParameterError(f"{name}={short_repr(v)}: must be a positive number of seconds")
@@ -143,7 +148,8 @@ class TaskCore:
         self.max_episode_steps = int(max_episode_steps) if max_episode_steps is not None else steps
         if self.max_episode_steps < 1:
             raise ValueError(f"max_episode_steps={max_episode_steps!r}: must be at least 1")
-        self.plant = Plant(self.aircraft, self.deck, num_envs=self.num_envs, dt=physics_dt, parallel=bool(parallel))
+        self.plant = Plant(self.aircraft, self.deck, num_envs=self.num_envs, dt=physics_dt, parallel=bool(parallel),
+                           integrator=integrator)
         self.n_tires = self.plant.num_tires
         self.n_locks = len(self.aircraft.lock_angles)
         self.observation = ObservationSpec(task.observation, self.plant.tire_names)
@@ -461,7 +467,7 @@ class TaskCore:
     def describe(self) -> dict[str, Any]:
         return {"task": self.task.env_id, "episode_time": self.task.episode_time,
                 "reward_weights": dict(self.reward_weights), "randomisation": asdict(self.randomisation),
-                "control_period": self.control_period, "physics_dt": self.plant.dt,
+                "control_period": self.control_period, "physics_dt": self.plant.dt, "integrator": self.plant.integrator,
                 "disturbance": self.disturbance, "actions": self.actions, "switch_time": self.switch_time,
                 "max_episode_steps": self.max_episode_steps, "observation": list(self.observation.columns),
                 "observation_noise": self.noise.std if self.noise else {}, "actuation_delay": self.actuation_delay,

@@ -92,9 +92,10 @@ def conditions_doc() -> str:
 
 
 ARGUMENTS_DOC = """- `render_mode`: None, "rgb_array" or "human" (single env; the vector env renders rgb_array frames).
-- `control_period` (the task's default, below): time between actions; `physics_dt` (0.01 s): RK4 step
-  (control_period must be a whole multiple). The episode lasts the task's episode time whatever the
-  control period.
+- `control_period` (the task's default, below): time between actions; `integrator` ("rk4", the default,
+  or "adaptive": error-controlled RK4 steps within each physics step, docs/model.md "Integration") and
+  `physics_dt` (its step: 0.01 s for rk4, 0.1 s for adaptive; control_period must be a whole multiple). The
+  episode lasts the task's episode time whatever the control period.
 - `aircraft` ("sh60b"), `deck` ("frigate"): packaged names, .toml paths or `Aircraft`/`Deck` objects.
 - `disturbance`: a condition of heliman_env/data/conditions.toml (or of the file `conditions`):
 {conditions}
