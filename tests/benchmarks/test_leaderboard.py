@@ -14,6 +14,11 @@ from tests import ROOT
 _spec = importlib.util.spec_from_file_location("leaderboard", ROOT / "benchmarks" / "leaderboard.py")
 LB = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(LB)
+from benchmarks import leaderboard_legacy as LEGACY  # noqa: E402  (leaderboard.py put ROOT on sys.path)
+
+GOLDEN = ROOT / "tests" / "benchmarks" / "golden"
+LQR_MARK, PID_MARK = "LQR REPORT (baselines.lqr)", "PID GAINS (baselines/configs/pid.toml)"
+"""What the golden pages hold in place of the two parts that are not read from the results file."""
 
 
 def fake(ctrl: str, task: str, suite: str, **values: Any) -> dict[str, Any]:
@@ -93,3 +98,16 @@ def test_the_campaign_file_is_the_leaderboard_and_the_page_regenerates_from_a_ca
     assert (summary["controller"], summary["task"], summary["suite"], summary["episodes"]) == (
         "zero", "straighten", "calm", 1)
     assert "| zero | calm | 0% |" in docs.read_text() and (img / "leaderboard_straighten.png").is_file()
+
+
+@pytest.mark.parametrize("version", ["v1", "v2", "v3"])
+def test_the_pages_of_suites_v1_to_v3_render_from_their_results_files_as_published(version):
+    """tests/benchmarks/golden/benchmarks_<v>.md: the page benchmarks/leaderboard.py renders from the results
+    file, with the two parts that it does not read from the results (the LQR design, computed from the plant,
+    and baselines/configs/pid.toml) marked."""
+    summaries = json.loads((ROOT / "benchmarks" / "results" / f"leaderboard_{version}.json").read_text())["summaries"]
+    plots = [f"leaderboard_{t}.png" for t in LEGACY.leaderboard_tasks()]  # the bar charts it always wrote
+    page = LEGACY.render(summaries, plots=plots, lqr=LQR_MARK, version=version, pid_gains=PID_MARK)
+    assert page == (GOLDEN / f"benchmarks_{version}.md").read_text()
+    assert page == LB.render(summaries, plots=plots, lqr=LQR_MARK, version=version).replace(LB.pid_gains_text(),
+                                                                                             PID_MARK)
