@@ -1,393 +1,441 @@
 """The benchmark leaderboard: every controller on every task and suite condition, written to
 docs/benchmarks.md with plots in docs/img/.
 
-    python benchmarks/leaderboard.py                       # run everything (about 20 minutes on 2 cores)
+    python benchmarks/leaderboard.py                       # run the whole campaign of suite v4 (long)
     python benchmarks/leaderboard.py --from-json           # regenerate the page from the stored results
     python benchmarks/leaderboard.py --controllers pid --tasks traverse --suites calm --episodes 20
     python benchmarks/leaderboard.py --ray                 # the same campaign on a local Ray instance
     python benchmarks/leaderboard.py --ray auto            # ... on the Ray cluster this node belongs to
     python benchmarks/leaderboard.py --from-campaign DIR   # the page from a finished campaign folder
+    python benchmarks/leaderboard.py --write-campaign benchmarks/campaigns/leaderboard.toml   # the job list as a file
+    python benchmarks/leaderboard.py --version v2 --from-json   # an earlier suite's page (docs/benchmarks_v2.md)
 
 The leaderboard is a benchmark campaign (heliman_env/bench/campaign.py; benchmarks/campaigns/leaderboard.toml
-is the same campaign as a file, for `heliman bench --campaign`): each (controller, task, condition) is one
-`heliman bench` run of the suite's scenarios (100 each) on the native vector env, run serially or as Ray
-tasks; its full outputs (episodes.csv, summary.json, summary.md, plots) go to
-runs/leaderboard/<controller>-<task>-<condition>/ (with the campaign's campaign.json), the summaries to
-benchmarks/results/leaderboard_<version>.json
-(so the page can be regenerated without re-running), and the page to docs/benchmarks.md. The page's prose
-is the template docs/templates/benchmarks.md; its $placeholders are the generated tables and reports and
-every number the prose quotes from the results (`page_values`).
+is the same campaign as a file, for `heliman bench --campaign`, written by --write-campaign): each
+(controller, task, condition) is one `heliman bench` run of the suite's scenarios (100 each) on the native
+vector env, run serially or as Ray tasks. The controllers are CONTROLLERS on every task and the shipped
+learned agents (agents/pretrained: `ppo:pretrained/NAME`) on the task their manifest names, where it is a
+task of the suite's task version (`learned_agents`: the others are skipped with a note). The runs' full
+outputs (episodes.csv, summary.json, summary.md, plots) go to runs/leaderboard/<controller>-<task>-<condition>/
+(with the campaign's campaign.json); the summaries, each with its per-episode rows (EPISODE_ROW_COLUMNS), to
+benchmarks/results/leaderboard_<version>.json (so the page and every statistic it computes from the episodes
+can be regenerated without re-running); the page to docs/benchmarks.md.
+
+The page of suite v4 and later ranks by safe success (docs/templates/benchmarks_v4.md; `page_values`): per
+task one table of every controller x condition, sorted within a condition by the safe-success rate and then
+the mean per-episode peak probe force, and one picture of safe success against that mean peak
+(`plot_safe_success`). The pages of the suite versions v1-v3 are rendered by benchmarks/leaderboard_legacy.py
+exactly as they were published (to docs/benchmarks_<version>.md unless --docs says otherwise).
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import shutil
 import sys
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from string import Template
-from typing import Any
+from typing import Any, NamedTuple
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from heliman_env.bench.campaign import campaign_summaries, jobs_from_product, run_campaign  # noqa: E402
-from heliman_env.bench.report import fmt  # noqa: E402
-from heliman_env.bench.runner import DEFAULT_BATCH  # noqa: E402
-from heliman_env.bench.suite import (  # noqa: E402
-    DEFAULT_VERSION,
-    conditions,
-    tasks,
+from agents.policy import PRETRAINED  # noqa: E402
+from benchmarks import leaderboard_legacy as legacy  # noqa: E402
+from benchmarks import leaderboard_page as page  # noqa: E402
+from benchmarks.leaderboard_page import (  # noqa: E402, F401  (the page's names, re-exported)
+    CONTROLLERS,
+    DOC_PLOTS,
+    TEMPLATE,
+    VERSION,
+    find_summary,
+    floor_cells,
+    page_values,
+    plot_safe_success,
+    rank_key,
+    ranked,
+    ranking_table,
+    table,
 )
+from benchmarks.leaderboard_template import (  # noqa: E402, F401  (the template helpers, re-exported)
+    TemplateError,
+    fill_template,
+    lqr_report,
+    pid_gains_text,
+    placeholders,
+    read_template,
+)
+from heliman_env.bench.campaign import BenchJob, jobs_from_product, read_campaign, run_campaign  # noqa: E402
+from heliman_env.bench.suite import conditions, read_suite_file, tasks  # noqa: E402
+from heliman_env.envs.registry import TASKS  # noqa: E402
 from heliman_env.io import atomic_file  # noqa: E402
 
-CONTROLLERS = ("pid", "lqr", "mpc", "operator", "zero", "random")
-"""The leaderboard's controllers, in its column order (the registry has more: ppo:RUN needs a run)."""
-SUITES = tuple(conditions(DEFAULT_VERSION))
+EPISODE_ROW_COLUMNS = (
+    "episode", "seed", "success", "safe_success", "failure", "time_s", "peak_probe_force_kN", "floor_kN",
+    "floor_forward_kN", "floor_aft_kN", "excess_kN", "episode_cost_s",
+)  # fmt: skip
+"""The per-episode columns the results file keeps of every run (episodes.csv's, and costs.csv's episode cost)."""
+
+
+def is_legacy(version: str) -> bool:
+    """Whether a suite version's page is one of the earlier layout (benchmarks/leaderboard_legacy.py)."""
+    return str(version) in legacy.VERSIONS
+
+
+def suite_tasks(version: str = VERSION) -> tuple[str, ...]:
+    """The registered tasks that the suite version scores (the registry's, at the time of the call)."""
+    return tuple(tasks(version)) if not is_legacy(version) else legacy.leaderboard_tasks()
+
+
+def suite_conditions(version: str = VERSION) -> tuple[str, ...]:
+    """The conditions of the suite version, in its file's order."""
+    return tuple(conditions(version))
 
 
 def leaderboard_tasks() -> tuple[str, ...]:
-    """The registered tasks that the suite version scores (the registry's, at the time of the call)."""
-    return tuple(tasks(DEFAULT_VERSION))
-
-TEMPLATE = ROOT / "docs" / "templates" / "benchmarks.md"
-DEFAULT_FORCE_LIMIT_KN = 25.0  # the RSD force limit of summaries that do not record it
-
-TARGETS = (  # (controller, task, suite, min success rate, force limit never reached)
-    ("pid", "traverse", "calm", 0.95, True),
-    ("pid", "straighten", "calm", 0.90, True),
-)
-DOC_PLOTS = (  # (controller, task, condition) whose plots run_all copies into docs/img
-    ("pid", "straighten", "calm"), ("pid", "straighten", "sea_state"), ("pid", "traverse", "calm"),
-    ("pid", "traverse", "sea_state"), ("pid", "stow", "calm"), ("lqr", "straighten", "calm"),
-    ("operator", "straighten", "calm"), ("operator", "traverse", "sea_state"), ("mpc", "traverse", "windy"),
-    ("mpc", "straighten", "sea_state"),
-)  # fmt: skip
-NUMBER_WORDS = ("zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten", "eleven",
-                "twelve")
+    """The tasks of the leaderboard's suite version."""
+    return suite_tasks(VERSION)
 
 
-def leaderboard_jobs(controllers: list[str], tasks: list[str], suites: list[str], episodes: int | None,
-                     version: str) -> list[Any]:
-    """The campaign's runs: every (task, controller, suite), in the page's order."""
-    return [job for task in tasks for job in jobs_from_product(controllers, [task], suites, episodes=episodes,
-                                                               version=version)]
+# ---- the learned agents -------------------------------------------------------------------------------------
 
 
-def run_all(controllers: list[str], tasks: list[str], suites: list[str], episodes: int | None, version: str,
-            runs_dir: Path, img_dir: Path, ray: str | None = None, ray_cpus: int | None = None,
-            resume: bool = False) -> list[dict[str, Any]]:
-    """Bench every (task, controller, suite) as one campaign into runs_dir (serially, or on Ray with an
-    address); the DOC_PLOTS' plots are copied to img_dir."""
-    jobs = leaderboard_jobs(controllers, tasks, suites, episodes, version)
-    summaries = run_campaign(jobs, runs_dir, source="benchmarks/leaderboard.py", plots=True, force=not resume,
-                             resume=resume, ray_address=ray, ray_cpus=ray_cpus)
-    copy_doc_plots(runs_dir, img_dir)
-    return summaries
+class LearnedAgent(NamedTuple):
+    """A shipped policy that the suite scores: its folder's name, its controller string and its task."""
+
+    name: str
+    controller: str
+    task: str
+    env_id: str
 
 
-def copy_doc_plots(runs_dir: Path, img_dir: Path) -> None:
+def survey_agents(version: str = VERSION, folder: Path = PRETRAINED) -> tuple[list[LearnedAgent],
+                                                                            list[tuple[str, str]]]:
+    """The policy folders of `folder` (default agents/pretrained, as `ppo:pretrained/NAME`), in name order:
+    those whose manifest names a task of the suite version's task version, each matched to that task, and
+    (controller, reason) of the others (another task version, an unregistered task, no readable manifest)."""
+    folder = Path(folder)
+    if is_legacy(version) or not folder.is_dir():
+        return [], []
+    task_version = int(read_suite_file(version).get("task_version", 0))
+    scored = suite_tasks(version)
+    fits, skipped = [], []
+    for d in sorted(p for p in folder.iterdir() if p.is_dir()):
+        controller = f"ppo:pretrained/{d.name}" if folder.resolve() == PRETRAINED.resolve() else f"ppo:{d}"
+        try:
+            env_id = json.loads((d / "manifest.json").read_text())["env_id"]
+            spec = TASKS.get(env_id)
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            skipped.append((controller, f"no readable manifest.json naming its env_id ({type(exc).__name__}: {exc})"))
+            continue
+        if spec is None:
+            skipped.append((controller, f"trained on {env_id}, which this release does not register"))
+        elif spec.version != task_version or spec.name not in scored:
+            skipped.append((controller, f"trained on {env_id} (task version {spec.version})"))
+        else:
+            fits.append(LearnedAgent(d.name, controller, spec.name, env_id))
+    return fits, skipped
+
+
+def learned_agents(version: str = VERSION, folder: Path = PRETRAINED,
+                   note: Callable[[str], None] = print) -> list[LearnedAgent]:
+    """The learned agents of the leaderboard (`survey_agents`); each policy folder that does not fit the suite
+    version is skipped with a note (`note`, default print)."""
+    fits, skipped = survey_agents(version, folder)
+    if skipped:
+        tv = read_suite_file(version).get("task_version", 0)
+        for controller, reason in skipped:
+            note(f"leaderboard: skipping {controller}: {reason}; suite {version} scores the tasks of version {tv} "
+                 f"({', '.join(suite_tasks(version))})")
+    return fits
+
+
+# ---- the campaign -------------------------------------------------------------------------------------------
+
+
+def leaderboard_jobs(controllers: Sequence[str], tasks: Sequence[str], suites: Sequence[str], episodes: int | None,
+                     version: str, agents: Sequence[LearnedAgent] = ()) -> list[BenchJob]:
+    """The campaign's runs: every (task, controller, suite), then each learned agent on its task's suites
+    (the order of a campaign file's product and its [[run]] tables)."""
+    jobs = [job for task in tasks for job in jobs_from_product(list(controllers), [task], list(suites),
+                                                               episodes=episodes, version=version)]
+    for agent in agents:
+        if agent.task in tasks:
+            jobs += jobs_from_product([agent.controller], [agent.task], list(suites), episodes=episodes,
+                                      version=version)
+    return jobs
+
+
+def default_jobs(version: str = VERSION, note: Callable[[str], None] = print) -> list[BenchJob]:
+    """The whole leaderboard of a suite version: CONTROLLERS x tasks x conditions and the learned agents."""
+    controllers = CONTROLLERS if not is_legacy(version) else legacy.CONTROLLERS
+    return leaderboard_jobs(controllers, suite_tasks(version), suite_conditions(version), None, version,
+                            learned_agents(version, note=note))
+
+
+def campaign_toml(version: str = VERSION, note: Callable[[str], None] = print) -> str:
+    """The leaderboard as a campaign file (benchmarks/campaigns/leaderboard.toml)."""
+    agents = learned_agents(version, note=note)
+    _, skipped = survey_agents(version)
+    lines = [
+        "# The leaderboard of docs/benchmarks.md as a campaign file, written by",
+        f"# `python benchmarks/leaderboard.py --write-campaign FILE` (suite {version}): every controller of",
+        "# benchmarks/leaderboard.py (CONTROLLERS) on every task and condition of the suite, and each shipped",
+        "# learned agent of agents/pretrained on the task its manifest names (tests/benchmarks/test_leaderboard.py",
+        "# checks that this file is the leaderboard's job list: write it again when the shipped agents change).",
+        "#",
+        "#   heliman bench --campaign benchmarks/campaigns/leaderboard.toml --out runs/leaderboard   # or --ray auto",
+        "#   python benchmarks/leaderboard.py --from-campaign runs/leaderboard",
+        f'version = "{version}"',
+        "controllers = [" + ", ".join(f'"{c}"' for c in CONTROLLERS) + "]",
+        f"# tasks: all of the suite version's ({', '.join(suite_tasks(version))})",
+        f"# suites: all of its conditions ({', '.join(suite_conditions(version))})",
+    ]
+    if skipped:
+        lines.append("# not run: the shipped policies that do not fit the suite's task version:")
+        lines += [f"#   {controller}: {reason}" for controller, reason in skipped]
+    for agent in agents:
+        for suite in suite_conditions(version):
+            lines += ["", "[[run]]", f'controller = "{agent.controller}"', f'task = "{agent.task}"',
+                      f'suite = "{suite}"']
+    return "\n".join(lines) + "\n"
+
+
+def run_all(jobs: list[BenchJob], runs_dir: Path, img_dir: Path, version: str, ray: str | None = None,
+            ray_cpus: int | None = None, resume: bool = False) -> list[dict[str, Any]]:
+    """Bench the jobs as one campaign into runs_dir (serially, or on Ray with an address); the DOC_PLOTS'
+    plots are copied to img_dir. Returns the summaries with their episode rows."""
+    run_campaign(jobs, runs_dir, source="benchmarks/leaderboard.py", plots=True, force=not resume, resume=resume,
+                 ray_address=ray, ray_cpus=ray_cpus)
+    copy_doc_plots(runs_dir, img_dir, version)
+    return campaign_results(runs_dir)
+
+
+def doc_plot_name(ctrl: str, task: str, suite: str, kind: str, version: str) -> str:
+    """The docs/img file of a DOC_PLOTS run's plot (kind: distributions or worst_episode)."""
+    if is_legacy(version):
+        return legacy.doc_plot_name(ctrl, task, suite, kind)
+    return page.doc_plot_name(ctrl, task, suite, kind, version)
+
+
+def copy_doc_plots(runs_dir: Path, img_dir: Path, version: str = VERSION) -> None:
     """The DOC_PLOTS' distributions and worst-episode plots, from a campaign folder into img_dir."""
-    for ctrl, task, suite in DOC_PLOTS:
+    for ctrl, task, suite in legacy.DOC_PLOTS if is_legacy(version) else DOC_PLOTS:
         out = runs_dir / f"{ctrl}-{task}-{suite}"
         if (out / "distributions.png").is_file():
             img_dir.mkdir(parents=True, exist_ok=True)
-            for name in ("distributions", "worst_episode"):
-                if (out / f"{name}.png").is_file():
-                    shutil.copyfile(out / f"{name}.png", img_dir / f"bench_{ctrl}_{task}_{suite}_{name}.png")
+            for kind in ("distributions", "worst_episode"):
+                if (out / f"{kind}.png").is_file():
+                    shutil.copyfile(out / f"{kind}.png", img_dir / doc_plot_name(ctrl, task, suite, kind, version))
 
 
-def plot_leaderboard(summaries: list[dict[str, Any]], img_dir: Path) -> list[str]:
-    """One bar chart per task (success, time, peak force by controller and condition); the file names."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
-
-    names = []
-    tasks = [t for t in leaderboard_tasks() if any(s["task"] == t for s in summaries)]
-    for task in tasks:
-        rows = [s for s in summaries if s["task"] == task]
-        ctrls = [c for c in CONTROLLERS if any(s["controller"] == c for s in rows)]
-        ctrls += sorted({s["controller"] for s in rows} - set(ctrls))
-        suites = [c for c in SUITES if any(s["suite"] == c for s in rows)]
-        fig, axes = plt.subplots(1, 3, figsize=(14, 4), constrained_layout=True)
-        width = 0.8 / max(len(suites), 1)
-        x = np.arange(len(ctrls))
-        for k, suite in enumerate(suites):
-            get = {s["controller"]: s for s in rows if s["suite"] == suite}
-            sr = [100 * get[c]["success_rate"] if c in get else np.nan for c in ctrls]
-            tm = [get[c]["mean_time_s"] if c in get and get[c]["mean_time_s"] is not None else np.nan for c in ctrls]
-            pf = [get[c]["peak_probe_force_kN"] if c in get else np.nan for c in ctrls]
-            for ax, vals in zip(axes, (sr, tm, pf)):
-                ax.bar(x + (k - (len(suites) - 1) / 2) * width, vals, width, label=suite)
-        axes[0].set(ylabel="success rate (%)", ylim=(0, 105))
-        axes[1].set(ylabel="mean time to complete (s)")
-        axes[2].set(ylabel="peak probe force (kN)")
-        axes[2].axhline(rows[0].get("rsd_force_limit_kN", 25.0), color="C3", ls="--", lw=1)
-        for ax in axes:
-            ax.set_xticks(x, ctrls)
-            ax.grid(True, axis="y", alpha=0.3)
-        axes[0].legend()
-        fig.suptitle(f"{task}: controllers x suite conditions ({rows[0]['episodes']} scenarios each)")
-        name = f"leaderboard_{task}.png"
-        img_dir.mkdir(parents=True, exist_ok=True)
-        with atomic_file(img_dir / name) as tmp:
-            fig.savefig(tmp, format="png", dpi=80)
-        plt.close(fig)
-        names.append(name)
-    return names
+# ---- the results file: summaries with their episodes ------------------------------------------------------
 
 
-def table(summaries: list[dict[str, Any]], task: str) -> str:
-    """The markdown leaderboard of one task: one row per (controller, condition)."""
-    rows = [s for s in summaries if s["task"] == task]
-    order = {c: k for k, c in enumerate(CONTROLLERS)}
-    rows.sort(key=lambda s: (order.get(s["controller"], 99), SUITES.index(s["suite"]) if s["suite"] in SUITES else 9))
-    head = ("| controller | suite | success | mean time (s) | p95 time (s) | peak probe force kN (% limit) | "
-            "episodes at force limit | peak side-force ratio | sliding (s) | travel hits | lock exceed. | "
-            "min clearance (m) | effort (s) | cost | failures |")
-    lines = [head, "|" + "---|" * 15]
-    for s in rows:
-        fails = ", ".join(f"{k} {v}" for k, v in sorted((s.get("failures") or {}).items())) or "-"
-        lines.append(
-            f"| {s['controller']} | {s['suite']} | {fmt(s['success_rate'], '{:.0%}')} | "
-            f"{fmt(s['mean_time_s'], '{:.1f}')} | "
-            f"{fmt(s['p95_time_s'], '{:.1f}')} | {s['peak_probe_force_kN']:.1f} ({s['peak_probe_force_pct']:.0f} %) | "
-            f"{s['force_limit_episodes']} | {s['peak_side_force_ratio']:.2f} | {s['mean_sliding_time_s']:.2f} | "
-            f"{s['travel_limit_hits']} | {s['lock_side_load_exceedances']} | {s['min_clearance_m']:.2f} | "
-            f"{s['mean_control_effort']:.1f} | {s['cost']:.1f} | {fails} |")
-    return "\n".join(lines)
+def _value(column: str, text: str) -> Any:
+    if column in ("success", "safe_success"):
+        return text == "True"
+    if column == "failure":
+        return text
+    if column in ("episode", "seed"):
+        return int(text)
+    return float(text)
 
 
-def lqr_report() -> str:
-    """The LQR baseline's poles and margins table (a note if python-control is missing)."""
-    try:
-        from baselines.lqr import load_lqr_settings, report
-    except ImportError as exc:  # python-control missing
-        return f"(python-control not available: {exc})"
-    return report(load_lqr_settings(None))
+def run_rows(folder: Path) -> list[dict[str, Any]]:
+    """The per-episode rows (EPISODE_ROW_COLUMNS) of a bench run folder: episodes.csv, and the episode cost of
+    costs.csv; [] if the folder has no episodes.csv."""
+    path = Path(folder) / "episodes.csv"
+    if not path.is_file():
+        return []
+    with open(path, newline="") as fh:
+        rows = [{k: _value(k, r[k]) for k in EPISODE_ROW_COLUMNS if k in r} for r in csv.DictReader(fh)]
+    costs = Path(folder) / "costs.csv"
+    if costs.is_file():
+        with open(costs, newline="") as fh:
+            by_episode = {int(r["episode"]): float(r["episode_cost_s"]) for r in csv.DictReader(fh)}
+        for r in rows:
+            if r["episode"] in by_episode:
+                r["episode_cost_s"] = by_episode[r["episode"]]
+    return rows
 
 
-# ---- the generated parts of the page -------------------------------------------------------------------
+def portable(value: Any) -> Any:
+    """`value` (a summary) with the machine's paths in it made repository paths: a shipped policy's folder
+    (a learned agent's `controller_settings.run`) as agents/pretrained/NAME, anything under the repository
+    relative to it (the results file is shipped: no machine paths, tests/test_generated_docs.py)."""
+    if isinstance(value, dict):
+        return {k: portable(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [portable(v) for v in value]
+    if isinstance(value, str) and value.startswith("/"):
+        shipped = "/agents/pretrained/"
+        if shipped in value:
+            return value[value.rindex(shipped) + 1 :]
+        if value.startswith(f"{ROOT}/"):
+            return value[len(str(ROOT)) + 1 :]
+    return value
 
 
-def find_summary(summaries: list[dict[str, Any]], ctrl: str, task: str, suite: str) -> dict[str, Any] | None:
-    """The summary of one (controller, task, suite) run, or None if it was not run."""
+def campaign_results(folder: str | Path) -> list[dict[str, Any]]:
+    """The summary.json of every done run of a campaign folder, in the campaign's order (`portable`), each
+    with its per-episode rows (`episode_rows`)."""
+    folder = Path(folder)
+    out = []
+    for job in read_campaign(folder)["jobs"]:
+        path = folder / job["name"] / "summary.json"
+        if job.get("done") and path.is_file():
+            summary = portable(json.loads(path.read_text()))
+            summary["episode_rows"] = run_rows(folder / job["name"])
+            out.append(summary)
+    return out
+
+
+def read_results(path: Path) -> list[dict[str, Any]]:
+    """The summaries of a results file, each with its episode rows as dicts (if the file keeps them)."""
+    data = json.loads(Path(path).read_text())
+    columns = data.get("episode_columns")
+    summaries = data["summaries"]
     for s in summaries:
-        if (s["controller"], s["task"], s["suite"]) == (ctrl, task, suite):
-            return s
-    return None
+        if columns is not None and "episode_rows" in s:
+            s["episode_rows"] = [dict(zip(columns, row, strict=True)) for row in s["episode_rows"]]
+    return summaries
 
 
-def targets_table(summaries: list[dict[str, Any]]) -> str:
-    """Markdown table of the TARGETS against the measured summaries."""
-    lines = ["| target | measured | met |", "|---|---|---|"]
-    for ctrl, task, suite, rate, no_limit in TARGETS:
-        s = find_summary(summaries, ctrl, task, suite)
-        if s is None:
-            lines.append(f"| {ctrl} {task} {suite}: success >= {rate:.0%} | not run | - |")
-            continue
-        ok = s["success_rate"] >= rate
-        lines.append(f"| {ctrl} on {task} / {suite}: success >= {rate:.0%} | {s['success_rate']:.0%} | "
-                     f"{'yes' if ok else 'no'} |")
-        if no_limit:
-            limit = s.get("rsd_force_limit_kN", DEFAULT_FORCE_LIMIT_KN)
-            never = s["force_limit_episodes"] == 0 and s["peak_probe_force_kN"] < limit
-            lines.append(f"| {ctrl} on {task} / {suite}: probe force never at the RSD limit | peak "
-                         f"{s['peak_probe_force_kN']:.1f} kN ({s['peak_probe_force_pct']:.0f} %), "
-                         f"{s['force_limit_episodes']} episodes at the limit | {'yes' if never else 'no'} |")
-    return "\n".join(lines)
+def results_text(version: str, summaries: list[dict[str, Any]]) -> str:
+    """The results file: {"version", "episode_columns", "summaries"}, each summary's episode rows one line each."""
+    rows: dict[str, str] = {}
+    body = []
+    for k, s in enumerate(summaries):
+        s = dict(s)
+        if "episode_rows" in s:
+            token = f"@episode_rows_{k}@"
+            lines = [json.dumps([r.get(c) for c in EPISODE_ROW_COLUMNS], default=str) for r in s["episode_rows"]]
+            rows[f'"{token}"'] = "[\n  " + ",\n  ".join(lines) + "\n ]" if lines else "[]"
+            s["episode_rows"] = token
+        body.append(s)
+    data: dict[str, Any] = {"version": version}
+    if rows:
+        data["episode_columns"] = list(EPISODE_ROW_COLUMNS)
+    data["summaries"] = body
+    text = json.dumps(data, indent=1, default=str)
+    for token, value in rows.items():
+        text = text.replace(token, value, 1)
+    return text + "\n"
 
 
-def plots_table() -> str:
-    """Markdown table of the DOC_PLOTS images (paths relative to docs/)."""
-    lines = ["| run | distributions | worst episode |", "|---|---|---|"]
-    for ctrl, task, cond in DOC_PLOTS:
-        stem = f"img/bench_{ctrl}_{task}_{cond}"
-        lines.append(f"| {ctrl}, {task}, {cond.replace('_', ' ')} | ![]({stem}_distributions.png) | "
-                     f"![]({stem}_worst_episode.png) |")
-    return "\n".join(lines)
+def write_results(path: Path, version: str, summaries: list[dict[str, Any]]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with atomic_file(path) as tmp:
+        tmp.write_text(results_text(version, summaries))
 
 
-def overview_table(summaries: list[dict[str, Any]]) -> str:
-    """Markdown table per controller over all its runs: worst success rate, largest peak force, limit hits."""
-    lines = ["| controller | runs | lowest success rate | largest peak probe force | episodes at the force limit |",
-             "|---|---|---|---|---|"]
-    seen: list[str] = []
-    for s in summaries:
-        if s["controller"] not in seen:
-            seen.append(s["controller"])
-    for ctrl in seen:
-        rows = [s for s in summaries if s["controller"] == ctrl]
-        worst = min(rows, key=lambda s: s["success_rate"])
-        peak = max(rows, key=lambda s: s["peak_probe_force_kN"])
-        at_limit = sum(s["force_limit_episodes"] for s in rows)
-        n = sum(s["episodes"] for s in rows)
-        lines.append(f"| {ctrl} | {len(rows)} | {worst['success_rate']:.0%} ({worst['task']} / {worst['suite']}) | "
-                     f"{peak['peak_probe_force_kN']:.1f} kN, {peak['peak_probe_force_pct']:.0f} % ({peak['task']} / "
-                     f"{peak['suite']}) | {at_limit} of {n} |")
-    return "\n".join(lines)
+def merge(old: list[dict[str, Any]], new: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The old summaries with the new ones' runs replaced or added (a run is its controller, task, suite)."""
+    keyed = {(s["controller"], s["task"], s["suite"]): s for s in old}
+    keyed.update({(s["controller"], s["task"], s["suite"]): s for s in new})
+    return list(keyed.values())
 
 
-def pid_gains_text() -> str:
-    """The PID baseline's configuration file, as shown on the page."""
-    return (ROOT / "baselines" / "configs" / "pid.toml").read_text().strip()
+def render(summaries: list[dict[str, Any]], *, plots: list[str], lqr: str, version: str = VERSION,
+           template: Path | None = None, pid_gains: str | None = None) -> str:
+    """The markdown page of a suite version: its template filled with its page values (the layout of
+    benchmarks/leaderboard_page.py, or for suites v1-v3 that of benchmarks/leaderboard_legacy.py)."""
+    if is_legacy(version):
+        return legacy.render(summaries, plots=plots, lqr=lqr, version=version,
+                             template=legacy.TEMPLATE if template is None else template, pid_gains=pid_gains)
+    return page.render(summaries, plots=plots, lqr=lqr, version=version, template=template, pid_gains=pid_gains)
 
 
-def leaderboard_tables(summaries: list[dict[str, Any]], plots: list[str]) -> str:
-    """One section per task that was run: its table and, if plotted, its leaderboard figure."""
-    sections = []
-    for task in leaderboard_tasks():
-        if not any(s["task"] == task for s in summaries):
-            continue
-        section = f"### {task}\n\n{table(summaries, task)}"
-        name = f"leaderboard_{task}.png"
-        if name in plots:
-            section += f"\n\n![{task} leaderboard](img/{name})"
-        sections.append(section)
-    return "\n\n".join(sections)
+def plot_pictures(summaries: list[dict[str, Any]], img_dir: Path, version: str) -> list[str]:
+    """The page's pictures (file names in img_dir)."""
+    if is_legacy(version):
+        return legacy.plot_leaderboard(summaries, img_dir)
+    return page.plot_safe_success(summaries, img_dir, version)
 
 
-# ---- numbers the prose quotes, computed from the summaries ---------------------------------------------
-
-
-def _span(values: Iterable[float], spec: str = "{:g}") -> str:
-    """'a' if every value formats the same, else 'lo-hi'; 'n/a' for none."""
-    vals = list(values)
-    if not vals:
-        return "n/a"
-    lo, hi = spec.format(min(vals)), spec.format(max(vals))
-    return lo if lo == hi else f"{lo}-{hi}"
-
-
-def _peak_pct(summaries: list[dict[str, Any]], ctrl: str, suite: str) -> str:
-    """Largest peak probe force (% of the RSD limit) of a controller's runs under one condition."""
-    pcts = [s["peak_probe_force_pct"] for s in summaries if (s["controller"], s["suite"]) == (ctrl, suite)]
-    return f"{max(pcts):.0f}" if pcts else "n/a"
-
-
-def page_values(summaries: list[dict[str, Any]], *, plots: list[str], lqr: str, version: str) -> dict[str, str]:
-    """Every placeholder of the template: generated tables and reports, and the quoted results."""
-    episodes = [s["episodes"] for s in summaries]
-    walls = [s["wall_time_s"] for s in summaries if s.get("wall_time_s") is not None]
-    lqr_calm = find_summary(summaries, "lqr", "straighten", "calm")
-    op_calm = find_summary(summaries, "operator", "straighten", "calm")
-    n_suites = len({(s["task"], s["suite"]) for s in summaries})
-    return {
-        "version": version,
-        "targets_table": targets_table(summaries),
-        "leaderboard_tables": leaderboard_tables(summaries, plots),
-        "plots_table": plots_table(),
-        "pid_gains": pid_gains_text(),
-        "lqr_report": lqr,
-        "overview_table": overview_table(summaries),
-        "episodes": _span(episodes),
-        "batch": _span(min(DEFAULT_BATCH, n) for n in episodes),
-        "force_limit_kN": _span(s.get("rsd_force_limit_kN", DEFAULT_FORCE_LIMIT_KN) for s in summaries),
-        "suites_per_controller": NUMBER_WORDS[n_suites] if n_suites < len(NUMBER_WORDS) else str(n_suites),
-        "pid_seaway_pct": _peak_pct(summaries, "pid", "sea_state"),
-        "lqr_seaway_pct": _peak_pct(summaries, "lqr", "sea_state"),
-        "pid_calm_pct": _peak_pct(summaries, "pid", "calm"),
-        "lqr_calm_pct": _peak_pct(summaries, "lqr", "calm"),
-        "lqr_straighten_calm_success": f"{100 * lqr_calm['success_rate']:.0f}" if lqr_calm else "n/a",
-        "operator_straighten_calm_at_limit": str(op_calm["force_limit_episodes"]) if op_calm else "n/a",
-        "wall_range": _span(walls, "{:.0f}"),
-        "wall_total_min": f"{sum(walls) / 60:.0f}" if walls else "n/a",
-    }  # fmt: skip
-
-
-# ---- the template ---------------------------------------------------------------------------------------
-
-
-class TemplateError(ValueError):
-    """The page template and the values do not fit (a placeholder without a value, or a bad `$`)."""
-
-
-def placeholders(text: str) -> set[str]:
-    """The names of the `$name` / `${name}` placeholders of a string.Template text."""
-    return {m["named"] or m["braced"] for m in Template.pattern.finditer(text) if m["named"] or m["braced"]}
-
-
-def fill_template(text: str, values: Mapping[str, str], source: str = "template") -> str:
-    """Substitute every placeholder of `text`; a placeholder without a value raises TemplateError."""
-    missing = sorted(placeholders(text) - set(values))
-    if missing:
-        raise TemplateError(f"{source}: no value for placeholder(s) {', '.join('$' + n for n in missing)}")
-    try:
-        return Template(text).substitute(values)
-    except ValueError as exc:  # a `$` that is not a placeholder (write `$$` for a dollar sign)
-        raise TemplateError(f"{source}: {exc}") from exc
-
-
-def read_template(path: Path = TEMPLATE) -> str:
-    """The template's text without its leading `<!-- ... -->` note to editors."""
-    text = path.read_text()
-    if text.startswith("<!--"):
-        text = text[text.index("-->") + 3 :].lstrip("\n")
-    return text
-
-
-def render(summaries: list[dict[str, Any]], *, plots: list[str], lqr: str, version: str,
-           template: Path = TEMPLATE) -> str:
-    """The markdown page: the template filled with `page_values`."""
-    values = page_values(summaries, plots=plots, lqr=lqr, version=version)
-    return fill_template(read_template(template), values, source=str(template)).rstrip() + "\n"
-
-
-def write_page(summaries: list[dict[str, Any]], path: Path, plots: list[str], lqr: str, version: str) -> None:
-    """Render the page and write it atomically to path."""
-    text = render(summaries, plots=plots, lqr=lqr, version=version)
+def write_page(summaries: list[dict[str, Any]], path: Path, img_dir: Path, version: str,
+               lqr: str | None = None) -> list[str]:
+    """Plot the pictures into img_dir, render the page and write it atomically to path; the pictures' names."""
+    plots = plot_pictures(summaries, img_dir, version)
+    text = render(summaries, plots=plots, lqr=lqr_report() if lqr is None else lqr, version=version)
     with atomic_file(path) as tmp:
         tmp.write_text(text)
+    return plots
+
+
+def default_docs(version: str) -> Path:
+    """docs/benchmarks.md for the leaderboard's version, docs/benchmarks_<version>.md for another."""
+    return ROOT / "docs" / ("benchmarks.md" if version == VERSION else f"benchmarks_{version}.md")
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="run the benchmark leaderboard and write docs/benchmarks.md")
-    ap.add_argument("--controllers", default=",".join(CONTROLLERS))
-    ap.add_argument("--tasks", default=",".join(leaderboard_tasks()))
-    ap.add_argument("--suites", default=",".join(SUITES))
+    ap.add_argument("--version", default=VERSION, help=f"suite version (default {VERSION})")
+    ap.add_argument("--controllers", default=None, help=f"registered controllers (default: {','.join(CONTROLLERS)})")
+    ap.add_argument("--agents", default=None, metavar="FOLDER",
+                    help="learned agents: the policy folders of FOLDER that fit the suite's task version (default: "
+                         "agents/pretrained, as ppo:pretrained/NAME); 'none' for none")
+    ap.add_argument("--tasks", default=None, help="tasks (default: every task of the suite version)")
+    ap.add_argument("--suites", default=None, help="conditions (default: every condition of the suite version)")
     ap.add_argument("--episodes", type=int, default=None, help="scenarios per suite (default: all)")
-    ap.add_argument("--version", default=DEFAULT_VERSION, help="suite version")
     ap.add_argument("--runs", default=str(ROOT / "runs" / "leaderboard"), help="folder for the full run outputs")
     ap.add_argument("--results", default=None, help="summaries JSON (default benchmarks/results/leaderboard_<v>.json)")
-    ap.add_argument("--docs", default=str(ROOT / "docs" / "benchmarks.md"))
+    ap.add_argument("--docs", default=None, help="the page (default docs/benchmarks.md; for an earlier suite version "
+                                                 "docs/benchmarks_<version>.md)")
     ap.add_argument("--img", default=str(ROOT / "docs" / "img"))
     ap.add_argument("--from-json", action="store_true", help="do not run: regenerate the page from the results JSON")
     ap.add_argument("--from-campaign", default=None, metavar="DIR",
                     help="do not run: take the summaries of a finished campaign folder (heliman bench --campaign), "
                          "store them in the results JSON and regenerate the page")
+    ap.add_argument("--write-campaign", default=None, metavar="FILE",
+                    help="do not run: write the leaderboard's job list as a campaign file (heliman bench --campaign)")
     ap.add_argument("--ray", nargs="?", const="local", default=None, metavar="ADDRESS",
                     help="run the campaign on Ray: a new local instance, or the cluster at ADDRESS (auto, HOST:6379)")
     ap.add_argument("--ray-cpus", type=int, default=None, help="CPUs of the local Ray instance (default: all)")
     ap.add_argument("--resume", action="store_true", help="finish the campaign in --runs (skips the runs done)")
     args = ap.parse_args(argv)
-    results = Path(args.results or ROOT / "benchmarks" / "results" / f"leaderboard_{args.version}.json")
+    version = args.version
+    results = Path(args.results or ROOT / "benchmarks" / "results" / f"leaderboard_{version}.json")
     img = Path(args.img)
+    docs = Path(args.docs) if args.docs else default_docs(version)
+    if args.write_campaign is not None:
+        if is_legacy(version):
+            raise SystemExit(f"--write-campaign: the campaign of suite {version} is a fixed file "
+                             "(benchmarks/campaigns/leaderboard_v2.toml)")
+        with atomic_file(Path(args.write_campaign)) as tmp:
+            tmp.write_text(campaign_toml(version))
+        print(f"wrote {args.write_campaign}")
+        return 0
     if args.from_json:
-        summaries = json.loads(results.read_text())["summaries"]
+        summaries = read_results(results)
     else:
         if args.from_campaign is not None:
-            new = campaign_summaries(args.from_campaign)
-            copy_doc_plots(Path(args.from_campaign), img)
+            new = campaign_results(args.from_campaign)
+            versions = sorted({str(s.get("suite_version")) for s in new})
+            if versions and versions != [str(version)]:
+                raise SystemExit(f"--from-campaign {args.from_campaign}: its runs are of suite {', '.join(versions)}, "
+                                 f"not {version} (give --version)")
+            copy_doc_plots(Path(args.from_campaign), img, version)
         else:
             split = lambda s: [v.strip() for v in s.split(",") if v.strip()]  # noqa: E731
-            new = run_all(split(args.controllers), split(args.tasks), split(args.suites), args.episodes,
-                          args.version, Path(args.runs), img, ray=args.ray, ray_cpus=args.ray_cpus,
+            controllers = split(args.controllers) if args.controllers is not None else (
+                list(legacy.CONTROLLERS if is_legacy(version) else CONTROLLERS))
+            agents = [] if args.agents == "none" else learned_agents(
+                version, PRETRAINED if args.agents is None else Path(args.agents))
+            jobs = leaderboard_jobs(controllers, split(args.tasks) if args.tasks else suite_tasks(version),
+                                    split(args.suites) if args.suites else suite_conditions(version), args.episodes,
+                                    version, agents)
+            new = run_all(jobs, Path(args.runs), img, version, ray=args.ray, ray_cpus=args.ray_cpus,
                           resume=args.resume)
-        old = json.loads(results.read_text())["summaries"] if results.exists() else []
-        keyed = {(s["controller"], s["task"], s["suite"]): s for s in old}
-        keyed.update({(s["controller"], s["task"], s["suite"]): s for s in new})
-        summaries = list(keyed.values())
-        results.parent.mkdir(parents=True, exist_ok=True)
-        with atomic_file(results) as tmp:
-            tmp.write_text(json.dumps({"version": args.version, "summaries": summaries}, indent=1, default=str) + "\n")
-    plots = plot_leaderboard(summaries, img)
-    write_page(summaries, Path(args.docs), plots, lqr_report(), args.version)
-    print(f"wrote {args.docs} ({len(summaries)} runs) and plots in {img}")
+        if is_legacy(version):  # their results files keep the summaries only, as before
+            new = [{k: v for k, v in s.items() if k != "episode_rows"} for s in new]
+        summaries = merge(read_results(results) if results.exists() else [], new)
+        write_results(results, version, summaries)
+    write_page(summaries, docs, img, version)
+    print(f"wrote {docs} ({len(summaries)} runs) and plots in {img}")
     return 0
 
 
