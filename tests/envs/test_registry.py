@@ -122,7 +122,9 @@ def test_every_task_list_has_it(park):
     from heliman_env.bench.campaign import jobs_from_product
     from tests.golden.outputs import bench_runs
 
-    assert "park" in LB.leaderboard_tasks() and "park" in ppo_campaign.campaign_tasks()
-    assert any(j.task == "park" for j in LB.leaderboard_jobs(["pid"], list(LB.leaderboard_tasks()), ["calm"], 1, "v2"))
+    # park is a version-1 task: the leaderboard of the suite that scores that task version (v2) has it
+    assert "park" in LB.suite_tasks("v2") and "park" in ppo_campaign.campaign_tasks()
+    assert any(j.task == "park" for j in LB.leaderboard_jobs(["pid"], list(LB.suite_tasks("v2")), ["calm"], 1, "v2"))
+    assert "park" not in LB.leaderboard_tasks()  # suite v4 scores the version-2 tasks
     assert any(j.task == "park" for j in jobs_from_product(["pid"]))
     assert ("park", "calm") in bench_runs()
