@@ -91,7 +91,7 @@ def read_episodes_csv(path: Path) -> list[dict[str, Any]]:
         for row in csv.DictReader(fh):
             e: dict[str, Any] = {}
             for k, v in row.items():
-                if k == "success":
+                if k in ("success", "safe_success"):
                     e[k] = v == "True"
                 elif k == "failure":
                     e[k] = v

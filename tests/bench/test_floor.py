@@ -12,12 +12,13 @@ import numpy as np
 import pytest
 
 import heliman_env  # noqa: F401
-from heliman_env.bench.floor import floor_force, leg_positions, levers, track_times
+from heliman_env.bench.floor import leg_positions, track_times
 from heliman_env.controllers import make_controller, setup_controller
 from heliman_env.envs.conditions import _parse_file
 from heliman_env.model import Plant
 from heliman_env.model import readout as R
 from heliman_env.model import ship_motion as S
+from heliman_env.model.floor import floor_force, levers
 
 G, MU_RR = 9.81, 0.025
 X_MAIN, X_PROBE, X_PIVOT, X_CP, HALF_TRACK, CM_HEIGHT = 1.50, 0.10, -3.33, -1.0, 1.395, 1.6
