@@ -35,7 +35,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
 }  # fmt: skip
 
 _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
-    "env": {"disturbance": (str,), "control_period": (float, int), "actions": (str,)},
+    "env": {"disturbance": (str,), "control_period": (float, int), "actions": (str,), "reward_weights": (dict,)},
     "ppo": {"learning_rate": (float, int), "n_steps": (int,), "batch_size": (int,), "n_epochs": (int,),
             "gamma": (float,), "gae_lambda": (float,), "clip_range": (float,), "ent_coef": (float, int),
             "vf_coef": (float, int), "max_grad_norm": (float, int), "log_std_init": (float, int),
@@ -50,6 +50,8 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
     "lagrangian": {"cost_budget": (str, float, int), "lr": (float, int), "kp": (float, int), "kd": (float, int)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
+MAX_REWARD_WEIGHTS = 64
+"""env.reward_weights: at most this many terms reweighted (the env checks the names against its task)."""
 
 ALGORITHMS = ("ppo", "ppo_lagrangian", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
 """The algorithms train.py trains (recurrent_ppo and tqc from sb3-contrib, the [contrib] extra)."""
@@ -213,6 +215,13 @@ def _validate(cfg: dict[str, Any], src: str, algo: str = "ppo") -> None:
     if "top_quantiles_to_drop_per_net" in p and p["top_quantiles_to_drop_per_net"] >= p["n_quantiles"]:
         raise ConfigError(f"{src}: {algo}.top_quantiles_to_drop_per_net = {p['top_quantiles_to_drop_per_net']}: "
                           f"must be less than n_quantiles = {p['n_quantiles']}")
+    weights = cfg["env"].get("reward_weights", {})
+    if len(weights) > MAX_REWARD_WEIGHTS:
+        raise ConfigError(f"{src}: env.reward_weights has {len(weights)} entries: at most {MAX_REWARD_WEIGHTS}")
+    for name, w in weights.items():
+        if isinstance(w, bool) or not isinstance(w, (float, int)) or not (math.isfinite(w) and abs(w) <= 1e4):
+            raise ConfigError(f"{src}: env.reward_weights.{name} = {w!r}: a number in [-10000, 10000] (the "
+                              "task's reward terms are named in docs/environments.md)")
     lag = cfg["lagrangian"]
     budget = lag["cost_budget"]
     if (isinstance(budget, str) and budget != "task") or (not isinstance(budget, str) and not (
