@@ -15,15 +15,17 @@ nav:
   - Training: training.md
   - Algorithms, rl-zoo3, TensorBoard: algorithms.md
   - Benchmarks: benchmarks.md
+  - Control design: control.md
   - Simulator: simulator.md
   - Validation: validation.md
   - Model: model.md
   - Distributed campaigns and sweeps: distributed.md
+  - Security and trust: security.md
   - Time-step convergence: convergence_table.md
   - Stability of the towed aircraft: stability_table.md
   - API reference:
       - Overview: api/index.md
-      - Plant (heliman_env.model): api/model.md
+      - Plant and control systems (heliman_env.model): api/model.md
       - Environments (heliman_env.envs): api/envs.md
       - Controllers and I/O: api/controllers.md
       - SB3 and rl-zoo3 (heliman_env.sb3, heliman_env.zoo): api/sb3.md

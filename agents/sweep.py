@@ -15,8 +15,10 @@ JSON, CSV and npz files; nothing is unpickled or imported) and writes into a sum
 - summary.md: the same as tables;
 - learning_curves.png: the evaluation success rate and return against env steps, one band per group.
 
-    python -m agents.sweep summarize RUN_DIR [RUN_DIR ...] --out SUMMARY_DIR [--group-by KEY,...] [--force]
-    python -m agents.sweep summarize SWEEP_DIR          # a train.py --seeds sweep: its runs/, written in place
+```
+python -m agents.sweep summarize RUN_DIR [RUN_DIR ...] --out SUMMARY_DIR [--group-by KEY,...] [--force]
+python -m agents.sweep summarize SWEEP_DIR          # a train.py --seeds sweep: its runs/, written in place
+```
 
 Runs are grouped by the values of config keys (`--group-by ppo.learning_rate,source`: dotted keys of the
 run's config.json; default: one group), and within a group stratified by task. Only the final success rate

@@ -69,8 +69,10 @@ class TopDownRenderer:
     """Top-down frames of one env of a `Plant` on its deck.
 
     Args:
-        aircraft, deck: the geometry to draw (outline, gear, deck, hangar, stow pose, RSD travel).
-        width, height: frame size, px.
+        aircraft: the aircraft to draw (outline, gear, stow pose).
+        deck: the deck to draw (deck, hangar, RSD travel).
+        width: frame width, px.
+        height: frame height, px.
         follow: zoom the main view around the aircraft (deck overview in a corner) instead of the
             fixed view of the whole deck and hangar (close-up of the aircraft in a corner).
         render_mode: "rgb_array" (headless: SDL's dummy video driver unless one is set) or "human"
