@@ -77,7 +77,9 @@ def model_kwargs(cfg: dict[str, Any], n_envs: int) -> dict[str, Any]:
         rollout = p["n_steps"] * n_envs
         if kw["batch_size"] > rollout:
             raise ConfigError(f"{algo}.batch_size = {kw['batch_size']} exceeds the rollout n_steps x n_envs "
-                              f"= {rollout}")
+                              f"= {p['n_steps']} x {n_envs} = {rollout}: pass --n-envs "
+                              f"{-(-kw['batch_size'] // p['n_steps'])} or more, or a config with a smaller "
+                              f"batch_size (train.py fits it to the rollout itself: fit_to_rollout)")
     kw["policy_kwargs"] = policy_kwargs_to_torch(policy_kwargs_data(cfg))
     return kw
 
@@ -96,3 +98,29 @@ def build_model(cfg: dict[str, Any], env: Any, *, seed: int, n_envs: int, tensor
         kw["action_noise"] = NormalActionNoise(np.zeros(dim), float(cfg[algo]["action_noise_std"]) * np.ones(dim))
     return cls(POLICY_ALIAS.get(algo, "MlpPolicy"), env, seed=seed, device="cpu", verbose=verbose,
                tensorboard_log=tensorboard_log, **kw)
+
+
+def fit_to_rollout(cfg: dict[str, Any], n_envs: int) -> tuple[dict[str, Any], list[str]]:
+    """The config with an on-policy batch_size that exceeds the rollout (n_steps x n_envs: a small --n-envs
+    with a config made for 32 envs) lowered to the whole rollout, one minibatch per epoch; and a note
+    saying so for each change (none: the config as it is)."""
+    algo = cfg.get("algo", "ppo")
+    p = cfg.get(algo, {})
+    if algo not in ON_POLICY or "batch_size" not in p:
+        return cfg, []
+    rollout = int(p["n_steps"]) * n_envs
+    if p["batch_size"] <= rollout:
+        return cfg, []
+    note = (f"{algo}.batch_size {p['batch_size']} is more than the rollout of --n-envs {n_envs} x n_steps "
+            f"{p['n_steps']} = {rollout} env steps: batch_size {rollout} (the whole rollout) is used")
+    return {**cfg, algo: {**p, "batch_size": rollout}}, [note]
+
+
+def whole_rollouts(cfg: dict[str, Any], n_envs: int, total: int) -> int:
+    """The env steps that SB3's `learn(total)` takes: it collects whole rollouts (n_steps x n_envs env steps
+    for the on-policy algorithms, train_freq vector steps of n_envs for the off-policy ones), so `total`
+    rounded up to a whole number of them."""
+    algo = cfg.get("algo", "ppo")
+    p = cfg.get(algo, {})
+    per = int(p.get("n_steps" if algo in ON_POLICY else "train_freq", 1)) * n_envs
+    return -(-int(total) // per) * per

@@ -38,7 +38,14 @@ import numba
 import numpy as np
 
 from agents import sweep
-from agents.algos import algorithm_class, build_model, model_kwargs, policy_kwargs_data
+from agents.algos import (
+    algorithm_class,
+    build_model,
+    fit_to_rollout,
+    model_kwargs,
+    policy_kwargs_data,
+    whole_rollouts,
+)
 from agents.checkpoint import (
     NORMALIZATION_FILE,
     OPTIMIZER_FILE,
@@ -226,19 +233,35 @@ def write_learning_curve(out: Path) -> None:
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     if train_t:
-        ax[0].plot(train_t, train_r, ".", alpha=0.2, ms=2, label="training episodes")
+        few = len(train_t) < 200  # a short run's few episodes drawn so that they show
+        ax[0].plot(train_t, train_r, ".", alpha=0.6 if few else 0.2, ms=5 if few else 2, label="training episodes")
     if rows:
         a = np.array(rows)
         ax[0].errorbar(a[:, 0], a[:, 1], yerr=a[:, 2], fmt="o-", label="evaluation (fixed suite)")
         ax[1].plot(a[:, 0], a[:, 3], "o-")
+    else:  # a short run: say why the panel is empty
+        ax[1].text(0.5, 0.5, f"no evaluation in this run:\nthe first is after {_eval_freq(out)} env steps",
+                   transform=ax[1].transAxes, ha="center", va="center", color="0.4")
+    if not train_t:
+        ax[0].text(0.5, 0.5, "no training episode ended", transform=ax[0].transAxes, ha="center", va="center",
+                   color="0.4")
     ax[0].set(xlabel="env steps", ylabel="episode return", title="Return")
-    ax[0].legend()
+    if train_t or rows:
+        ax[0].legend()
     ax[1].set(xlabel="env steps", ylabel="success rate", title="Evaluation success rate", ylim=(-0.05, 1.05))
     for a_ in ax:
         a_.grid(True, alpha=0.3)
     with atomic_file(out / "learning_curve.png") as tmp:
         fig.savefig(tmp, format="png", dpi=90)
     plt.close(fig)
+
+
+def _eval_freq(out: Path) -> str:
+    """The run's evaluation interval (config.json's [eval] freq) as text, "[eval] freq" if unknown."""
+    try:
+        return f"{int(json.loads((out / 'config.json').read_text())['eval']['freq']):,}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "[eval] freq"
 
 
 def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:
@@ -267,12 +290,19 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
         else:
             cfg = load_config(args.config, args.task, args.algo)
         algorithm_class(cfg["algo"])  # sb3-contrib present if needed; hyperparameters that fit --n-envs
+        cfg, notes = fit_to_rollout(cfg, args.n_envs)
         model_kwargs(cfg, args.n_envs)
         if args.tensorboard is not None:  # checked before anything is written
             tensorboard_dir = check_tensorboard(args.tensorboard or str(Path(args.out) / "tensorboard"))
     except (ConfigError, TensorBoardError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    total = whole_rollouts(cfg, args.n_envs, args.total_timesteps)
+    if total != args.total_timesteps:
+        notes.append(f"--total-timesteps {args.total_timesteps}: SB3 collects whole rollouts, so {total} env "
+                     "steps are trained")
+    for note in notes:
+        print(f"{prog}: note: {note}")
     out = Path(args.out)
     try:
         check_run_folder(out)
@@ -312,7 +342,8 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     if resume_from is not None:
         evaluator.keep_evaluations(done_steps)
     callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None)
-    wall = learn(model, callbacks, args.total_timesteps - done_steps, resumed=resume_from is not None)
+    total = whole_rollouts(cfg, args.n_envs, args.total_timesteps)  # what SB3 trains: the progress bar's end
+    wall = learn(model, callbacks, total - done_steps, resumed=resume_from is not None)
     save(out, with_optimizer=False)  # the final policy, each file written to a temporary name and renamed
     timing = write_timing(args, cfg, out, model, envs.timer, evaluator, wall, done_steps, n_plant,
                           resumed=resume_from is not None)

@@ -238,3 +238,55 @@ def test_resume_with_a_config_of_another_architecture_is_an_error(run: Path, tmp
     assert smoke(out, other, "--resume", "--no-final-eval", steps=4096) == 2
     err = capsys.readouterr().err
     assert err.startswith("train.py: error: --resume: ") and "policy.pt: does not fit" in err and err.count("\n") == 1
+
+
+def _shipped_configs() -> list[tuple[str, str, Path]]:
+    """(task, algo, path) of every config under agents/configs (PPO's at the top, ALGO/TASK.toml below)."""
+    from heliman_env.envs.registry import task_names
+
+    out = []
+    for path in sorted((ROOT / "agents" / "configs").rglob("*.toml")):
+        algo = path.parent.name if path.parent.name != "configs" else "ppo"
+        task = next(t for t in task_names() if path.stem == t or path.stem.startswith(f"{t}_"))
+        out.append((task, algo, path))
+    return out
+
+
+@pytest.mark.parametrize(("task", "algo", "path"), _shipped_configs(),
+                         ids=[str(p.relative_to(ROOT / "agents" / "configs")) for _, _, p in _shipped_configs()])
+def test_every_shipped_config_fits_four_envs(task: str, algo: str, path: Path) -> None:
+    """--n-envs 4 (a CI smoke run on 2 cores) with any shipped config: an on-policy batch larger than the
+    rollout is lowered to it, with a note; the model's keyword arguments then build."""
+    from agents.algos import fit_to_rollout, model_kwargs
+    from agents.config import load_config
+
+    if algo in ("recurrent_ppo", "tqc"):
+        pytest.importorskip("sb3_contrib")
+    cfg = load_config(str(path), task, algo)
+    fitted, notes = fit_to_rollout(cfg, 4)
+    kw = model_kwargs(fitted, 4)
+    if "n_steps" in kw and "batch_size" in kw:
+        assert kw["batch_size"] == min(cfg[algo]["batch_size"], kw["n_steps"] * 4)
+        assert bool(notes) == (cfg[algo]["batch_size"] > kw["n_steps"] * 4)
+    else:
+        assert notes == [] and fitted is cfg
+
+
+@pytest.mark.slow
+def test_a_small_run_with_the_shipped_config(tmp_path: Path, capsys) -> None:
+    """The shipped PPO config (batch 4096) with --n-envs 4 trains, saying what it changed: the batch lowered
+    to the rollout and --total-timesteps rounded up to the whole rollouts SB3 collects (what the progress
+    bar counts to); the learning curve of a run too short for an evaluation says so, with no warning."""
+    import warnings
+
+    out = tmp_path / "small"
+    with warnings.catch_warnings():
+        warnings.filterwarnings("error", message=".*[Nn]o artists with labels.*")
+        assert train.main(["--task", "traverse", "--total-timesteps", "1500", "--n-envs", "4", "--out", str(out),
+                           "--no-final-eval"]) == 0
+    text = capsys.readouterr().out
+    assert "note: ppo.batch_size 4096 is more than the rollout of --n-envs 4 x n_steps 256 = 1024" in text
+    assert "note: --total-timesteps 1500: SB3 collects whole rollouts, so 2048 env steps are trained" in text
+    assert json.loads((out / "config.json").read_text())["ppo"]["batch_size"] == 1024
+    assert json.loads((out / "timing.json").read_text())["total_timesteps"] == 2048
+    assert (out / "learning_curve.png").is_file()
