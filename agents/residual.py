@@ -33,6 +33,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from heliman_env.controllers import Controller, controller_names, make_controller
@@ -167,6 +168,9 @@ class ResidualVectorEnv(gym.vector.VectorWrapper):
     less the peak-force term (see the module docstring). Same-step autoreset, final_obs augmented."""
 
     def __init__(self, env: gym.vector.VectorEnv, structure: AgentStructure) -> None:
+        if env.metadata.get("autoreset_mode") is not AutoresetMode.SAME_STEP:
+            raise ValueError("ResidualVectorEnv needs a vector env with same-step autoreset (autoreset_mode="
+                             f"\"same_step\"), got {env.metadata.get('autoreset_mode')!r}")
         super().__init__(env)
         self.structure = structure
         structure.setup(env)

@@ -33,7 +33,8 @@ def count_changes(
 
     t = get_task(task)
     kw = {} if control_period is None else {"control_period": control_period}
-    env = gym.make_vec(t.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
+    env = gym.make_vec(t.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point",
+                       autoreset_mode="same_step", **kw)
     core = env.unwrapped.core
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)

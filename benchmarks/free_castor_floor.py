@@ -81,7 +81,8 @@ def measure(controller: str, task: str, condition: str, *, episodes: int | None 
     name = controller_name(ctrl, controller)
     kw = spec.env_kwargs()
     kw["actions"] = getattr(ctrl, "actions", "full")
-    env = gym.make_vec(spec.env_id, num_envs=n, vectorization_mode="vector_entry_point", **kw)
+    env = gym.make_vec(spec.env_id, num_envs=n, vectorization_mode="vector_entry_point",
+                       autoreset_mode="same_step", **kw)
     try:
         setup_controller(ctrl, env, name)
         core = env.unwrapped.core

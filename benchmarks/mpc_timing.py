@@ -65,7 +65,7 @@ def record_qps(n_envs: int = 8, steps: int = 400, every: int = 20) -> list[tuple
     from baselines.mpc import MPCController
 
     env = gym.make_vec("HeliMan/Traverse-v1", num_envs=n_envs, vectorization_mode="vector_entry_point",
-                       disturbance="windy")
+                       disturbance="windy", autoreset_mode="same_step")
     ctrl = MPCController()
     ctrl.setup(env)
     obs, info = env.reset(seed=1_220_000)

@@ -39,7 +39,8 @@ def least_peaks(task: str, condition: str, episodes: list[int], *, levels: int =
         grid = np.array(list(itertools.product(values, repeat=2 * periods)), dtype=np.float32)
         decisions, columns = periods, (0, 1)
     n = len(grid)
-    env = gym.make_vec(spec.env_id, num_envs=n, vectorization_mode="vector_entry_point", **spec.env_kwargs())
+    env = gym.make_vec(spec.env_id, num_envs=n, vectorization_mode="vector_entry_point", autoreset_mode="same_step",
+                       **spec.env_kwargs())
     still = int(np.argmin(np.abs(grid).sum(axis=1)))
     period = float(env.unwrapped.core.control_period)
     rows = []

@@ -24,10 +24,14 @@ HEADER = """# HeliMan-Gym environments
 
 `import heliman_env` registers every task of the task registry (heliman_env/envs/registry.py) with
 Gymnasium 1.x. Each has a single-env entry point (`gym.make`) and a native vector entry point
-(`gym.make_vec(..., vectorization_mode="vector_entry_point")`: N aircraft in one batched plant, same-step
-autoreset, `final_obs`/`final_info` as Gymnasium defines them, sub-env i seeded with seed + i).
+(`gym.make_vec(..., vectorization_mode="vector_entry_point")`: N aircraft in one batched plant, sub-env i
+seeded with seed + i). Its autoreset is Gymnasium's default, next-step, under which Gymnasium's vector
+wrappers apply; `autoreset_mode="same_step"` resets an ended env within the step, with `final_obs`/`final_info`
+as Gymnasium defines them (the default of HeliMan-Gym 0.2.0; docs/algorithms.md).
 `heliman_env.sb3.make_sb3_vec_env(task, num_envs, seed, **kwargs)` gives a stable-baselines3 `VecEnv` over
-the native env. `heliman_env.envs.wrappers.JoystickActions` gives the paper's Fig 14 joystick actions.
+the native env (same-step autoreset, SB3's convention). In worker processes (SubprocVecEnv) the
+module-prefixed id `"heliman_env:$traverse_id"` works wherever the plain one would not (docs/algorithms.md).
+`heliman_env.envs.wrappers.JoystickActions` gives the paper's Fig 14 joystick actions.
 
 ```python
 import gymnasium as gym, heliman_env

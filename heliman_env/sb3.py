@@ -4,6 +4,10 @@ SB3 conventions: `reset()` returns observations only; `step_wait()` returns (obs
 with `infos[i]["terminal_observation"]` and `infos[i]["TimeLimit.truncated"]` on done envs, the obs of a
 done env being the first of its next episode; `seed(s)` seeds env i with s + i at the next reset. Works
 with VecNormalize and VecMonitor.
+
+SB3's convention is Gymnasium's same-step autoreset: `make_sb3_vec_env` builds the native env with
+`autoreset_mode="same_step"` (whatever the native env's default, next-step as Gymnasium's), and the
+adapter refuses a vector env in another mode.
 """
 
 from __future__ import annotations
@@ -13,6 +17,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvStepReturn
 
 from .envs.registry import get_task
@@ -27,6 +32,10 @@ class HeliManSB3VecEnv(VecEnv):
     whole final info of its episode's last step."""
 
     def __init__(self, venv: gym.vector.VectorEnv, info_keys: Sequence[str] = STEP_INFO_KEYS) -> None:
+        mode = venv.metadata.get("autoreset_mode")
+        if mode is not AutoresetMode.SAME_STEP:
+            raise ValueError(f"HeliManSB3VecEnv needs a vector env with same-step autoreset (SB3's convention), got "
+                             f"autoreset_mode={mode!r}: make it with autoreset_mode=\"same_step\"")
         self.venv = venv
         self.info_keys = tuple(info_keys)
         super().__init__(venv.num_envs, venv.single_observation_space, venv.single_action_space)
@@ -99,6 +108,7 @@ def make_sb3_vec_env(task: str, num_envs: int = 1, seed: int | None = None,
     step's info dicts (a done env's carries its whole final info); kwargs go to the environment
     (control_period, disturbance, randomisation, ...)."""
     env_id = get_task(task).env_id
+    kwargs.setdefault("autoreset_mode", AutoresetMode.SAME_STEP)
     venv = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point", **kwargs)
     env = HeliManSB3VecEnv(wrap(venv) if wrap is not None else venv, info_keys)
     if seed is not None:

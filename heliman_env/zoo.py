@@ -64,7 +64,7 @@ class NativeVecEnv(VecEnvWrapper):
         num_envs = venv.num_envs
         venv.close()
         native = HeliManSB3VecEnv(gym.make_vec(spec.id, num_envs=num_envs, vectorization_mode="vector_entry_point",
-                                               **kwargs))
+                                               autoreset_mode="same_step", **kwargs))
         if seeds:
             native._seeds = seeds
         self.env_id = spec.id

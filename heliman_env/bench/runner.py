@@ -178,6 +178,7 @@ def run_batch(controller: Any, spec: Suite, seeds: list[int], first: int, n_envs
     kw["actions"] = getattr(ctrl, "actions", "full")
     kw.update(getattr(ctrl, "env_settings", None) or {})  # a trained policy's control period, action set, ...
     kw.update(env_kwargs or {})
+    kw.setdefault("autoreset_mode", "same_step")  # each env's final_obs/final_info in the step that ends it
     env = gym.make_vec(spec.env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kw)
     if getattr(ctrl, "action_mode", "velocity") == "joystick":
         env = JoystickVectorActions(env)

@@ -151,27 +151,34 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
 
     `autoreset_mode` (Gymnasium's vector conventions, https://farama.org/Vector-Autoreset-Mode):
 
-    - SAME_STEP (default): an env whose episode ends is reset within the same `step`, which returns its
-      new episode's first observation, with the last one in `info["final_obs"]` and the last info in
-      `info["final_info"]` (masks `_final_obs`, `_final_info`).
-    - NEXT_STEP: the ending `step` returns the episode's last observation and info; the next `step` resets
-      that env instead of applying its action, returning its first observation, reward 0 and
-      terminated = truncated = False (Gymnasium's stateful wrappers, NormalizeObservation among them, need
-      this mode). The batched plant advances every row in one call: the ended env's row is stepped with a
-      zero command and then overwritten by the reset, so its action has no effect.
+    - NEXT_STEP (default, as Gymnasium's own vector envs): the ending `step` returns the episode's last
+      observation and info; the next `step` resets that env instead of applying its action, returning its
+      first observation, reward 0 and terminated = truncated = False. Gymnasium's vector wrappers
+      (NormalizeObservation, NormalizeReward, ClipAction, RecordEpisodeStatistics, every
+      VectorObservationWrapper) take this mode. The batched plant advances every row in one call: the
+      ended env's row is stepped with a zero command and then overwritten by the reset, so its action has
+      no effect.
+    - SAME_STEP: an env whose episode ends is reset within the same `step`, which returns its new
+      episode's first observation, with the last one in `info["final_obs"]` and the last info in
+      `info["final_info"]` (masks `_final_obs`, `_final_info`). SB3's adapter (heliman_env.sb3, and so
+      train.py and rl-zoo3's hook) and the benchmark harness build their envs in this mode, SB3's own
+      convention; Gymnasium's stateful vector wrappers refuse it.
 
     Each env's episodes, and so each env's sequence of (observation, action, reward) within them, are bit
-    for bit the same in either mode (tests/envs/test_vector_wrappers.py)."""
+    for bit the same in either mode (tests/envs/test_vector_wrappers.py).
+
+    Version history: the default is NEXT_STEP, Gymnasium's, since the release after HeliMan-Gym 0.2.0
+    (0.2.0 defaulted to SAME_STEP: pass `autoreset_mode="same_step"` for it)."""
 
     task: ClassVar[Task]
     metadata: ClassVar[dict[str, Any]] = {
         "render_modes": ["rgb_array"],
         "render_fps": RENDER_FPS,
-        "autoreset_mode": AutoresetMode.SAME_STEP,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
     }
 
     def __init__(self, num_envs: int = 1, render_mode: str | None = None,
-                 autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP, **kwargs: Any) -> None:
+                 autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP, **kwargs: Any) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(f"render_mode={short_repr(render_mode)}: allowed {self.metadata['render_modes']} "
                                  "or None")

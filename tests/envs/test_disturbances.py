@@ -123,7 +123,7 @@ def test_conditions_with_disturbances_and_their_suite_version():
 def test_episode_cost_is_the_control_period_sum_of_the_step_costs():
     """Held full aft from the start the claw reaches its travel end: travel-limit costs accumulate."""
     venv = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, vectorization_mode="vector_entry_point",
-                        max_episode_steps=200, control_period=0.1)
+                        max_episode_steps=200, control_period=0.1, autoreset_mode="same_step")
     _obs, info = venv.reset(seed=0)
     assert np.all(info["episode_cost"] == 0.0)
     total = np.zeros(2)

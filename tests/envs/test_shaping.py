@@ -21,7 +21,7 @@ MAX_DRAWDOWN = 0.2  # largest fall of the running sum below its running maximum,
 def test_pid_episodes_rise_in_the_shaping_potential(task):
     n = 6
     env = gym.make_vec(f"HeliMan/{task.capitalize()}-v1", num_envs=n, vectorization_mode="vector_entry_point",
-                       reward_weights=PROGRESS_ONLY)
+                       reward_weights=PROGRESS_ONLY, autoreset_mode="same_step")
     pid = make_controller("pid")
     pid.setup(env)
     pid.reset()

@@ -79,7 +79,8 @@ def soak(venv, steps: int, seed: int) -> dict:
 def test_soak_64_envs_20000_random_steps(record_property):
     # serial plant step: under pytest -n 2 the other core is busy, and numba's threads then lose (measured
     # 64 envs: 17k env-steps/s serial vs 24k with parallel=True on an idle machine, 11k vs 7k on a busy one)
-    venv = StowVectorEnv(num_envs=N_ENVS, max_episode_steps=HORIZON, parallel=False, **RANDOM_KW)
+    venv = StowVectorEnv(num_envs=N_ENVS, max_episode_steps=HORIZON, parallel=False, autoreset_mode="same_step",
+                         **RANDOM_KW)
     c = soak(venv, STEPS, seed=2024)
     for k, v in c.items():
         record_property(k, v)
@@ -93,5 +94,5 @@ def test_soak_64_envs_20000_random_steps(record_property):
 
 @pytest.mark.parametrize("cls", [StraightenVectorEnv, TraverseVectorEnv])
 def test_short_soak_other_tasks(cls):
-    c = soak(cls(num_envs=N_ENVS, max_episode_steps=HORIZON, **RANDOM_KW), 1_000, seed=7)
+    c = soak(cls(num_envs=N_ENVS, max_episode_steps=HORIZON, autoreset_mode="same_step", **RANDOM_KW), 1_000, seed=7)
     assert c["truncated"] > 0 and c["truncated"] + c["success"] + sum(c[f] for f in FAILURES) >= N_ENVS * 3

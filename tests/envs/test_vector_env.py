@@ -68,7 +68,7 @@ def _assert_info_equal(vector_info: dict, single_info: dict, where: str) -> None
 def test_metadata_spaces_and_make_vec():
     venv = gym.make_vec("HeliMan/Traverse-v1", num_envs=3, vectorization_mode="vector_entry_point")
     assert isinstance(venv.unwrapped, TraverseVectorEnv)
-    assert venv.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP  # Gymnasium's default
     assert venv.num_envs == 3
     assert venv.single_observation_space == TraverseEnv().observation_space
     assert venv.single_action_space == TraverseEnv().action_space
@@ -106,7 +106,7 @@ def _run_against_singles(task: str, seed: int, steps: int, n: int = 4, horizon: 
     """Step a native vector env and n single envs (seeded seed + i) with the same actions and check every
     returned value bit for bit; returns counts of what happened."""
     scls, vcls = PAIRS[task]
-    venv = vcls(num_envs=n, max_episode_steps=horizon, **RANDOM_KW)
+    venv = vcls(num_envs=n, max_episode_steps=horizon, autoreset_mode="same_step", **RANDOM_KW)
     singles = [scls(max_episode_steps=horizon, **RANDOM_KW) for _ in range(n)]
     vobs, vinfo = venv.reset(seed=seed)
     for i, env in enumerate(singles):
@@ -245,7 +245,7 @@ def test_native_matches_sync_vector_env_same_step_across_autoresets():
     """Gymnasium's own SyncVectorEnv in SAME_STEP mode over the single envs gives the same obs, rewards,
     flags, final_obs and final_info as the native env (masks included)."""
     n = 3
-    native = StowVectorEnv(num_envs=n, max_episode_steps=25, **RANDOM_KW)
+    native = StowVectorEnv(num_envs=n, max_episode_steps=25, autoreset_mode="same_step", **RANDOM_KW)
     sync = SyncVectorEnv([lambda: StowEnv(max_episode_steps=25, **RANDOM_KW) for _ in range(n)],
                          autoreset_mode=AutoresetMode.SAME_STEP)
     assert sync.metadata["autoreset_mode"] == native.metadata["autoreset_mode"]
@@ -298,9 +298,10 @@ def test_make_vec_sync_and_async_match_native(mode):
 
 
 def test_short_horizon_sync_matches_native():
+    """Both in their default autoreset mode: the native env's is Gymnasium's (next-step)."""
     native = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, max_episode_steps=30)
-    sync = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, max_episode_steps=30, vectorization_mode="sync",
-                        vector_kwargs={"autoreset_mode": AutoresetMode.SAME_STEP})
+    sync = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, max_episode_steps=30, vectorization_mode="sync")
+    assert native.metadata["autoreset_mode"] is sync.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
     native.reset(seed=0)
     sync.reset(seed=0)
     for act in _actions(35, 2, seed=0):
@@ -333,7 +334,7 @@ def test_reward_terms_sum_to_the_reward_and_match_their_weights():
 
     REWARD_TERMS = tuple(t.name for t in get_task("traverse").reward)
     w = SimpleNamespace(**{t.name: t.weight for t in get_task("traverse").reward})
-    env = TraverseVectorEnv(num_envs=4, max_episode_steps=60, **RANDOM_KW)
+    env = TraverseVectorEnv(num_envs=4, max_episode_steps=60, autoreset_mode="same_step", **RANDOM_KW)
     env.reset(seed=5)
     period = env.core.control_period
     failures = 0

@@ -152,3 +152,21 @@ def test_record_video_writes_an_mp4(tmp_path: Path) -> None:
     env.close()
     videos = list(tmp_path.glob("*.mp4"))
     assert videos and videos[0].stat().st_size > 1000
+
+
+def test_every_vector_wrapper_applies_to_the_default_native_env() -> None:
+    """Out of the box (Gymnasium's default, next-step autoreset) the native env takes Gymnasium's vector
+    wrappers, the stateful ones that refuse same-step autoreset included."""
+    venv = gym.make_vec(ENV_ID, num_envs=N, vectorization_mode="vector_entry_point", max_episode_steps=3)
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    env = vw.RecordEpisodeStatistics(vw.NormalizeReward(vw.ClipAction(vw.NormalizeObservation(venv))))
+    env.reset(seed=0)
+    for t in range(7):  # two episodes ended and reset by the next step
+        obs, reward, *_ = env.step(np.full((N, 4), 2.0 * (-1) ** t, dtype=np.float32))
+        assert np.isfinite(obs).all() and np.isfinite(reward).all()
+    assert len(env.return_queue) == 2 * N and list(env.length_queue) == [3] * (2 * N)  # steps 0-2 and 4-6
+    env.close()
+    same = make(AutoresetMode.SAME_STEP)  # the other mode is refused by them, as Gymnasium's own vector envs
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        vw.NormalizeObservation(same)
+    same.close()
