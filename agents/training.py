@@ -37,8 +37,14 @@ from typing import TYPE_CHECKING, Any
 import numba
 import numpy as np
 
-from agents import sweep
-from agents.algos import (
+from heliman_env.bench.report import write_outputs
+from heliman_env.bench.runner import run_bench
+from heliman_env.envs.registry import get_task, task_names
+from heliman_env.errors import OutputError
+from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+
+from . import sweep
+from .algos import (
     algorithm_class,
     build_model,
     fit_to_rollout,
@@ -46,7 +52,7 @@ from agents.algos import (
     policy_kwargs_data,
     whole_rollouts,
 )
-from agents.checkpoint import (
+from .checkpoint import (
     NORMALIZATION_FILE,
     OPTIMIZER_FILE,
     POLICY_FILE,
@@ -57,17 +63,12 @@ from agents.checkpoint import (
     restore_training,
     save_model,
 )
-from agents.config import ALGORITHMS, ConfigError, load_config, load_run_config
-from agents.policy import load_policy
-from agents.residual import AgentStructure, ResidualVectorEnv
-from heliman_env.bench.report import write_outputs
-from heliman_env.bench.runner import run_bench
-from heliman_env.envs.registry import get_task, task_names
-from heliman_env.errors import OutputError
-from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+from .config import ALGORITHMS, ConfigError, load_config, load_run_config
+from .policy import load_policy
+from .residual import AgentStructure, ResidualVectorEnv
 
 if TYPE_CHECKING:
-    from agents.callbacks import FixedSuiteEval, SaveModel
+    from .callbacks import FixedSuiteEval, SaveModel
 
 EVAL_SEED = 900_000  # fixed evaluation scenarios (EvalCallback): disjoint from training and the bench suites
 TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <= 1000)
@@ -266,9 +267,11 @@ def _eval_freq(out: Path) -> str:
 
 def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:
     """Train (or, with --seeds/--grid/--ray, run a sweep of training runs: agents.sweep, docs/distributed.md,
-    each trial a child `python TRAINER ...`; TRAINER default `-m agents.training`)."""
+    each trial a child `python TRAINER ...`; TRAINER default `-m` this module: agents.training in a source
+    checkout, heliman_gym.agents.training installed)."""
     if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):
-        return sweep.train_main(argv, trainer=list(trainer or ["-m", "agents.training"]), parse_train_args=parse_args)
+        return sweep.train_main(argv, trainer=list(trainer or ["-m", f"{__package__}.training"]),
+                                parse_train_args=parse_args)
     return run(parse_args(argv, prog), argv, prog)
 
 
@@ -280,7 +283,7 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     """Train from parsed options (train.py's main and `heliman train`); 2 on a user error."""
     # agents.callbacks imports stable_baselines3 and with it torch (seconds): only once a run starts, so that
     # `heliman --help` and `train.py --help` stay quick
-    from agents.callbacks import TensorBoardError, check_tensorboard
+    from .callbacks import TensorBoardError, check_tensorboard
 
     tensorboard_dir = None
     try:
@@ -411,8 +414,9 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     # heliman_env.sb3 and the vec env wrappers import stable_baselines3 (and torch): lazy, as in `run`
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.callbacks import task_info_keys
     from heliman_env.sb3 import STEP_INFO_KEYS, make_sb3_vec_env
+
+    from .callbacks import task_info_keys
 
     env_kwargs = {**cfg["env"], "parallel": n_plant > 1}
     structure = AgentStructure.from_config(cfg)
@@ -478,7 +482,7 @@ def run_config(args: argparse.Namespace, cfg: dict[str, Any], argv: list[str] | 
 def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eval_env: Any,
                    save: SaveModel) -> FixedSuiteEval:
     """The evaluation on the fixed scenarios every [eval] freq env steps, into eval/."""
-    from agents.callbacks import FixedSuiteEval  # lazy, as in `run`
+    from .callbacks import FixedSuiteEval  # lazy, as in `run`
 
     return FixedSuiteEval(eval_env, folder=out / "eval", save=save, eval_seed=EVAL_SEED,
                           n_eval_episodes=int(cfg["eval"]["episodes"]),
@@ -492,7 +496,7 @@ def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
     evaluation, the checkpoints, the task's TensorBoard scalars and the wall budget."""
     from stable_baselines3.common.callbacks import CallbackList  # lazy, as in `run`
 
-    from agents.callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
+    from .callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
 
     c = cfg["curriculum"]
     return CallbackList([
@@ -566,4 +570,4 @@ class TrainCommand:
 
 
 if __name__ == "__main__":
-    sys.exit(main(prog="python -m agents.training"))
+    sys.exit(main(prog=f"python -m {__package__}.training"))

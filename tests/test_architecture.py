@@ -15,7 +15,7 @@ import pytest
 
 from tests import ROOT
 
-PACKAGES = ("heliman_env", "baselines", "agents", "benchmarks", "docs", "examples")
+PACKAGES = ("heliman_env", "heliman_gym", "baselines", "agents", "benchmarks", "docs", "examples")
 TOP_MODULES = ("train",)
 
 
