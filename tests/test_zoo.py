@@ -80,7 +80,22 @@ def zoo_run(tmp_path_factory) -> Path:
     assert done.returncode == 0, done.stderr[-2000:]
     run = logs / "ppo" / "HeliMan-Traverse-v1_1"
     assert (run / "HeliMan-Traverse-v1.zip").is_file() and (run / "HeliMan-Traverse-v1" / "vecnormalize.pkl").is_file()
+    # one VecMonitor records both envs: no header-only Monitor file of the envs the hook replaced
+    assert sorted(f.name for f in run.glob("*monitor.csv")) == ["0.monitor.csv"]
     return run
+
+
+@pytest.mark.slow
+def test_rl_zoo3_record_video_on_a_run_of_the_shipped_config(zoo_run: Path) -> None:
+    """rl-zoo3's record_video (which takes no --gym-packages) through `python -m heliman_env.zoo record_video`:
+    the ids registered, the native hook's env rendering rgb_array frames into the video."""
+    pytest.importorskip("moviepy", reason="moviepy is in the [render] extra")
+    cmd = [sys.executable, "-m", "heliman_env.zoo", "record_video", "--algo", "ppo", "--env", "HeliMan/Traverse-v1",
+           "-f", str(zoo_run.parents[1]), "-n", "8", "--seed", "1"]
+    done = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    videos = list((zoo_run / "videos").glob("*.mp4"))
+    assert len(videos) == 1 and videos[0].stat().st_size > 1000
 
 
 @pytest.mark.slow
