@@ -239,7 +239,8 @@ def write_outputs(out: Path, scenario: Scenario, plant: Plant, rec: HistoryRecor
         meta["stopped"] = {**rec.nonfinite, "reason": "non-finite", "message": nonfinite_message(rec, "history.csv")}
     write_json(out / "meta.json", meta)
     if plot and rec.count:
-        plot_history(h, plant.tire_names, out / "history.png", title=f"{scenario.name}: {scenario.description}")
+        plot_history(h, plant.tire_names, out / "history.png", title=f"{scenario.name}: {scenario.description}",
+                     deck=plant.deck)
     return h
 
 

@@ -45,7 +45,7 @@ def text_blocks(aircraft: Aircraft, plant: Plant, i: int, extra_lines: Sequence[
         (f"heading   {fmt(wrap_degrees(psi), '8.2f')} deg", TEXT),
         (f"speed     {fmt(math.hypot(xd, yd), '8.3f')} m/s", TEXT),
         (f"yaw rate  {fmt(math.degrees(psid), '8.2f')} deg/s", TEXT),
-        (f"castor    {fmt(wrap_degrees(gamma), '8.2f')} deg", TEXT),
+        (f"castor    {fmt(wrap_degrees(gamma), '8.2f')} deg (0 trailing)", TEXT),
         (f"  mode    {mode_text}", mode_color),
         (f"float     {'on' if floating else 'off'}", ARMED if floating else TEXT),
         (f"claw     {fmt(claw[0], '6.2f')},{fmt(claw[1], '6.2f')} m", CLAW),

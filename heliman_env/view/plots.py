@@ -9,9 +9,38 @@ import numpy as np
 from ..io import atomic_file
 
 
-def plot_history(history: dict[str, np.ndarray], tire_names: tuple[str, ...], path: Path, title: str = "") -> None:
+def _wrapped_series(t: np.ndarray, angle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(time, wrapped degrees) with a NaN inserted at each wrap (see wrapped_degrees)."""
+    deg = (np.degrees(np.asarray(angle, dtype=float)) + 180.0) % 360.0 - 180.0
+    if len(deg) < 2:
+        return np.asarray(t, dtype=float), deg
+    jumps = np.flatnonzero(np.abs(np.diff(deg)) > 180.0) + 1
+    return np.insert(np.asarray(t, dtype=float), jumps, np.nan), np.insert(deg, jumps, np.nan)
+
+
+def _deck_outline(ax, deck) -> None:
+    """The deck edges and the hangar (face either side of the door, side and back walls) as the clearance
+    sees them (model/geometry.py), the track and the RSD travel box, in the deck frame."""
+    from ..model.geometry import OFF_DECK_OBSTACLES, obstacle_segments
+
+    segments = obstacle_segments(deck)
+    for k, (x0, y0, x1, y1) in enumerate(segments):
+        edge = k < OFF_DECK_OBSTACLES
+        ax.plot([x0, x1], [y0, y1], color="0.45" if edge else "0.15", lw=1.0 if edge else 2.0,
+                label=("deck edge" if k == 0 else "hangar walls" if k == OFF_DECK_OBSTACLES else None))
+    tx, ty = deck.rsd_travel_x, deck.rsd_travel_y
+    ax.plot([tx[0], tx[1], tx[1], tx[0], tx[0]], [ty[0], ty[0], ty[1], ty[1], ty[0]], ":", color="tab:cyan",
+            lw=1.0, label="RSD travel")
+    ax.axhline(0.0, color="goldenrod", lw=0.6, alpha=0.6)
+    ax.annotate("hangar face", (deck.hangar_door_x, deck.deck_y[1]), xytext=(-4, -4), textcoords="offset points",
+                ha="right", va="top", fontsize=8, color="0.3")
+
+
+def plot_history(history: dict[str, np.ndarray], tire_names: tuple[str, ...], path: Path, title: str = "",
+                 deck=None) -> None:
     """One figure of stacked panels: RSD claw position, probe force (helicopter frame), main and tail tire
-    lateral deflections, heading and castor angle, ground track of the c.m."""
+    lateral deflections, heading and castor angle (wrapped to [-180, 180) deg, 0 = trailing, as in the
+    animation), ground track of the c.m. (over the deck and hangar outline when `deck` is given)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -35,9 +64,10 @@ def plot_history(history: dict[str, np.ndarray], tire_names: tuple[str, ...], pa
     ax.set(xlabel="time (s)", ylabel="lateral deflection (mm)", title="Tire lateral deflections (Figs 22, 23)")
     ax.legend()
     ax = axes[1, 1]
-    ax.plot(t, np.degrees(history["psi"]), label="heading")
-    ax.plot(t, np.degrees(history["castor"]), label="castor angle")
-    ax.set(xlabel="time (s)", ylabel="angle (deg)", title="Heading and castor angle")
+    ax.plot(*_wrapped_series(t, history["psi"]), label="heading")
+    ax.plot(*_wrapped_series(t, history["castor"]), label="castor angle (0 = trailing)")
+    ax.set(xlabel="time (s)", ylabel="angle (deg), wrapped to [-180, 180)", title="Heading and castor angle",
+           ylim=(-185, 185), yticks=np.arange(-180, 181, 90))
     ax.legend()
     ax = axes[2, 0]
     for name in tire_names:
@@ -45,11 +75,13 @@ def plot_history(history: dict[str, np.ndarray], tire_names: tuple[str, ...], pa
     ax.set(xlabel="time (s)", ylabel="lateral force (kN)", title="Tire lateral forces")
     ax.legend()
     ax = axes[2, 1]
+    if deck is not None:
+        _deck_outline(ax, deck)
     ax.plot(history["x"], history["y"], label="c.m.")
     ax.plot(history["rsd_x"], history["rsd_y"], "--", label="claw")
     ax.set(xlabel="deck x (m)", ylabel="deck y (m)", title="Ground track")
     ax.axis("equal")
-    ax.legend()
+    ax.legend(fontsize=8, loc="lower left" if deck is not None else "best")
     for a in axes.flat:
         a.grid(True, alpha=0.3)
     if title:

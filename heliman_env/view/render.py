@@ -157,6 +157,8 @@ class TopDownRenderer:
         """The deck, hangar and their names (world-anchored: a following view may cut them at its edge, so
         they are not among the HUD's label_boxes)."""
         self._hud = False
+        if labels:
+            self.scene_labels: list[tuple[str, pygame.Rect]] = []  # (name, box in the scene surface's px)
         try:
             self._draw_scene_items(surf, view, labels)
         finally:
@@ -203,10 +205,10 @@ class TopDownRenderer:
             self._label(surf, "FLIGHT DECK", view.pt(d.deck_x[0] + 0.4, d.deck_y[1] - 0.3), LABEL)
             self._label(surf, "HANGAR", view.pt(bx - 0.3, hw - 0.2), LABEL, anchor="topright")
             self._label(surf, "door", view.pt(dx + 0.25, -dw - 0.05), WARN, anchor="bottomleft")
-            face = view.pt(dx - 0.25, d.deck_y[0] + 0.3)
-            self._label(surf, "hangar face", face, LABEL, anchor="bottomright")
-            self._label(surf, "stow", view.pt(sx + 0.5, sy - 0.2), STOW)
-            self._label(surf, "RSD travel", view.pt(tx[1] - 0.2, ty[0] - 0.1), RSD_BOX, anchor="topright")
+            # at the face's port end: its starboard end lies under the legend strip of the fixed layout
+            face = view.pt(dx - 0.25, d.deck_y[1] - 0.3)
+            self._label(surf, "hangar face", face, LABEL, anchor="topright")
+            # the stow outline and the RSD travel box are named by the legend (LEGEND), not again here
             self._label(surf, "track", view.pt(d.deck_x[0] + 0.4, 0.05), TRACK, anchor="bottomleft")
 
     def _label(self, surf: pygame.Surface, text: str, at: Point, color: Color, anchor: str = "topleft",
@@ -216,6 +218,8 @@ class TopDownRenderer:
         surf.blit(img, rect)
         if self._hud:
             self.label_boxes.append(rect.move(surf.get_abs_offset()))
+        else:
+            self.scene_labels.append((text, rect))
         return rect
 
     # ---------------------------------------------------------------- legends
@@ -339,7 +343,9 @@ class TopDownRenderer:
         else:
             rows = self._legend_rows(right + 30, 10, self.main_rect.w - 6)
             legend_y, n_rows = bottom, len(rows)
-        fill_alpha(main, BACKING, self._strip(main, 22 + self.LEGEND_ROW * (n_rows - 1)))  # dark backing
+        strip_h = 22 + self.LEGEND_ROW * (n_rows - 1)
+        self.legend_strip = pygame.Rect(0, self.main_rect.h - strip_h, self.main_rect.w, strip_h)  # main view px
+        fill_alpha(main, BACKING, self._strip(main, strip_h))  # dark backing
         self._scale_bar(main, view, (10, bottom), self.force_scale)
         self._legend(main, rows, legend_y)
         self._axes(main, (self.main_rect.w - 80, 40))

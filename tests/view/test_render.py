@@ -176,6 +176,21 @@ def test_the_hud_text_fits_the_frame_at_the_default_sizes(aircraft_deck, plant, 
         assert sum(a.colliderect(b) for b in keys) == 1, a  # key labels do not overlap each other
 
 
+@pytest.mark.parametrize("size", [(800, 600), (640, 480)])
+def test_scene_names_show_once_and_clear_of_the_legend_strip(aircraft_deck, plant, size):
+    """The fixed layout (the env's frames, heliman simulate's animation): each deck name is drawn once, none
+    is also a legend key (the RSD travel box and the stow outline are named by the legend), and none lies
+    under the legend strip ("hangar face" at the face's port end)."""
+    r = TopDownRenderer(*aircraft_deck, *size)
+    r.draw(plant, 0)
+    names = [name for name, _ in r.scene_labels]
+    assert len(names) == len(set(names)) and "hangar face" in names
+    assert not set(names) & {name for name, _, _ in r.LEGEND}, names
+    for name, box in r.scene_labels:
+        assert not box.colliderect(r.legend_strip), (name, box, r.legend_strip)
+        assert pygame_rect(0, 0, *r.main_rect.size).contains(box), (name, box)
+
+
 def pygame_rect(*args):
     import pygame
 
