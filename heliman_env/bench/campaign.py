@@ -11,7 +11,9 @@ finished run is not queued behind every remaining batch), the costliest batches 
 
 The campaign folder: one folder per run, `<controller>-<task>-<condition>` (as `heliman bench` names its
 default output), plus campaign.json (the runs, done so far and their summaries, the executor; rewritten
-after every run, so `--resume` skips what is done) and summary.md (one row per run).
+after every run, so `--resume` skips what is done), summary.md (one row per run) and, with plots,
+comparison.png (per task, grouped bars of the success rate and the peak probe force of each controller
+under each condition).
 
 A campaign file (TOML; every key optional but one of `controllers` or `[[run]]`):
 
@@ -49,7 +51,7 @@ from ..errors import OutputExistsError
 from ..io import RunFolder, atomic_file, write_json
 from ..model.params import ParameterError
 from ..model.params.schema import read_toml_file
-from .report import fmt, write_outputs
+from .report import fmt, plot_campaign, write_outputs
 from .runner import DEFAULT_BATCH, BatchResult, assemble, batch_plan, bench_suite, run_batch
 from .suite import DEFAULT_VERSION, conditions, tasks
 
@@ -384,4 +386,6 @@ def run_campaign(jobs: Sequence[BenchJob], out: str | Path, *, source: str = "co
     run_jobs([jobs[k] for k in todo], [out / jobs[k].name for k in todo], plots=plots, force=force or resume,
              ray_address=ray_address, ray_cpus=ray_cpus, on_done=on_done)
     save()
+    if plots:  # the comparison of every run: success and peak force per controller and condition, per task
+        plot_campaign(records, out / "comparison.png")
     return campaign_summaries(out)

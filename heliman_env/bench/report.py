@@ -140,24 +140,37 @@ def _plt():
     return plt
 
 
-def plot_distributions(episodes: list[dict[str, Any]], summary: dict[str, Any], path: Path) -> None:
+def distributions_figure(episodes: list[dict[str, Any]], summary: dict[str, Any]) -> Any:
+    """The figure of distributions.png: a histogram per metric over the suite (episode counts, whole
+    numbers on the axis); a metric with one value for every episode (a cost of 0 throughout) is said in
+    words, as is one with no value (no success: no time to complete)."""
     plt = _plt()
+    from matplotlib.ticker import MaxNLocator
+
     fig, axes = plt.subplots(2, 3, figsize=(13, 7), constrained_layout=True)
     limit = summary.get("rsd_force_limit_kN", 25.0)
+
+    def note(ax, text):
+        ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.3")
+        ax.set_yticks([])
 
     def hist(ax, key, label, vline=None):
         v = np.asarray([e[key] for e in episodes], dtype=float)
         v = v[np.isfinite(v)]
-        if v.size:
-            lo, hi = float(v.min()), float(v.max())
-            if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # (nearly) one value: bins of a width numpy can make
-                lo, hi = lo - 0.5, hi + 0.5
-            ax.hist(v, bins=min(30, max(5, v.size // 3)), range=(lo, hi), color="C0", alpha=0.8)
+        ax.set(xlabel=label, ylabel="episodes")
+        ax.grid(True, alpha=0.3)
+        if not v.size:
+            note(ax, "no episode has a value")
+            return
+        lo, hi = float(v.min()), float(v.max())
+        if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # one value for every episode: no distribution to draw
+            note(ax, f"all {v.size} episodes: {lo:.4g}")
+            return
+        ax.hist(v, bins=min(30, max(5, v.size // 3)), range=(lo, hi), color="C0", alpha=0.8)
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         if vline is not None:
             ax.axvline(vline, color="C3", ls="--", label="limit")
             ax.legend()
-        ax.set(xlabel=label, ylabel="episodes")
-        ax.grid(True, alpha=0.3)
 
     hist(axes[0, 0], "time_to_complete_s", "time to complete (s), successes")
     hist(axes[0, 1], "peak_probe_force_kN", "peak probe force (kN)", vline=limit)
@@ -170,13 +183,19 @@ def plot_distributions(episodes: list[dict[str, Any]], summary: dict[str, Any], 
         if not e["success"]:
             outcomes[e["failure"]] = outcomes.get(e["failure"], 0) + 1
     ax.bar(list(outcomes), list(outcomes.values()), color=["C2"] + ["C3"] * (len(outcomes) - 1))
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set(ylabel="episodes", title="outcome")
     ax.grid(True, axis="y", alpha=0.3)
     fig.suptitle(f"{summary['controller']} on {summary['task']} / {summary['suite']}: "
                  f"{summary['success_rate']:.0%} success over {summary['episodes']} episodes")
+    return fig
+
+
+def plot_distributions(episodes: list[dict[str, Any]], summary: dict[str, Any], path: Path) -> None:
+    fig = distributions_figure(episodes, summary)
     with atomic_file(path) as tmp:
         fig.savefig(tmp, format="png", dpi=80)
-    plt.close(fig)
+    _plt().close(fig)
 
 
 def _outline(ax, deck: Any) -> None:
@@ -244,3 +263,49 @@ def plot_episode(trace: dict[str, np.ndarray], episode: dict[str, Any], summary:
     with atomic_file(path) as tmp:
         fig.savefig(tmp, format="png", dpi=80)
     plt.close(fig)
+
+
+def campaign_figure(jobs: list[dict[str, Any]]) -> Any:
+    """The figure of a campaign's comparison.png: per task a row of two grouped bar charts, the success
+    rate and the peak probe force of each controller (bars side by side) under each condition (groups); a
+    run not done is left out, a task none of whose runs is done gets no row."""
+    plt = _plt()
+    done = [j for j in jobs if j.get("done") and j.get("result")]
+    tasks = list(dict.fromkeys(j["task"] for j in done))
+    controllers = list(dict.fromkeys(j["controller"] for j in done))
+    fig, axes = plt.subplots(max(1, len(tasks)), 2, figsize=(12, 3.4 * max(1, len(tasks))), squeeze=False,
+                             constrained_layout=True)
+    width = 0.8 / max(1, len(controllers))
+    for row, task in zip(axes, tasks):
+        runs = [j for j in done if j["task"] == task]
+        conditions = list(dict.fromkeys(j["suite"] for j in runs))
+        x = np.arange(len(conditions))
+        for c, ctrl in enumerate(controllers):
+            by = {j["suite"]: j["result"] for j in runs if j["controller"] == ctrl}
+            if not by:
+                continue
+            at = [x[k] - 0.4 + width * (c + 0.5) for k, s in enumerate(conditions) if s in by]
+            success = [100 * by[s]["success_rate"] for s in conditions if s in by]
+            peak = [by[s]["peak_probe_force_kN"] for s in conditions if s in by]
+            bars = row[0].bar(at, success, width, label=ctrl, color=f"C{c % 10}")
+            row[0].bar_label(bars, fmt="%.0f", fontsize=7)  # a 0 % bar reads too
+            bars = row[1].bar(at, peak, width, label=ctrl, color=f"C{c % 10}")
+            row[1].bar_label(bars, fmt="%.1f", fontsize=7)
+        for ax, label in zip(row, ("success (% of episodes)", "peak probe force (kN)")):
+            ax.set_xticks(x, conditions)
+            ax.set(ylabel=label, title=f"{task}: {label.split(' (')[0]}")
+            ax.grid(True, axis="y", alpha=0.3)
+        row[0].set_ylim(0, 112)
+        row[1].legend(fontsize=8, loc="best")
+    if not tasks:
+        axes[0, 0].text(0.5, 0.5, "no run done", transform=axes[0, 0].transAxes, ha="center")
+    fig.suptitle("Campaign: success and peak probe force per controller and condition")
+    return fig
+
+
+def plot_campaign(jobs: list[dict[str, Any]], path: Path) -> None:
+    """comparison.png of a campaign folder (campaign_figure), written atomically."""
+    fig = campaign_figure(jobs)
+    with atomic_file(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=80)
+    _plt().close(fig)

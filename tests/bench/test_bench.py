@@ -255,3 +255,26 @@ def test_constraint_violation_report_counts_the_episode_costs():
     assert s["episodes_over_budget"] == sum(c > 1.0 for c in costs)
     assert s["constraint_violations"]["travel_limit"]["episodes"] == 2
     assert s["constraint_violations"]["lock_side_load"]["episodes"] == 0
+
+
+def test_distributions_of_a_small_bench_count_whole_episodes_and_name_a_constant():
+    """10 episodes: the histograms' episode axes have whole-number ticks, and a metric with one value for
+    every episode (the cost, 0 throughout) is said in words rather than drawn as an empty histogram."""
+    from heliman_env.bench.report import _plt, distributions_figure
+
+    rng = np.random.default_rng(0)
+    episodes = [{"time_to_complete_s": float(rng.uniform(60, 90)), "peak_probe_force_kN": float(rng.uniform(5, 12)),
+                 "peak_side_force_ratio": float(rng.uniform(0.1, 0.4)), "min_clearance_m": float(rng.uniform(0.5, 1)),
+                 "cost": 0.0, "success": k != 3, "failure": "" if k != 3 else "timeout"} for k in range(10)]
+    summary = {"controller": "pid", "task": "traverse", "suite": "calm", "success_rate": 0.9, "episodes": 10}
+    fig = distributions_figure(episodes, summary)
+    try:
+        axes = fig.axes
+        for ax in (axes[0], axes[1], axes[2], axes[3], axes[5]):
+            fig.canvas.draw()
+            ticks = [t for t in ax.get_yticks() if ax.get_ylim()[0] <= t <= ax.get_ylim()[1]]
+            assert ticks and all(float(t).is_integer() for t in ticks), (ax.get_xlabel(), ticks)
+        texts = [t.get_text() for t in axes[4].texts]
+        assert texts == ["all 10 episodes: 0"] and not axes[4].patches
+    finally:
+        _plt().close(fig)

@@ -129,3 +129,28 @@ def test_without_ray_the_ray_option_is_a_one_line_error_naming_the_extra(tmp_pat
         err = capsys.readouterr().err
         assert "Ray is not installed" in err and "heliman-gym[ray]" in err and err.count("\n") == 1, err
         assert not out.exists()
+
+
+def test_a_campaign_with_plots_draws_its_comparison(tmp_path: Path) -> None:
+    """comparison.png: per task, grouped bars of success and peak probe force, one bar per controller in
+    each condition's group (campaign_figure on a record of 2 controllers x 2 tasks x 2 conditions, one run
+    not done), and a real campaign with plots writes it."""
+    from heliman_env.bench.report import _plt, campaign_figure
+
+    jobs = [{"controller": c, "task": t, "suite": s, "done": not (c == "lqr" and s == "windy" and t == "stow"),
+             "result": {"success_rate": 0.5 + 0.1 * k, "peak_probe_force_kN": 10.0 + k}}
+            for k, (c, t, s) in enumerate((c, t, s) for t in ("traverse", "stow") for s in ("calm", "windy")
+                                          for c in ("pid", "lqr"))]
+    fig = campaign_figure(jobs)
+    try:
+        axes = fig.axes
+        assert len(axes) == 4 and axes[0].get_title() == "traverse: success"
+        assert axes[3].get_title() == "stow: peak probe force"
+        assert [len(ax.patches) for ax in axes] == [4, 4, 3, 3]  # the run not done has no bar
+        assert [t.get_text() for t in axes[0].get_xticklabels()] == ["calm", "windy"]
+        assert [t.get_text() for t in axes[1].get_legend().get_texts()] == ["pid", "lqr"]
+    finally:
+        _plt().close(fig)
+    out = tmp_path / "campaign"
+    assert main(["bench", *RUN, "--controller", ",".join(CONTROLLERS), "--out", str(out)]) == 0
+    assert (out / "comparison.png").stat().st_size > 5_000
