@@ -25,7 +25,10 @@ def test_builtins_and_entry_points_are_registered():
                                                                                   "mpc", "operator", "ppo"}
     assert isinstance(make_controller("zero"), ZeroController)
     pid = make_controller("pid")
-    assert isinstance(pid, Controller) and type(pid).__module__ == "baselines.pid"
+    from baselines.pid import PIDController  # the source checkout's name: the same class as the installed one
+
+    assert isinstance(pid, Controller) and type(pid) is PIDController
+    assert type(pid).__module__ == "heliman_gym.baselines.pid"
 
 
 def test_options_arguments_and_their_errors():
