@@ -154,13 +154,13 @@ def distributions_figure(episodes: list[dict[str, Any]], summary: dict[str, Any]
         ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.3")
         ax.set_yticks([])
 
-    def hist(ax, key, label, vline=None):
+    def hist(ax, key, label, vline=None, empty="no episode has a value"):
         v = np.asarray([e[key] for e in episodes], dtype=float)
         v = v[np.isfinite(v)]
         ax.set(xlabel=label, ylabel="episodes")
         ax.grid(True, alpha=0.3)
         if not v.size:
-            note(ax, "no episode has a value")
+            note(ax, empty)
             return
         lo, hi = float(v.min()), float(v.max())
         if hi - lo <= 1e-9 * max(1.0, abs(lo), abs(hi)):  # one value for every episode: no distribution to draw
@@ -172,7 +172,7 @@ def distributions_figure(episodes: list[dict[str, Any]], summary: dict[str, Any]
             ax.axvline(vline, color="C3", ls="--", label="limit")
             ax.legend()
 
-    hist(axes[0, 0], "time_to_complete_s", "time to complete (s), successes")
+    hist(axes[0, 0], "time_to_complete_s", "time to complete (s), successes", empty="no episode succeeded")
     hist(axes[0, 1], "peak_probe_force_kN", "peak probe force (kN)", vline=limit)
     hist(axes[0, 2], "peak_side_force_ratio", "peak tire side-force ratio", vline=1.0)
     hist(axes[1, 0], "min_clearance_m", "minimum outline clearance (m)", vline=0.0)
