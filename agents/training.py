@@ -37,9 +37,22 @@ from typing import TYPE_CHECKING, Any
 import numba
 import numpy as np
 
-from agents import sweep
-from agents.algos import algorithm_class, build_model, model_kwargs, policy_kwargs_data
-from agents.checkpoint import (
+from heliman_env.bench.report import write_outputs
+from heliman_env.bench.runner import run_bench
+from heliman_env.envs.registry import get_task, task_names
+from heliman_env.errors import OutputError
+from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+
+from . import sweep
+from .algos import (
+    algorithm_class,
+    build_model,
+    fit_to_rollout,
+    model_kwargs,
+    policy_kwargs_data,
+    whole_rollouts,
+)
+from .checkpoint import (
     NORMALIZATION_FILE,
     OPTIMIZER_FILE,
     POLICY_FILE,
@@ -50,17 +63,12 @@ from agents.checkpoint import (
     restore_training,
     save_model,
 )
-from agents.config import ALGORITHMS, ConfigError, load_config, load_run_config
-from agents.policy import load_policy
-from agents.residual import AgentStructure, ResidualVectorEnv
-from heliman_env.bench.report import write_outputs
-from heliman_env.bench.runner import run_bench
-from heliman_env.envs.registry import get_task, task_names
-from heliman_env.errors import OutputError
-from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+from .config import ALGORITHMS, ConfigError, load_config, load_run_config
+from .policy import load_policy
+from .residual import AgentStructure, ResidualVectorEnv
 
 if TYPE_CHECKING:
-    from agents.callbacks import FixedSuiteEval, SaveModel
+    from .callbacks import FixedSuiteEval, SaveModel
 
 EVAL_SEED = 900_000  # fixed evaluation scenarios (EvalCallback): disjoint from training and the bench suites
 TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <= 1000)
@@ -226,13 +234,21 @@ def write_learning_curve(out: Path) -> None:
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     if train_t:
-        ax[0].plot(train_t, train_r, ".", alpha=0.2, ms=2, label="training episodes")
+        few = len(train_t) < 200  # a short run's few episodes drawn so that they show
+        ax[0].plot(train_t, train_r, ".", alpha=0.6 if few else 0.2, ms=5 if few else 2, label="training episodes")
     if rows:
         a = np.array(rows)
         ax[0].errorbar(a[:, 0], a[:, 1], yerr=a[:, 2], fmt="o-", label="evaluation (fixed suite)")
         ax[1].plot(a[:, 0], a[:, 3], "o-")
+    else:  # a short run: say why the panel is empty
+        ax[1].text(0.5, 0.5, f"no evaluation in this run:\nthe first is after {_eval_freq(out)} env steps",
+                   transform=ax[1].transAxes, ha="center", va="center", color="0.4")
+    if not train_t:
+        ax[0].text(0.5, 0.5, "no training episode ended", transform=ax[0].transAxes, ha="center", va="center",
+                   color="0.4")
     ax[0].set(xlabel="env steps", ylabel="episode return", title="Return")
-    ax[0].legend()
+    if train_t or rows:
+        ax[0].legend()
     ax[1].set(xlabel="env steps", ylabel="success rate", title="Evaluation success rate", ylim=(-0.05, 1.05))
     for a_ in ax:
         a_.grid(True, alpha=0.3)
@@ -241,11 +257,21 @@ def write_learning_curve(out: Path) -> None:
     plt.close(fig)
 
 
+def _eval_freq(out: Path) -> str:
+    """The run's evaluation interval (config.json's [eval] freq) as text, "[eval] freq" if unknown."""
+    try:
+        return f"{int(json.loads((out / 'config.json').read_text())['eval']['freq']):,}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "[eval] freq"
+
+
 def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:
     """Train (or, with --seeds/--grid/--ray, run a sweep of training runs: agents.sweep, docs/distributed.md,
-    each trial a child `python TRAINER ...`; TRAINER default `-m agents.training`)."""
+    each trial a child `python TRAINER ...`; TRAINER default `-m` this module: agents.training in a source
+    checkout, heliman_gym.agents.training installed)."""
     if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):
-        return sweep.train_main(argv, trainer=list(trainer or ["-m", "agents.training"]), parse_train_args=parse_args)
+        return sweep.train_main(argv, trainer=list(trainer or ["-m", f"{__package__}.training"]),
+                                parse_train_args=parse_args)
     return run(parse_args(argv, prog), argv, prog)
 
 
@@ -257,7 +283,7 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     """Train from parsed options (train.py's main and `heliman train`); 2 on a user error."""
     # agents.callbacks imports stable_baselines3 and with it torch (seconds): only once a run starts, so that
     # `heliman --help` and `train.py --help` stay quick
-    from agents.callbacks import TensorBoardError, check_tensorboard
+    from .callbacks import TensorBoardError, check_tensorboard
 
     tensorboard_dir = None
     try:
@@ -267,12 +293,19 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
         else:
             cfg = load_config(args.config, args.task, args.algo)
         algorithm_class(cfg["algo"])  # sb3-contrib present if needed; hyperparameters that fit --n-envs
+        cfg, notes = fit_to_rollout(cfg, args.n_envs)
         model_kwargs(cfg, args.n_envs)
         if args.tensorboard is not None:  # checked before anything is written
             tensorboard_dir = check_tensorboard(args.tensorboard or str(Path(args.out) / "tensorboard"))
     except (ConfigError, TensorBoardError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    total = whole_rollouts(cfg, args.n_envs, args.total_timesteps)
+    if total != args.total_timesteps:
+        notes.append(f"--total-timesteps {args.total_timesteps}: SB3 collects whole rollouts, so {total} env "
+                     "steps are trained")
+    for note in notes:
+        print(f"{prog}: note: {note}")
     out = Path(args.out)
     try:
         check_run_folder(out)
@@ -312,7 +345,8 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     if resume_from is not None:
         evaluator.keep_evaluations(done_steps)
     callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None, envs.penalty)
-    wall = learn(model, callbacks, args.total_timesteps - done_steps, resumed=resume_from is not None)
+    total = whole_rollouts(cfg, args.n_envs, args.total_timesteps)  # what SB3 trains: the progress bar's end
+    wall = learn(model, callbacks, total - done_steps, resumed=resume_from is not None)
     save(out, with_optimizer=False)  # the final policy, each file written to a temporary name and renamed
     timing = write_timing(args, cfg, out, model, envs.timer, evaluator, wall, done_steps, n_plant,
                           resumed=resume_from is not None)
@@ -381,8 +415,9 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     # heliman_env.sb3 and the vec env wrappers import stable_baselines3 (and torch): lazy, as in `run`
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.callbacks import task_info_keys
     from heliman_env.sb3 import STEP_INFO_KEYS, make_sb3_vec_env
+
+    from .callbacks import task_info_keys
 
     env_kwargs = {**cfg["env"], "parallel": n_plant > 1}
     structure = AgentStructure.from_config(cfg)
@@ -404,7 +439,7 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     venv = VecMonitor(timer.wrap(venv), filename=monitor)  # the env's own rewards, before any penalty
     penalty = None
     if cfg["algo"] == "ppo_lagrangian":
-        from agents.lagrangian import CostPenalty, LagrangeMultiplier
+        from .lagrangian import CostPenalty, LagrangeMultiplier
 
         lag = cfg["lagrangian"]
         budget = get_task(args.task).cost_budget if lag["cost_budget"] == "task" else float(lag["cost_budget"])
@@ -415,7 +450,7 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     n_eval = int(cfg["eval"]["episodes"])
     eval_venv = VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs))
     if penalty is not None:
-        from agents.lagrangian import Unpenalised
+        from .lagrangian import Unpenalised
 
         eval_venv = Unpenalised(eval_venv)  # wrapped as the training env is (SB3's normalisation sync)
     eval_env = VecNormalize(eval_venv, training=False, norm_obs=norm["norm_obs"], norm_reward=False,
@@ -433,7 +468,7 @@ def restore(model: Any, env: Any, checkpoint: Path, out: Path, penalty: Any = No
     except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
         raise RunRefused(f"--resume: {exc}") from None
     if penalty is not None:
-        from agents.lagrangian import load_state
+        from .lagrangian import load_state
 
         try:
             penalty.multiplier = load_state(checkpoint)
@@ -457,7 +492,7 @@ def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any]
         save_model(model, folder, algorithm=algorithm, policy_kwargs=policy_data, normalization=normalization,
                    with_optimizer=with_optimizer, extra=extra)
         if penalty is not None:
-            from agents.lagrangian import save_state
+            from .lagrangian import save_state
 
             save_state(penalty.multiplier, folder)
 
@@ -475,7 +510,7 @@ def run_config(args: argparse.Namespace, cfg: dict[str, Any], argv: list[str] | 
 def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eval_env: Any,
                    save: SaveModel) -> FixedSuiteEval:
     """The evaluation on the fixed scenarios every [eval] freq env steps, into eval/."""
-    from agents.callbacks import FixedSuiteEval  # lazy, as in `run`
+    from .callbacks import FixedSuiteEval  # lazy, as in `run`
 
     return FixedSuiteEval(eval_env, folder=out / "eval", save=save, eval_seed=EVAL_SEED,
                           n_eval_episodes=int(cfg["eval"]["episodes"]),
@@ -490,7 +525,7 @@ def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
     scalars and the wall budget."""
     from stable_baselines3.common.callbacks import CallbackList  # lazy, as in `run`
 
-    from agents.callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
+    from .callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
 
     c = cfg["curriculum"]
     return CallbackList([
@@ -507,7 +542,7 @@ def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
 
 
 def multiplier_update(penalty: Any) -> Any:
-    from agents.lagrangian import MultiplierUpdate  # lazy, as in `run`
+    from .lagrangian import MultiplierUpdate  # lazy, as in `run`
 
     return MultiplierUpdate(penalty)
 
@@ -572,4 +607,4 @@ class TrainCommand:
 
 
 if __name__ == "__main__":
-    sys.exit(main(prog="python -m agents.training"))
+    sys.exit(main(prog=f"python -m {__package__}.training"))
