@@ -101,7 +101,7 @@ def test_monitor_normalize_and_nan_check_wrappers_run():
     venv = VecCheckNan(make_sb3_vec_env("traverse", 4, seed=0, max_episode_steps=20), raise_exception=True)
     venv = VecNormalize(VecMonitor(venv), gamma=0.99)
     obs = venv.reset()
-    assert obs.shape == (4, 33) and np.isfinite(obs).all()
+    assert obs.shape == (4, 37) and np.isfinite(obs).all()
     episodes = []
     for act in _actions(60, 4, seed=3):
         obs, rewards, dones, infos = venv.step(act)

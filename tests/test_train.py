@@ -99,7 +99,7 @@ def test_policy_loads_into_the_harness(run: Path) -> None:
     policy = load_policy(run)
     result = run_bench(policy, "traverse", "calm", episodes=2, record_traces=False)
     assert result.summary["episodes"] == 2
-    obs = np.zeros((3, 33), dtype=np.float32)
+    obs = np.zeros((3, 37), dtype=np.float32)  # the v2 observation
     actions = policy(obs, {})
     assert actions.shape == (3, 4) and np.all(np.abs(actions) <= 1.0)
     # By name through the harness, as `heliman bench --controller ppo:RUN` does.

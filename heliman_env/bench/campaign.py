@@ -17,7 +17,7 @@ under each condition).
 
 A campaign file (TOML; every key optional but one of `controllers` or `[[run]]`):
 
-    version = "v2"                            # suite version or a suite .toml file
+    version = "v4"                            # suite version or a suite .toml file
     episodes = 100                            # scenarios per suite (default: all of the suite's)
     batch_size = 100                          # envs per batch (default 100)
     plots = true

@@ -16,7 +16,7 @@ from ..envs.registry import TASKS, get_task
 from ..model.params import ParameterError, integer, short_repr
 from ..model.params.schema import parse_toml_text, read_toml_file
 
-DEFAULT_VERSION = "v2"
+DEFAULT_VERSION = "v4"
 DEFAULT_FORCE_BUDGET = 0.6
 """Safe success's force budget, a fraction of the RSD force limit, where a suite file sets none
 (docs/benchmarks.md "Safe success")."""

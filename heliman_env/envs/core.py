@@ -156,11 +156,18 @@ class TaskCore:
         self.obs_dim = self.observation.size
         # disturbances (envs/disturbances.py): the arguments override the condition's, both off by default
         noise = self.condition.observation_noise if observation_noise is None else observation_noise
-        self.noise = ObservationNoise(noise, self.observation) if noise is not None and noise != {} else None
+        where = "observation_noise" if observation_noise is not None else (
+            f"condition {self.condition.name!r}: observation_noise")
+        self.noise = ObservationNoise(noise, self.observation, where) if noise is not None and noise != {} else None
         if self.noise is not None and not self.noise.active:
             self.noise = None
         delay = self.condition.actuation_delay if actuation_delay is None else actuation_delay
-        delay_steps = check_delay(delay, physics_dt)
+        try:
+            delay_steps = check_delay(delay, physics_dt)
+        except ParameterError as exc:
+            if actuation_delay is not None:
+                raise
+            raise ParameterError(f"condition {self.condition.name!r}: {exc}") from None
         self.actuation_delay = delay_steps * physics_dt
         self.delay = ActuationDelay(delay_steps, self.substeps, self.num_envs, self.action_dim) if delay_steps else None
         self.episode_cost = np.zeros(self.num_envs)  # s of constraint violation so far (info["episode_cost"])

@@ -4,10 +4,13 @@ delay. Both are off by default; an env gets them from its condition (heliman_env
 
 Observation noise: Gaussian, zero mean, a standard deviation in SI units per observed task quantity
 (quantities.py: "heading_error" in rad, "probe_lateral" in m, "probe_fy_h" in N ...; a per-tire quantity
-such as "side_force_ratio" noises every tire's column). It is added to a copy of the task quantities that
-the observation is computed from, so the reward, success, costs and `info` (the ground truth) are
-unaffected. Each env draws its noise from its own seeded generator after the step, so a seed reproduces
-the noisy observations bit for bit, in a single env and in any sub-env of a vector env alike.
+such as "side_force_ratio" noises every tire's column). A quantity the env's observation does not read at
+all (another task version's, such as the v2 tasks' deck forces on a v1 task) is skipped; a name that is no
+quantity, or one the observation reads without noise (time, hold, the switch flags), is an error.
+The noise is added to a copy of the task quantities that the observation is computed from, so the reward,
+success, costs and `info` (the ground truth) are unaffected. Each env draws its noise from its own seeded
+generator after the step, so a seed reproduces the noisy observations bit for bit, in a single env and in any
+sub-env of a vector env alike.
 
 Actuation delay: the RSD commands and switch positions of a step take effect `actuation_delay` seconds
 later, a whole number of physics steps (not control periods: any delay below the control period is
@@ -26,6 +29,7 @@ import numpy as np
 from ..model import readout as R
 from ..model.params import ParameterError
 from . import quantities as Q
+from .observation import FEATURES
 
 NOISELESS_TRANSFORMS = ("flag",)
 """Features whose quantity takes no noise: switch and lock states are known exactly."""
@@ -55,16 +59,21 @@ class ObservationNoise:
         if not isinstance(std, dict):
             raise ParameterError(f"{where}={std!r}: a table of observed quantity = standard deviation (SI)")
         allowed = noisy_quantities(spec)
+        observed = {f.quantity for f in spec.features}
+        known = {f.quantity for f in FEATURES}  # what any observation of the feature catalogue reads
         columns: list[int] = []
         sigmas: list[float] = []
         for name, value in std.items():
-            if name not in allowed:
+            # one conditions file serves every task: a quantity that another task's observation takes noise
+            # on (the v2 tasks' deck forces) is skipped by an observation that does not read it at all
+            skipped = name not in allowed and name in known and name not in observed
+            if name not in allowed and not skipped:
                 raise ParameterError(f"{where}: {name!r} is not an observed quantity that takes noise; allowed "
                                  f"{sorted(allowed)}")
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not (math.isfinite(value)
                                                                                   and value >= 0):
                 raise ParameterError(f"{where}: {name} = {value!r}: a standard deviation >= 0 in SI units")
-            if value > 0:
+            if value > 0 and not skipped:
                 columns += allowed[name]
                 sigmas += [float(value)] * len(allowed[name])
         self.std = {k: float(v) for k, v in std.items()}

@@ -105,7 +105,7 @@ def test_another_task_version_or_observation_is_refused(tmp_path: Path) -> None:
     manifest_path = tmp_path / "run" / "manifest.json"
     manifest = json.loads(manifest_path.read_text())
     for change, message in (({"env_id": "HeliMan/Traverse-v0"}, r"trained on HeliMan/Traverse-v0, the env is "
-                                                                 r"HeliMan/Traverse-v1"),
+                                                                 r"HeliMan/Traverse-v2"),
                             ({"observation": list(reversed(manifest["observation"]))}, r"columns differ")):
         manifest_path.write_text(json.dumps({**manifest, **change}))
         with pytest.raises(ValueError, match=message):
@@ -145,7 +145,7 @@ def test_an_off_policy_run_trains_resumes_and_benches(tmp_path: Path) -> None:
     assert train.main([*common, "--total-timesteps", "256"]) == 0
     manifest = read_manifest(out)
     assert manifest["algorithm"] == "sac" and manifest["env"]["control_period"] == 0.5
-    assert manifest["env_id"] == "HeliMan/Traverse-v1" and manifest["observation"]
+    assert manifest["env_id"] == "HeliMan/Traverse-v2" and manifest["observation"]
     assert train.main([*common, "--total-timesteps", "384", "--resume"]) == 0
     assert read_manifest(out)["num_timesteps"] >= 384
     summary = json.loads((out / "evaluation" / "summary.json").read_text())

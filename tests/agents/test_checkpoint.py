@@ -37,7 +37,7 @@ def sb3_model(tmp_path_factory):
 
 
 def _obs(n: int = 5) -> np.ndarray:
-    return np.random.default_rng(3).normal(0.0, 1.0, (n, 33)).astype(np.float32)
+    return np.random.default_rng(3).normal(0.0, 1.0, (n, 37)).astype(np.float32)
 
 
 def test_saved_as_data_the_policy_acts_as_the_sb3_model(sb3_model, tmp_path):

@@ -34,7 +34,7 @@ def test_zero_residual_is_the_pid_controller_and_the_reward_pays_the_peak_force(
     kw = {"disturbance": "windy", "max_episode_steps": HORIZON}
     structure = AgentStructure(make_controller("pid"), residual_scale=0.5, peak_force_weight=WEIGHT)
     wrapped = make_sb3_vec_env("traverse", N, seed=SEED, wrap=lambda v: ResidualVectorEnv(v, structure), **kw)
-    plain = gym.make_vec("HeliMan/Traverse-v1", num_envs=N, vectorization_mode="vector_entry_point",
+    plain = gym.make_vec("HeliMan/Traverse-v2", num_envs=N, vectorization_mode="vector_entry_point",
                          autoreset_mode="same_step", **kw)
     pid = make_controller("pid")
     pid.setup(plain)

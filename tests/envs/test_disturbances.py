@@ -106,6 +106,26 @@ def test_bad_disturbance_options_are_refused_with_the_allowed_values():
         TraverseEnv(observation_noise=0.1)
 
 
+def test_noise_on_a_quantity_only_another_task_version_observes_is_skipped():
+    """One conditions file serves both task versions: the v2 observation's deck forces take noise there, and
+    a v1 env (which does not observe them) skips them, its observations those of the same noise without
+    them; a v2 env noises them."""
+    from heliman_env.envs.registry import env_classes
+
+    v1, _ = env_classes("HeliMan/Traverse-v1")
+    v2, _ = env_classes("HeliMan/Traverse-v2")
+    base = {"heading_error": 0.002}
+    extra = {**base, "specific_force_y_h": 0.5}
+    a, b = v1(observation_noise=base), v1(observation_noise=extra)
+    assert a.reset(seed=3)[0].tobytes() == b.reset(seed=3)[0].tobytes()
+    clean, noisy = v2(observation_noise=base), v2(observation_noise=extra)
+    column = clean.core.observation.index("deck_force_y")
+    oc, on = clean.reset(seed=3)[0], noisy.reset(seed=3)[0]
+    assert oc[column] != on[column]
+    with pytest.raises(ValueError, match="'time' is not an observed quantity"):  # read by no observation
+        v1(observation_noise={"time": 0.1})
+
+
 def test_conditions_with_disturbances_and_their_suite_version():
     conditions = load_conditions()
     assert conditions["delayed"].actuation_delay == 0.2 and conditions["delayed"].wind_speed == (5.0, 15.0)

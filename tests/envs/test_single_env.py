@@ -18,10 +18,12 @@ from gymnasium.utils.env_match import check_environments_match
 import heliman_env
 from heliman_env.envs import StowEnv, StraightenEnv, TraverseEnv, get_task
 from heliman_env.envs import kernels as K
+from heliman_env.envs.registry import env_classes
 from heliman_env.model import load_aircraft, load_deck
 
-ENV_IDS = ["HeliMan/Straighten-v1", "HeliMan/Traverse-v1", "HeliMan/Stow-v1"]
-CLASSES = {"HeliMan/Straighten-v1": StraightenEnv, "HeliMan/Traverse-v1": TraverseEnv, "HeliMan/Stow-v1": StowEnv}
+ENV_IDS = [f"HeliMan/{name}-v{v}" for v in (1, 2) for name in ("Straighten", "Traverse", "Stow")]
+CLASSES = {env_id: env_classes(env_id)[0] for env_id in ENV_IDS}  # each version's own class
+LATEST = {"HeliMan/Straighten-v2": StraightenEnv, "HeliMan/Traverse-v2": TraverseEnv, "HeliMan/Stow-v2": StowEnv}
 NAMES = ("rsd_vx", "rsd_vy", "float", "steer")
 # a config that draws from every random stream: start pose, wind and gusts, deck motion, parameters
 RANDOM_KW = {"disturbance": "sea_state",
@@ -77,7 +79,8 @@ def _assert_step_equal(a, b, where=""):
 def test_registered_ids_and_horizons():
     """Every registered task has both entry points and no TimeLimit: the env truncates itself at the task's
     episode time, in steps of whatever control period it runs at (120 s, 150 s, 250 s)."""
-    expected = {"HeliMan/Straighten-v1": 120.0, "HeliMan/Traverse-v1": 150.0, "HeliMan/Stow-v1": 250.0}
+    expected = {f"HeliMan/{name}-v{v}": seconds for v in (1, 2)
+                for name, seconds in (("Straighten", 120.0), ("Traverse", 150.0), ("Stow", 250.0))}
     assert set(expected) <= set(heliman_env.envs.TASKS)
     for env_id, seconds in expected.items():
         spec = gym.spec(env_id)
@@ -88,13 +91,15 @@ def test_registered_ids_and_horizons():
         for period in (0.1, 0.5):
             env = gym.make(env_id, control_period=period)
             assert env.unwrapped.core.max_episode_steps == round(seconds / period)
-            assert isinstance(env.unwrapped, CLASSES[env_id])
+            assert type(env.unwrapped) is CLASSES[env_id]
             env.close()
+    for env_id, latest in LATEST.items():  # the unversioned names are the newest version's classes
+        assert latest is CLASSES[env_id]
 
 
 def test_the_episode_lasts_the_task_time_at_a_long_control_period():
     """At 0.5 s per step a Traverse episode is truncated after 300 steps (150 s), not 1500."""
-    env = gym.make("HeliMan/Traverse-v1", control_period=0.5)
+    env = gym.make("HeliMan/Traverse-v2", control_period=0.5)
     env.reset(seed=0)
     for k in range(1, 301):
         obs, _, term, trunc, info = env.step(np.zeros(4, dtype=np.float32))
@@ -104,13 +109,18 @@ def test_the_episode_lasts_the_task_time_at_a_long_control_period():
 
 
 def test_observation_layout_is_the_documented_table():
-    """The observation columns are the feature table's, in its order, one side-force column per tire."""
-    env = TraverseEnv()
-    columns = env.core.observation.columns
-    assert columns[:5] == ("x_to_goal", "probe_lateral", "axle_lateral", "sin_heading_error", "cos_heading_error")
-    assert columns[24:29] == ("clearance", "time", "deck_roll", "deck_pitch", "hold")
-    assert columns[29:] == tuple(f"side_force_{t}" for t in ("main_left", "main_right", "tail_left", "tail_right"))
-    assert env.observation_space.shape == (len(columns),)
+    """The observation columns are the feature table's, in its order, one side-force column per tire; v2 adds
+    the deck's specific force and the episode's peak probe force."""
+    sides = tuple(f"side_force_{t}" for t in ("main_left", "main_right", "tail_left", "tail_right"))
+    for env_id, extra in (("HeliMan/Traverse-v1", ()),
+                          ("HeliMan/Traverse-v2", ("deck_force_x", "deck_force_y", "deck_force_z", "peak_force"))):
+        env = CLASSES[env_id]()
+        columns = env.core.observation.columns
+        assert columns[:5] == ("x_to_goal", "probe_lateral", "axle_lateral", "sin_heading_error",
+                               "cos_heading_error")
+        assert columns[24:29] == ("clearance", "time", "deck_roll", "deck_pitch", "hold")
+        assert columns[29:] == sides + extra
+        assert env.observation_space.shape == (len(columns),)
 
 
 @pytest.mark.parametrize("render_mode", [None, "rgb_array", "human"])
@@ -168,12 +178,12 @@ def test_side_load_rolling_is_an_env_argument_default_off():
     also for episodes whose parameters are randomised; a wrong name is an error naming the choices."""
     from heliman_env.model import layout as L
 
-    assert gym.make("HeliMan/Traverse-v1").unwrapped.core.plant.params[0, L.P_SIDE_LOAD_MODEL] == 0.0
-    env = gym.make("HeliMan/Traverse-v1", side_load_rolling="axle", **RANDOM_KW)
+    assert gym.make("HeliMan/Traverse-v2").unwrapped.core.plant.params[0, L.P_SIDE_LOAD_MODEL] == 0.0
+    env = gym.make("HeliMan/Traverse-v2", side_load_rolling="axle", **RANDOM_KW)
     env.reset(seed=3)
     assert env.unwrapped.core.plant.params[0, L.P_SIDE_LOAD_MODEL] == 1.0
     with pytest.raises(ValueError, match=r"side_load_rolling='Eq42'.*'none', 'axle', 'quadratic'"):
-        gym.make("HeliMan/Traverse-v1", side_load_rolling="Eq42")
+        gym.make("HeliMan/Traverse-v2", side_load_rolling="Eq42")
 
 
 def test_invalid_render_mode_rejected():
@@ -205,7 +215,7 @@ def test_same_seed_same_trajectory_bit_for_bit(env_id):
 def test_gym_make_matches_the_class_with_renders():
     """gymnasium's env_match helper: the made env (all wrappers) and the bare class agree, renders included."""
     pytest.importorskip("pygame")
-    a = gym.make("HeliMan/Stow-v1", render_mode="rgb_array", disturbance="windy")
+    a = gym.make("HeliMan/Stow-v2", render_mode="rgb_array", disturbance="windy")
     b = StowEnv(render_mode="rgb_array", disturbance="windy")
     check_environments_match(a, b, num_steps=12, seed=3, info_comparison="equivalence")
     a.close()
@@ -242,7 +252,7 @@ def test_pickle_round_trip_mid_episode_continues_identically(dumps, loads):
 
 def test_pickle_after_rendering_and_of_the_made_env():
     pytest.importorskip("pygame")
-    env = gym.make("HeliMan/Traverse-v1", render_mode="rgb_array")
+    env = gym.make("HeliMan/Traverse-v2", render_mode="rgb_array")
     env.reset(seed=4)
     env.step(np.full(4, 0.5, dtype=np.float32))
     frame = env.render()
@@ -303,7 +313,7 @@ def test_action_types_accepted():
 def test_observations_finite_and_in_the_box_info_complete(env_id):
     env = CLASSES[env_id](max_episode_steps=80, **RANDOM_KW)
     space = env.observation_space
-    assert space.shape == (29 + 4,) and space.dtype == np.float32
+    assert space.shape == ((29 + 4) if env_id.endswith("-v1") else (29 + 4 + 4),) and space.dtype == np.float32
     obs, info = env.reset(seed=0)
     n_cost_steps = 0
     for t, act in enumerate(_sticky_actions(250, seed=1)):
@@ -325,7 +335,7 @@ def test_observations_finite_and_in_the_box_info_complete(env_id):
         # time: elapsed / the task's episode time, whatever the truncation horizon (here 80 steps)
         nominal = round(env.unwrapped.core.task.episode_time / env.unwrapped.core.control_period)
         assert obs[col(env, "time")] == np.float32(env.unwrapped.core.ep[0, K.E_STEPS] / nominal)
-        side = obs[col(env, "side_force_main_left"):]
+        side = obs[col(env, "side_force_main_left"):col(env, "side_force_main_left") + 4]
         np.testing.assert_allclose(np.abs(side), info["tire_side_force_ratio"], rtol=1e-6, atol=1e-7)  # obs signed
         obs, _, term, trunc, info = env.step(act)
         if term or trunc:
@@ -380,7 +390,7 @@ def test_truncation_at_the_horizon_shows_the_full_time():
 
 
 def test_gym_make_truncates_at_the_task_episode_time():
-    env = gym.make("HeliMan/Straighten-v1", control_period=0.1)
+    env = gym.make("HeliMan/Straighten-v2", control_period=0.1)
     env.reset(seed=0, options={"x": 0.0, "y": 0.6, "heading_deg": 20.0, "castor_deg": 0.0})
     zero = np.zeros(4, dtype=np.float32)
     for _ in range(1199):
@@ -393,7 +403,7 @@ def test_gym_make_truncates_at_the_task_episode_time():
 # ----------------------------------------------------------------------------- rendering
 def test_rgb_array_frames():
     pytest.importorskip("pygame")
-    env = gym.make("HeliMan/Traverse-v1", render_mode="rgb_array")
+    env = gym.make("HeliMan/Traverse-v2", render_mode="rgb_array")
     env.reset(seed=0)
     f0 = env.render()
     assert isinstance(f0, np.ndarray) and f0.dtype == np.uint8 and f0.ndim == 3 and f0.shape[2] == 3
@@ -415,7 +425,7 @@ def test_traverse_start_observation_is_the_distance_to_the_stow_pose():
     deck = load_deck("frigate")
     gx, gy, _ = deck.stow_pose
     assert (gx, gy) == (18.0, 0.0)
-    env = gym.make("HeliMan/Traverse-v1", control_period=0.1)
+    env = gym.make("HeliMan/Traverse-v2", control_period=0.1)
     travel = deck.rsd_travel_x[1] - deck.rsd_travel_x[0]  # 24 m: the x_to_goal scale
     assert travel == 24.0
     sin_h, cos_h, goal = col(env, "sin_heading_error"), col(env, "cos_heading_error"), col(env, "x_to_goal")

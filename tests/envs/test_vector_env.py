@@ -66,16 +66,16 @@ def _assert_info_equal(vector_info: dict, single_info: dict, where: str) -> None
 
 
 def test_metadata_spaces_and_make_vec():
-    venv = gym.make_vec("HeliMan/Traverse-v1", num_envs=3, vectorization_mode="vector_entry_point")
+    venv = gym.make_vec("HeliMan/Traverse-v2", num_envs=3, vectorization_mode="vector_entry_point")
     assert isinstance(venv.unwrapped, TraverseVectorEnv)
     assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP  # Gymnasium's default
     assert venv.num_envs == 3
     assert venv.single_observation_space == TraverseEnv().observation_space
     assert venv.single_action_space == TraverseEnv().action_space
-    assert venv.observation_space.shape == (3, 33) and venv.action_space.shape == (3, 4)
+    assert venv.observation_space.shape == (3, 37) and venv.action_space.shape == (3, 4)
     assert venv.unwrapped.core.max_episode_steps == 300  # 150 s at the default 0.5 s: the registered horizon
     venv.close()
-    short = gym.make_vec("HeliMan/Stow-v1", num_envs=2, max_episode_steps=30)
+    short = gym.make_vec("HeliMan/Stow-v2", num_envs=2, max_episode_steps=30)
     assert isinstance(short.unwrapped, StowVectorEnv) and short.unwrapped.core.max_episode_steps == 30
     short.close()
     with pytest.raises(ValueError, match="num_envs"):
@@ -230,7 +230,7 @@ def test_vector_non_finite_action_names_env_and_component():
 
 def test_vector_render_gives_one_frame_per_sub_env():
     pytest.importorskip("pygame")
-    venv = gym.make_vec("HeliMan/Traverse-v1", num_envs=3, render_mode="rgb_array")
+    venv = gym.make_vec("HeliMan/Traverse-v2", num_envs=3, render_mode="rgb_array")
     venv.reset(seed=0, options={"y": 0.0})
     frames = venv.render()
     assert isinstance(frames, tuple) and len(frames) == 3
@@ -278,8 +278,8 @@ def test_native_matches_sync_vector_env_same_step_across_autoresets():
 def test_make_vec_sync_and_async_match_native(mode):
     """The 2-core smoke test: Gymnasium's Sync/AsyncVectorEnv (2 workers) over the registered single env."""
     kw = {"disturbance": "windy"}
-    native = gym.make_vec("HeliMan/Stow-v1", num_envs=2, vectorization_mode="vector_entry_point", **kw)
-    other = gym.make_vec("HeliMan/Stow-v1", num_envs=2, vectorization_mode=mode, **kw)
+    native = gym.make_vec("HeliMan/Stow-v2", num_envs=2, vectorization_mode="vector_entry_point", **kw)
+    other = gym.make_vec("HeliMan/Stow-v2", num_envs=2, vectorization_mode=mode, **kw)
     try:
         assert other.single_observation_space == native.single_observation_space
         assert other.single_action_space == native.single_action_space
@@ -299,8 +299,8 @@ def test_make_vec_sync_and_async_match_native(mode):
 
 def test_short_horizon_sync_matches_native():
     """Both in their default autoreset mode: the native env's is Gymnasium's (next-step)."""
-    native = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, max_episode_steps=30)
-    sync = gym.make_vec("HeliMan/Traverse-v1", num_envs=2, max_episode_steps=30, vectorization_mode="sync")
+    native = gym.make_vec("HeliMan/Traverse-v2", num_envs=2, max_episode_steps=30)
+    sync = gym.make_vec("HeliMan/Traverse-v2", num_envs=2, max_episode_steps=30, vectorization_mode="sync")
     assert native.metadata["autoreset_mode"] is sync.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
     native.reset(seed=0)
     sync.reset(seed=0)
