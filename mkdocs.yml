@@ -23,6 +23,8 @@ nav:
   - Security and trust: security.md
   - Time-step convergence: convergence_table.md
   - Stability of the towed aircraft: stability_table.md
+  - Stiffness of the linearised plant: stiffness_table.md
+  - Integrator accuracy: integrator_accuracy.md
   - API reference:
       - Overview: api/index.md
       - Plant and control systems (heliman_env.model): api/model.md
