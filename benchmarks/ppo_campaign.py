@@ -2,10 +2,12 @@
 
 Reads, per task and seed, the train.py run folder RUNS/TASK-sSEED (timing.json, eval/evaluations.npz,
 eval/clock.csv) and the `heliman bench` folders BENCH/TASK-sSEED-SUITE/summary.json of its final model on
-the benchmark suites, and optionally the baselines' bench folders BASELINES/CONTROLLER-TASK-SUITE. Writes
-OUT/ppo_campaign.md (per-seed table, IQM with its 95 % stratified-bootstrap interval, spread, time to 95 %,
-the comparison with the baselines), OUT/ppo_campaign.json and OUT/learning_curves.png (mean evaluation
-success across seeds with the 95 % bootstrap interval of the mean as a band; agents/stats.py).
+the benchmark suites (v4: calm, windy, sea_state), and optionally the baselines' bench folders
+BASELINES/CONTROLLER-TASK-SUITE. Writes OUT/ppo_campaign.md (per-seed table; per task and suite the IQM
+across seeds, with its 95 % stratified-bootstrap interval, of success, safe success, peak and mean
+per-episode peak probe force and mean return; time to 95 %; the comparison with the baselines),
+OUT/ppo_campaign.json and OUT/learning_curves.png (mean evaluation success across seeds with the 95 %
+bootstrap interval of the mean as a band; agents/stats.py).
 
 The time to 95 % is the wall time of the run at its first training-side evaluation (train.py's fixed
 scenarios: 32 episodes of the training conditions, deterministic policy) with a success rate of at least
@@ -30,7 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from agents.runs import read_curve  # noqa: E402
-from agents.stats import aggregate, iqm, mean_band  # noqa: E402
+from agents.stats import aggregate, mean_band  # noqa: E402
 
 
 def campaign_tasks() -> list[str]:
@@ -39,7 +41,10 @@ def campaign_tasks() -> list[str]:
 
     return task_names()
 
-SUITES = ("calm", "windy")
+SUITES = ("calm", "windy", "sea_state")
+METRICS = ("success_rate", "safe_success_rate", "peak_probe_force_kN", "mean_peak_probe_force_kN", "mean_return",
+           "mean_time_s")
+"""What each seed's row keeps of a bench summary, and what the IQMs are taken of."""
 THRESHOLD = 0.95
 
 
@@ -80,8 +85,7 @@ def read_seed(runs: Path, bench: Path, task: str, seed: int) -> dict[str, Any] |
     for suite in SUITES:
         s = _json(bench / f"{task}-s{seed}-{suite}" / "summary.json")
         if s:
-            row[suite] = {k: s[k] for k in ("success_rate", "peak_probe_force_kN", "mean_peak_probe_force_kN",
-                                            "mean_time_s", "failures")}
+            row[suite] = {**{k: s.get(k) for k in METRICS}, "failures": s["failures"]}
     return row
 
 
@@ -93,26 +97,30 @@ def baseline_rows(baselines: Path | None) -> list[dict[str, Any]]:
         s = json.loads(summary.read_text())
         name = s["controller"]
         name = f"PPO+PID residual ({Path(name[4:]).name})" if name.startswith("ppo:") else name.upper()
-        rows.append({"controller": name, "task": s["task"], "suite": s["suite"],
-                     **{k: s[k] for k in ("success_rate", "peak_probe_force_kN", "mean_peak_probe_force_kN",
-                                          "mean_time_s")}})
+        rows.append({"controller": name, "task": s["task"], "suite": s["suite"], **{k: s.get(k) for k in METRICS}})
     return rows
 
 
 def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """Per task and suite: per-seed success, IQM, its stratified-bootstrap interval, min and max; and across
-    tasks (stratified by task) for the calm suite."""
+    """Per task and suite and metric: the seeds' values, their IQM, its stratified-bootstrap interval, min and
+    max; and across tasks (stratified by task) the success of each suite."""
     out: dict[str, Any] = {}
     for task in campaign_tasks():
         task_rows = [r for r in rows if r["task"] == task]
         for suite in SUITES:
-            vals = [r[suite]["success_rate"] for r in task_rows if suite in r]
-            if vals:
-                out[f"{task}/{suite}"] = {**aggregate(vals), "min": min(vals), "max": max(vals)}
-    calm = {t: [r["calm"]["success_rate"] for r in rows if r["task"] == t and "calm" in r] for t in campaign_tasks()}
-    calm = {t: v for t, v in calm.items() if v}
-    if calm:
-        out["all/calm"] = aggregate(calm)
+            entry = {}
+            for metric in METRICS:
+                vals = [r[suite][metric] for r in task_rows if suite in r and r[suite].get(metric) is not None]
+                if vals:
+                    entry[metric] = {**aggregate(vals), "min": min(vals), "max": max(vals)}
+            if entry:
+                out[f"{task}/{suite}"] = entry
+    for suite in SUITES:
+        for metric in ("success_rate", "safe_success_rate"):
+            strata = {t: [r[suite][metric] for r in rows if r["task"] == t and suite in r] for t in campaign_tasks()}
+            strata = {t: v for t, v in strata.items() if v}
+            if strata:
+                out.setdefault(f"all/{suite}", {})[metric] = aggregate(strata)
     return out
 
 
@@ -124,47 +132,57 @@ def _num(x: float | None, fmt: str = "{:.1f}") -> str:
     return "-" if x is None else fmt.format(x)
 
 
+def _cell(entry: dict[str, Any], metric: str) -> str:
+    s = entry.get(metric)
+    if s is None:
+        return "-"
+    f = _pct if metric.endswith("rate") else (lambda x: _num(x, "{:.2f}") if metric == "mean_return" else _num(x))
+    return f"{f(s['iqm'])} ({f(s['ci_low'])} - {f(s['ci_high'])})"
+
+
 def markdown(rows: list[dict[str, Any]], summary: dict[str, Any], base: list[dict[str, Any]]) -> str:
+    head = " | ".join(f"{c} success / safe" for c in SUITES)
+    peaks = " | ".join(f"{c} peak / mean peak (kN)" for c in SUITES)
     lines = ["## Per seed (final models, 100 benchmark episodes per suite, deterministic policy)", "",
-             "| task | seed | calm success | windy success | calm peak / mean peak (kN) | windy peak / mean peak (kN) "
-             "| steps to 95 % | wall to 95 % (min) | total steps | wall (min) | env / learner / eval (min) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             f"| task | seed | {head} | {peaks} | steps to 95 % | wall to 95 % (min) | total steps | wall (min) "
+             "| env / learner / eval (min) |", "|---|---|" + "---|" * (2 * len(SUITES) + 5)]
     for r in rows:
-        c, w = r.get("calm", {}), r.get("windy", {})
         split = "/".join(_num(r.get(k) and r[k] / 60) for k in ("env_s", "learner_s", "eval_s"))
+        cond = [r.get(c, {}) for c in SUITES]
         lines.append(
-            f"| {r['task']} | {r['seed']} | {_pct(c.get('success_rate'))} | {_pct(w.get('success_rate'))} "
-            f"| {_num(c.get('peak_probe_force_kN'))} / {_num(c.get('mean_peak_probe_force_kN'))} "
-            f"| {_num(w.get('peak_probe_force_kN'))} / {_num(w.get('mean_peak_probe_force_kN'))} "
-            f"| {_num(r.get('steps_to_95') and r['steps_to_95'] / 1e6, '{:.2f} M')} "
+            f"| {r['task']} | {r['seed']} | "
+            + " | ".join(f"{_pct(c.get('success_rate'))} / {_pct(c.get('safe_success_rate'))}" for c in cond) + " | "
+            + " | ".join(f"{_num(c.get('peak_probe_force_kN'))} / {_num(c.get('mean_peak_probe_force_kN'))}"
+                         for c in cond)
+            + f" | {_num(r.get('steps_to_95') and r['steps_to_95'] / 1e6, '{:.2f} M')} "
             f"| {_num(r.get('wall_to_95_s') and r['wall_to_95_s'] / 60)} "
             f"| {_num(r.get('total_timesteps') and r['total_timesteps'] / 1e6, '{:.2f} M')} "
             f"| {_num(r.get('wall_s') and r['wall_s'] / 60)} | {split} |")
-    lines += ["", "## Success across seeds (IQM, 95 % stratified-bootstrap interval, spread)", "",
-              "| task / suite | seeds | IQM | 95 % interval | min - max |", "|---|---|---|---|---|"]
-    for key, s in summary.items():
-        spread = f"{_pct(s['min'])} - {_pct(s['max'])}" if "min" in s else "-"
-        lines.append(f"| {key} | {s['n']} | {_pct(s['iqm'])} | {_pct(s['ci_low'])} - {_pct(s['ci_high'])} | {spread} |")
+    lines += ["", "## Across seeds (IQM and its 95 % stratified-bootstrap interval)", "",
+              "| task / suite | seeds | success | safe success | peak (kN) | mean peak (kN) | mean return | success "
+              "min - max |", "|---|---|---|---|---|---|---|---|"]
+    for key, entry in summary.items():
+        succ = entry.get("success_rate", {})
+        spread = f"{_pct(succ['min'])} - {_pct(succ['max'])}" if "min" in succ else "-"
+        lines.append(f"| {key} | {succ.get('n', '-')} | " + " | ".join(
+            _cell(entry, m) for m in METRICS[:5]) + f" | {spread} |")
     if base:
         lines += ["", "## Against the baselines (same suites, 100 episodes)", "",
-                  "| task / suite | controller | success | peak probe force (kN) | mean peak per episode (kN) "
-                  "| mean time (s) |", "|---|---|---|---|---|---|"]
+                  "| task / suite | controller | success | safe success | peak probe force (kN) "
+                  "| mean peak per episode (kN) | mean return | mean time (s) |", "|---|---|---|---|---|---|---|---|"]
         for task in campaign_tasks():
             for suite in SUITES:
                 for b in base:
                     if b["task"] == task and b["suite"] == suite:
                         lines.append(f"| {task} / {suite} | {b['controller']} | {_pct(b['success_rate'])} "
-                                     f"| {b['peak_probe_force_kN']:.1f} | {b['mean_peak_probe_force_kN']:.1f} "
-                                     f"| {b['mean_time_s']:.0f} |")
-                seeds = [r for r in rows if r["task"] == task and suite in r]
-                if seeds:
-                    peaks = [r[suite]["peak_probe_force_kN"] for r in seeds]
-                    means = [r[suite]["mean_peak_probe_force_kN"] for r in seeds]
-                    times = [r[suite]["mean_time_s"] for r in seeds]
-                    lines.append(f"| {task} / {suite} | PPO ({len(seeds)} seeds: IQM) "
-                                 f"| {_pct(iqm([r[suite]['success_rate'] for r in seeds]))} "
-                                 f"| {iqm(peaks):.1f} ({min(peaks):.1f} - {max(peaks):.1f}) "
-                                 f"| {iqm(means):.1f} | {iqm(times):.0f} |")
+                                     f"| {_pct(b.get('safe_success_rate'))} | {_num(b['peak_probe_force_kN'])} "
+                                     f"| {_num(b['mean_peak_probe_force_kN'])} "
+                                     f"| {_num(b.get('mean_return'), '{:.2f}')} "
+                                     f"| {_num(b['mean_time_s'], '{:.0f}')} |")
+                entry = summary.get(f"{task}/{suite}")
+                if entry:
+                    lines.append(f"| {task} / {suite} | PPO ({entry['success_rate']['n']} seeds: IQM) | "
+                                 + " | ".join(_cell(entry, m) for m in METRICS) + " |")
     return "\n".join(lines) + "\n"
 
 

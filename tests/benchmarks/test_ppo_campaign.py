@@ -36,3 +36,29 @@ def test_a_resumed_runs_segments_are_summed(tmp_path: Path) -> None:
     assert (row["wall_s"], row["env_s"], row["learner_s"], row["eval_s"]) == (160.0, 110.0, 42.0, 8.0)
     assert row["steps_per_s"] == 7000 / 160.0
     assert row["steps_to_95"] == 4000 and row["wall_to_95_s"] == 95.0
+
+
+def _summary(success: float, safe: float, peak: float) -> dict:
+    return {"success_rate": success, "safe_success_rate": safe, "peak_probe_force_kN": peak,
+            "mean_peak_probe_force_kN": peak - 2.0, "mean_return": 50.0 * success, "mean_time_s": 75.0,
+            "failures": {}}
+
+
+def test_the_report_takes_the_iqm_of_every_metric_per_suite(tmp_path: Path) -> None:
+    """Five seeds' bench summaries on the three v4 suites: the IQM of each metric (agents/stats.py drops
+    int(0.25 n) values at each end: of five, the mean of the middle three), and a column pair per suite."""
+    runs, bench = tmp_path / "runs", tmp_path / "bench"
+    peaks = [10.0, 12.0, 14.0, 16.0, 30.0]
+    for seed, peak in enumerate(peaks):
+        (runs / f"traverse-s{seed}").mkdir(parents=True)
+        (runs / f"traverse-s{seed}" / "config.json").write_text("{}")
+        for suite in PC.SUITES:
+            folder = bench / f"traverse-s{seed}-{suite}"
+            folder.mkdir(parents=True)
+            (folder / "summary.json").write_text(json.dumps(_summary(1.0, 0.8, peak)))
+    rows = [PC.read_seed(runs, bench, "traverse", s) for s in range(5)]
+    summary = PC.summarise(rows)
+    assert summary["traverse/sea_state"]["peak_probe_force_kN"]["iqm"] == (12.0 + 14.0 + 16.0) / 3  # 30 dropped
+    assert abs(summary["traverse/windy"]["safe_success_rate"]["iqm"] - 0.8) < 1e-12
+    text = PC.markdown(rows, summary, [])
+    assert "sea_state success / safe" in text and "| traverse | 4 | 100 % / 80 % |" in text
