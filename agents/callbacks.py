@@ -169,6 +169,45 @@ class CriticWarmup(BaseCallback):
         return True
 
 
+def schedule_factor(timesteps: int, start: int, end: int, initial: float) -> float:
+    """The reward schedule's factor at `timesteps`: `initial` until `start`, rising linearly to 1 at `end`."""
+    if timesteps <= start:
+        return float(initial)
+    if timesteps >= end:
+        return 1.0
+    return float(initial) + (1.0 - float(initial)) * (timesteps - start) / (end - start)
+
+
+class RewardSchedule(BaseCallback):
+    """A training-side reward schedule ([reward_schedule] of the config): the weights of the named reward
+    terms scaled by schedule_factor (from `initial` at `start` env steps to 1 at `end`) in the training envs,
+    set before every rollout; from `end` on the training reward is the task's (with the config's
+    [env] reward_weights). The evaluations and benchmarks always use the task's reward. The factor follows
+    the run's env steps, so a resumed run continues it."""
+
+    def __init__(self, weights: dict[str, float], *, start: int, end: int, initial: float) -> None:
+        super().__init__()
+        self.weights = dict(weights)  # the scheduled terms' final weights
+        self.start, self.end, self.initial = int(start), int(end), float(initial)
+        self.factor: float | None = None
+
+    def _apply(self) -> None:
+        factor = schedule_factor(self.model.num_timesteps, self.start, self.end, self.initial)
+        if factor != self.factor:
+            self.training_env.env_method("set_reward_weights", {k: factor * w for k, w in self.weights.items()})
+            self.factor = factor
+            self.logger.record("train/reward_schedule", factor)
+
+    def _on_training_start(self) -> None:
+        self._apply()
+
+    def _on_rollout_start(self) -> None:
+        self._apply()
+
+    def _on_step(self) -> bool:
+        return True
+
+
 class Curriculum(BaseCallback):
     """The training-side start curriculum ([curriculum] of the config): the training envs' start ranges
     shrunk to `start_scale` of their width about their middles, widened by `step` whenever the success rate

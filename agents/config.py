@@ -29,6 +29,9 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "agent": {"base": "none", "correction": "additive", "residual_scale": 0.5, "peak_force_weight": 0.0,
               "critic_warmup_steps": 0},
     "curriculum": {"enabled": False, "start_scale": 0.2, "step": 0.1, "success_rate": 0.5, "window": 200},
+    # a training-side reward schedule (agents/callbacks.py RewardSchedule): the weights of `terms` scaled from
+    # `initial` at `start` env steps linearly to 1 at `end`
+    "reward_schedule": {"enabled": False, "terms": [], "start": 0, "end": 1_000_000, "initial": 0.0},
     # --algo ppo_lagrangian (agents/lagrangian.py): the episode-cost budget ("task": the task's cost_budget, s)
     # and the multiplier's update gains (lr the integral gain; kp, kd those of the PID Lagrangian)
     "lagrangian": {"cost_budget": "task", "lr": 0.05, "kp": 0.0, "kd": 0.0},
@@ -47,10 +50,12 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
               "critic_warmup_steps": (int,)},
     "curriculum": {"enabled": (bool,), "start_scale": (float, int), "step": (float, int), "success_rate": (float,),
                    "window": (int,)},
+    "reward_schedule": {"enabled": (bool,), "terms": (list,), "start": (int,), "end": (int,), "initial": (float, int)},
     "lagrangian": {"cost_budget": (str, float, int), "lr": (float, int), "kp": (float, int), "kd": (float, int)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
 MAX_REWARD_WEIGHTS = 64
+MAX_SCHEDULE_STEPS = 10**12
 """env.reward_weights: at most this many terms reweighted (the env checks the names against its task)."""
 
 ALGORITHMS = ("ppo", "ppo_lagrangian", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
@@ -222,6 +227,17 @@ def _validate(cfg: dict[str, Any], src: str, algo: str = "ppo") -> None:
         if isinstance(w, bool) or not isinstance(w, (float, int)) or not (math.isfinite(w) and abs(w) <= 1e4):
             raise ConfigError(f"{src}: env.reward_weights.{name} = {w!r}: a number in [-10000, 10000] (the "
                               "task's reward terms are named in docs/environments.md)")
+    sched = cfg["reward_schedule"]
+    if not (0 <= sched["start"] < sched["end"] <= MAX_SCHEDULE_STEPS):
+        raise ConfigError(f"{src}: reward_schedule.start = {sched['start']!r}, end = {sched['end']!r}: need "
+                          f"0 <= start < end <= {MAX_SCHEDULE_STEPS}")
+    if not (math.isfinite(sched["initial"]) and 0.0 <= sched["initial"] <= 1.0):
+        raise ConfigError(f"{src}: reward_schedule.initial = {sched['initial']!r}: must be in [0, 1]")
+    if len(sched["terms"]) > MAX_REWARD_WEIGHTS or not all(isinstance(t, str) for t in sched["terms"]):
+        raise ConfigError(f"{src}: reward_schedule.terms = {sched['terms']!r}: at most {MAX_REWARD_WEIGHTS} term "
+                          "names (the task's reward terms, docs/environments.md)")
+    if sched["enabled"] and not sched["terms"]:
+        raise ConfigError(f"{src}: reward_schedule.enabled with no terms: name the reward terms it scales")
     lag = cfg["lagrangian"]
     budget = lag["cost_budget"]
     if (isinstance(budget, str) and budget != "task") or (not isinstance(budget, str) and not (

@@ -295,6 +295,8 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
         algorithm_class(cfg["algo"])  # sb3-contrib present if needed; hyperparameters that fit --n-envs
         cfg, notes = fit_to_rollout(cfg, args.n_envs)
         model_kwargs(cfg, args.n_envs)
+        if cfg["reward_schedule"]["enabled"]:
+            reward_schedule(args.task, cfg)  # its terms named by the task's reward
         if args.tensorboard is not None:  # checked before anything is written
             tensorboard_dir = check_tensorboard(args.tensorboard or str(Path(args.out) / "tensorboard"))
     except (ConfigError, TensorBoardError) as exc:
@@ -520,15 +522,16 @@ def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
 
 def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, evaluator: FixedSuiteEval,
                    save: SaveModel, task_scalars: bool, penalty: Any = None) -> Any:
-    """The run's callbacks, in the order SB3 calls them: the critic warm-up (PPO), the start curriculum, the
-    Lagrange multiplier's update (ppo_lagrangian), the evaluation, the checkpoints, the task's TensorBoard
-    scalars and the wall budget."""
+    """The run's callbacks, in the order SB3 calls them: the reward schedule, the critic warm-up (PPO), the
+    Lagrange multiplier's update (ppo_lagrangian), the start curriculum, the evaluation, the checkpoints, the
+    task's TensorBoard scalars and the wall budget."""
     from stable_baselines3.common.callbacks import CallbackList  # lazy, as in `run`
 
     from .callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
 
     c = cfg["curriculum"]
     return CallbackList([
+        *([reward_schedule(args.task, cfg)] if cfg["reward_schedule"]["enabled"] else []),
         *([CriticWarmup(int(cfg["agent"]["critic_warmup_steps"]))] if cfg["algo"] in ("ppo", "ppo_lagrangian")
           else []),
         *([multiplier_update(penalty)] if penalty is not None else []),
@@ -539,6 +542,23 @@ def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
         *([TaskScalars()] if task_scalars else []),
         *([WallBudget(args.wall_budget, lambda: evaluator.seconds)] if args.wall_budget else []),
     ])  # fmt: skip
+
+
+def reward_schedule(task: str, cfg: dict[str, Any]) -> Any:
+    """The RewardSchedule of cfg's [reward_schedule], its terms' final weights the task's reward with the
+    config's [env] reward_weights (a term the task's reward has not is a ConfigError naming it)."""
+    from heliman_env.envs.registry import get_task
+
+    from .callbacks import RewardSchedule
+
+    s = cfg["reward_schedule"]
+    declared = {t.name: t.weight for t in get_task(task).reward}
+    final = {**declared, **cfg["env"].get("reward_weights", {})}
+    unknown = [t for t in s["terms"] if t not in final]
+    if unknown:
+        raise ConfigError(f"{cfg['source']}: reward_schedule.terms: {unknown[0]!r} is no reward term of task "
+                          f"{task!r}; allowed {list(declared)}")
+    return RewardSchedule({t: final[t] for t in s["terms"]}, start=s["start"], end=s["end"], initial=s["initial"])
 
 
 def multiplier_update(penalty: Any) -> Any:

@@ -110,6 +110,10 @@ class HeliManEnv(gym.Env):
         """A training-side curriculum: the start ranges shrunk about their middles (TaskCore.set_start_scale)."""
         self.core.set_start_scale(scale)
 
+    def set_reward_weights(self, weights: dict[str, float] | None) -> None:
+        """A training-side reward schedule: term weights replaced from the next step (TaskCore.set_reward_weights)."""
+        self.core.set_reward_weights(weights)
+
     @property
     def plant(self):
         return self.core.plant
@@ -298,6 +302,10 @@ class HeliManVectorEnv(gym.vector.VectorEnv):
     def set_start_scale(self, scale: float) -> None:
         """A training-side curriculum: the start ranges shrunk about their middles (TaskCore.set_start_scale)."""
         self.core.set_start_scale(scale)
+
+    def set_reward_weights(self, weights: dict[str, float] | None) -> None:
+        """A training-side reward schedule: term weights replaced from the next step (TaskCore.set_reward_weights)."""
+        self.core.set_reward_weights(weights)
 
     @property
     def plant(self):

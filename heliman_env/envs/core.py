@@ -139,6 +139,7 @@ class TaskCore:
         self.randomisation = randomisation or Randomisation()
         self._check_randomisation()
         self.reward_weights = T.reward_weights(task.reward, reward_weights)
+        self._built_weights = dict(self.reward_weights)
         self.actions = actions
         self.action_names = ACTION_SETS[actions]
         self.action_dim = len(self.action_names)
@@ -243,6 +244,19 @@ class TaskCore:
         self.obs_a, self.obs_b = self.observation.scale_arrays(self.plant)
         self.force_limit = self.plant.rsd_max_force.copy()
         self.speed_limit = self.plant.rsd_max_speed.copy()
+
+    def set_reward_weights(self, weights: dict[str, float] | None) -> None:
+        """Replace the reward's weights (term name -> weight; the others keep the env's, None: the env's as
+        built) from the next step on: a reward schedule for training (agents/callbacks.py RewardSchedule);
+        evaluation and benchmarks keep the task's. ParameterError naming a bad term or value."""
+        new = T.reward_weights(self.task.reward, {**self._built_weights, **(weights or {})})
+        terms = T.compile_terms(self.task.reward, self.task.costs, self.task.failures, new, self.control_period,
+                                self.plant.tire_names)
+        self.reward_weights = new
+        self.terms.reward[...] = terms.reward  # in place: the step reads the same tables
+        self.terms = T.CompiledTerms(self.terms.reward, self.terms.costs, self.terms.failures,
+                                     terms.nonfinite_reward)
+        self.cfg[K.C_NONFINITE_REWARD] = terms.nonfinite_reward
 
     def set_start_scale(self, scale: float) -> None:
         """Shrink every start range about its middle to `scale` of its width (1: the task's distribution),
