@@ -36,8 +36,18 @@ VARIANTS: dict[str, dict[str, float]] = {
     "no_bonus": {"safe_success": 0.0},
     "peak_100": {"peak_force": 100.0},
     "peak_100_bonus_50": {"peak_force": 100.0, "safe_success": 50.0},
+    "ramp_1m": {},  # the declared reward, its load terms ramped in over the first 1 M steps (SCHEDULES)
+    "ramp_half_1m": {},  # ... from half their weights
 }
 """Reward weights of each variant (terms of the v2 tasks' reward, envs/terms.py HANDLING_REWARD_V2)."""
+
+SCHEDULES: dict[str, dict[str, object]] = {
+    "ramp_1m": {"enabled": True, "terms": ["peak_force", "safe_success"], "start": 0, "end": 1_000_000,
+                "initial": 0.0},
+    "ramp_half_1m": {"enabled": True, "terms": ["peak_force", "safe_success"], "start": 0, "end": 1_000_000,
+                     "initial": 0.5},
+}
+"""The variants with a training-side reward schedule ([reward_schedule], agents/callbacks.py)."""
 
 
 def _toml_value(v: Any) -> str:
@@ -52,10 +62,12 @@ def _toml_value(v: Any) -> str:
     return repr(v)
 
 
-def variant_config(task: str, weights: dict[str, float]) -> str:
-    """The task's shipped PPO config with [env] reward_weights, as TOML text."""
+def variant_config(task: str, weights: dict[str, float], schedule: dict[str, object] | None = None) -> str:
+    """The task's shipped PPO config with [env] reward_weights (and a [reward_schedule]), as TOML text."""
     data = tomllib.loads((ROOT / "agents" / "configs" / f"{task}.toml").read_text())
     data.setdefault("env", {})["reward_weights"] = dict(weights)
+    if schedule:
+        data["reward_schedule"] = dict(schedule)
     lines = [f"# reward A/B variant of agents/configs/{task}.toml (benchmarks/reward_ab.py)"]
     for section, values in data.items():
         lines.append(f"[{section}]")
@@ -149,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out.resolve()
     (out / "configs").mkdir(parents=True, exist_ok=True)
     for v in variants:
-        (out / "configs" / f"{v}.toml").write_text(variant_config(args.task, VARIANTS[v]))
+        (out / "configs" / f"{v}.toml").write_text(variant_config(args.task, VARIANTS[v], SCHEDULES.get(v)))
     jobs = [(v, s) for v in variants for s in seeds]
     with ThreadPoolExecutor(max_workers=args.parallel) as pool:
         folders = dict(zip(jobs, pool.map(lambda j: train(args.task, j[0], j[1], args.steps, out), jobs),
@@ -161,7 +173,9 @@ def main(argv: list[str] | None = None) -> int:
     for (v, s), folder in folders.items():
         timing = json.loads((folder / "timing.json").read_text())
         table[f"{v}-s{s}"] = {
-            "weights": json.dumps(VARIANTS[v]) if VARIANTS[v] else "declared", "wall_min": timing["wall_s"] / 60,
+            "weights": (json.dumps(VARIANTS[v]) if VARIANTS[v] else "declared") + (
+                f", ramped in from {SCHEDULES[v]['initial']} to 1 by {SCHEDULES[v]['end']:,} steps" if v in SCHEDULES
+                else ""), "wall_min": timing["wall_s"] / 60,
             "conditions": {c: row(r) for c, r in bench(args.task, f"ppo:{folder}", f"{v}-s{s}", args.episodes,
                                                          out).items()}}
     (out / "reward_ab.json").write_text(json.dumps(table, indent=1))
