@@ -39,6 +39,7 @@ import numpy as np
 
 from heliman_env.bench.report import write_outputs
 from heliman_env.bench.runner import run_bench
+from heliman_env.bench.suite import version_scoring
 from heliman_env.envs.registry import get_task, task_names
 from heliman_env.errors import OutputError
 from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
@@ -599,10 +600,11 @@ def write_timing(args: argparse.Namespace, cfg: dict[str, Any], out: Path, model
 
 
 def final_evaluation(args: argparse.Namespace, out: Path) -> None:
-    """The trained policy on the bench suite --eval-suite, into evaluation/ (the files of `heliman bench`)."""
+    """The trained policy on the bench suite --eval-suite (of the newest suite version that scores the task's
+    version), into evaluation/ (the files of `heliman bench`)."""
     with RunFolder(out / "evaluation", force=True) as staging:
         result = run_bench(load_policy(out), args.task, args.eval_suite, episodes=args.eval_episodes,
-                           record_traces=True, progress=False)
+                           version=version_scoring(args.task), record_traces=True, progress=False)
         write_outputs(staging, result, plots=True)
     summary = result.summary
     print(f"final evaluation ({args.eval_suite}, {args.eval_episodes} episodes): success rate "

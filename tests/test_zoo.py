@@ -136,5 +136,6 @@ def test_an_rl_zoo3_run_loads_as_data_converts_and_benches(zoo_run: Path, tmp_pa
     norm = VecNormalize.load(str(zoo_run / "HeliMan-Traverse-v1" / "vecnormalize.pkl"), venv)
     expected = sb3_model.predict(norm.normalize_obs(obs), deterministic=True)[0]
     np.testing.assert_allclose(converted.act(obs), np.clip(expected, -1, 1), rtol=1e-6, atol=1e-6)
-    result = run_bench(f"sb3:ppo:{dst}", "traverse", "calm", episodes=2, record_traces=False)
+    # trained on Traverse-v1: suite v3 is the newest that scores the v1 tasks
+    result = run_bench(f"sb3:ppo:{dst}", "traverse", "calm", episodes=2, version="v3", record_traces=False)
     assert result.summary["controller_settings"]["env_settings"]["control_period"] == 0.5

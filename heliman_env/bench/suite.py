@@ -110,6 +110,16 @@ def tasks(version: str | Path = DEFAULT_VERSION) -> list[str]:
     return [t.name for t in TASKS.values() if t.version == v]
 
 
+def version_scoring(task: str) -> str:
+    """The newest packaged suite version that scores the registered task `task` (its latest version): the
+    default version where it does, so a task with no suite of its version yet is still benched."""
+    newest = get_task(task).version
+    scoring = [v for v in available_versions() if int(read_suite_file(v).get("task_version", 0)) == newest]
+    if DEFAULT_VERSION in scoring or not scoring:
+        return DEFAULT_VERSION
+    return max(scoring, key=lambda v: int(v[1:]))
+
+
 def load_suite(task: str, condition: str, version: str | Path = DEFAULT_VERSION) -> Suite:
     """The suite of `task` (a registered task's name) under `condition` (calm, windy, sea_state)."""
     data = read_suite_file(version)

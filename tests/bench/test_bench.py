@@ -132,10 +132,11 @@ def test_summary_statistics_and_worst_episode():
 
 def test_suite_file_and_seed_scheme():
     s = load_suite("traverse", "calm")
-    assert s.version == "v2" and s.episodes == 100 and s.env_id == "HeliMan/Traverse-v1"
+    assert s.version == "v4" and s.episodes == 100 and s.env_id == "HeliMan/Traverse-v2"
     assert s.seeds(3) == [s.base_seed, s.base_seed + 1, s.base_seed + 2]
     sea = load_suite("straighten", "sea_state")
-    assert sea.env_kwargs() == {"disturbance": "sea_state"}
+    assert sea.env_kwargs() == {"disturbance": "ship_sea_state"}
+    assert load_suite("straighten", "sea_state", version="v2").env_kwargs() == {"disturbance": "sea_state"}
     # the v1 seeds: the task's suite seed plus the condition's offset
     bases = {(t, c): load_suite(t, c).base_seed for t in ("straighten", "traverse", "stow")
              for c in ("calm", "windy", "sea_state")}
@@ -154,7 +155,7 @@ def test_suite_file_and_seed_scheme():
 def test_bench_scenario_k_is_the_single_env_seeded_base_plus_k():
     r = run_bench("zero", "straighten", "windy", episodes=3, record_traces=False, env_kwargs={"max_episode_steps": 2})
     spec = load_suite("straighten", "windy")
-    env = gym.make("HeliMan/Straighten-v1", disturbance="windy")
+    env = gym.make("HeliMan/Straighten-v2", disturbance="windy")
     for k, e in enumerate(r.episodes):
         _, info = env.reset(seed=spec.base_seed + k)
         assert e["seed"] == spec.base_seed + k
@@ -190,7 +191,7 @@ def test_a_plain_function_is_a_controller():
         return np.zeros((obs.shape[0], 4))
 
     r = run_bench(policy, "traverse", "calm", episodes=2, env_kwargs={"max_episode_steps": 3}, record_traces=False)
-    assert r.controller == "policy" and calls == [(2, 33)] * 3
+    assert r.controller == "policy" and calls == [(2, 37)] * 3
 
 
 def test_cli_bench_writes_every_output(tmp_path, capsys):

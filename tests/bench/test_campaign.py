@@ -37,7 +37,7 @@ def test_campaign_file_gives_the_product_and_the_extra_runs(tmp_path: Path) -> N
     jobs, settings = load_campaign(f)
     assert [j.name for j in jobs] == ["pid-traverse-calm", "pid-traverse-windy", "random-traverse-calm",
                                       "random-traverse-windy", "zero-stow-sea_state"]
-    assert jobs[2] == BenchJob("random", "traverse", "calm", 5, "v2", 3, {"seed": 4})
+    assert jobs[2] == BenchJob("random", "traverse", "calm", 5, "v4", 3, {"seed": 4})
     assert jobs[4].episodes == 2 and jobs[0].options == {} and settings["plots"] is True
     # batches of a local run: 5 episodes in batches of 3 -> firsts 0 and 3, the second padded
     assert [(first, len(seeds), n) for first, seeds, n in jobs[0].batches()] == [(0, 3, 3), (3, 2, 3)]

@@ -75,7 +75,7 @@ def test_heliman_bench_with_the_pid_baseline(park, tmp_path, capsys):
 
     out = tmp_path / "bench"
     assert main(["bench", "--task", "park", "--controller", "pid", "--episodes", "3", "--out", str(out),
-                 "--no-plot", "--no-progress"]) == 0
+                 "--suite-version", "v2", "--no-plot", "--no-progress"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["env_id"] == "HeliMan/Park-v1" and summary["suite_base_seed"] == 810_000
     assert summary["success_rate"] == 1.0  # PID tows to the goal and stops (its traverse phase)
@@ -126,5 +126,6 @@ def test_every_task_list_has_it(park):
     assert "park" in LB.suite_tasks("v2") and "park" in ppo_campaign.campaign_tasks()
     assert any(j.task == "park" for j in LB.leaderboard_jobs(["pid"], list(LB.suite_tasks("v2")), ["calm"], 1, "v2"))
     assert "park" not in LB.leaderboard_tasks()  # suite v4 scores the version-2 tasks
-    assert any(j.task == "park" for j in jobs_from_product(["pid"]))
+    assert any(j.task == "park" for j in jobs_from_product(["pid"], version="v2"))
+    assert not any(j.task == "park" for j in jobs_from_product(["pid"]))  # the default suite scores v2 tasks
     assert ("park", "calm") in bench_runs()

@@ -35,11 +35,11 @@ def shipped_scenarios() -> list[str]:
 
 
 def bench_runs() -> list[tuple[str, str]]:
-    """(task, condition) of the golden bench runs: PID on the calm suite of each task the default suite
-    version scores (the registry's tasks)."""
-    from heliman_env.bench.suite import DEFAULT_VERSION, tasks
+    """(task, condition) of the golden bench runs: PID on the calm suite of each registered task (the
+    registry's, at its newest version, on the newest suite version that scores it)."""
+    from heliman_env.envs.registry import task_names
 
-    return [(task, "calm") for task in tasks(DEFAULT_VERSION)]
+    return [(task, "calm") for task in task_names()]
 
 
 def cpu_fingerprint() -> str:
@@ -90,10 +90,12 @@ def produce(workdir: Path) -> dict[str, dict[str, object]]:
         if rc != 0:
             raise RuntimeError(f"heliman simulate {name} exited {rc}")
         out[key_for_scenario(name)] = digest(target / "history.csv")
+    from heliman_env.bench.suite import version_scoring
+
     for task, condition in bench_runs():
         target = workdir / f"bench_pid_{task}_{condition}"
         rc = main(["bench", "--task", task, "--controller", "pid", "--suite", condition, "--episodes", "100",
-                   "--out", str(target), "--no-plot", "--no-progress"])
+                   "--suite-version", version_scoring(task), "--out", str(target), "--no-plot", "--no-progress"])
         if rc != 0:
             raise RuntimeError(f"heliman bench {task} {condition} exited {rc}")
         out[f"bench:pid:{task}:{condition}"] = digest(target / "episodes.csv")
