@@ -29,10 +29,16 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "agent": {"base": "none", "correction": "additive", "residual_scale": 0.5, "peak_force_weight": 0.0,
               "critic_warmup_steps": 0},
     "curriculum": {"enabled": False, "start_scale": 0.2, "step": 0.1, "success_rate": 0.5, "window": 200},
+    # a training-side reward schedule (agents/callbacks.py RewardSchedule): the weights of `terms` scaled from
+    # `initial` at `start` env steps linearly to 1 at `end`
+    "reward_schedule": {"enabled": False, "terms": [], "start": 0, "end": 1_000_000, "initial": 0.0},
+    # --algo ppo_lagrangian (agents/lagrangian.py): the episode-cost budget ("task": the task's cost_budget, s)
+    # and the multiplier's update gains (lr the integral gain; kp, kd those of the PID Lagrangian)
+    "lagrangian": {"cost_budget": "task", "lr": 0.05, "kp": 0.0, "kd": 0.0},
 }  # fmt: skip
 
 _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
-    "env": {"disturbance": (str,), "control_period": (float, int), "actions": (str,)},
+    "env": {"disturbance": (str,), "control_period": (float, int), "actions": (str,), "reward_weights": (dict,)},
     "ppo": {"learning_rate": (float, int), "n_steps": (int,), "batch_size": (int,), "n_epochs": (int,),
             "gamma": (float,), "gae_lambda": (float,), "clip_range": (float,), "ent_coef": (float, int),
             "vf_coef": (float, int), "max_grad_norm": (float, int), "log_std_init": (float, int),
@@ -44,8 +50,13 @@ _KINDS: dict[str, dict[str, tuple[type, ...]]] = {
               "critic_warmup_steps": (int,)},
     "curriculum": {"enabled": (bool,), "start_scale": (float, int), "step": (float, int), "success_rate": (float,),
                    "window": (int,)},
+    "reward_schedule": {"enabled": (bool,), "terms": (list,), "start": (int,), "end": (int,), "initial": (float, int)},
+    "lagrangian": {"cost_budget": (str, float, int), "lr": (float, int), "kp": (float, int), "kd": (float, int)},
 }  # fmt: skip
 ACTIVATIONS = ("tanh", "relu", "elu")
+MAX_REWARD_WEIGHTS = 64
+MAX_SCHEDULE_STEPS = 10**12
+"""env.reward_weights: at most this many terms reweighted (the env checks the names against its task)."""
 
 # Sizes a config (and a saved policy's manifest, agents/checkpoint.py) may set, each bounded so that a file
 # cannot make train.py or a policy's loader allocate without limit (docs/security.md gives the reasons).
@@ -67,9 +78,9 @@ MAX_WINDOW = 10**6  # curriculum.window: episodes kept
 MAX_SEED = 100  # train.py --seed and --seeds: training seeds stay below 100,000, under the bench suites' seeds
 MAX_THREADS = 256  # --torch-threads, --cpus-per-trial: threads torch starts (the machines in use have 2 to 64 cores)
 
-ALGORITHMS = ("ppo", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
+ALGORITHMS = ("ppo", "ppo_lagrangian", "a2c", "recurrent_ppo", "sac", "td3", "tqc")
 """The algorithms train.py trains (recurrent_ppo and tqc from sb3-contrib, the [contrib] extra)."""
-ON_POLICY = ("ppo", "a2c", "recurrent_ppo")
+ON_POLICY = ("ppo", "ppo_lagrangian", "a2c", "recurrent_ppo")
 _NET_KINDS: dict[str, tuple[type, ...]] = {"net_arch": (list,), "activation": (str,)}
 _OFF_POLICY_KINDS: dict[str, tuple[type, ...]] = {
     "learning_rate": (float, int), "buffer_size": (int,), "learning_starts": (int,), "batch_size": (int,),
@@ -79,6 +90,7 @@ _OFF_POLICY_DEFAULTS: dict[str, Any] = {
     "gamma": 0.99, "train_freq": 1, "gradient_steps": 1, "net_arch": [256, 256], "activation": "relu"}
 ALGORITHM_KINDS: dict[str, dict[str, tuple[type, ...]]] = {
     "ppo": _KINDS["ppo"],
+    "ppo_lagrangian": _KINDS["ppo"],
     "a2c": {"learning_rate": (float, int), "n_steps": (int,), "gamma": (float,), "gae_lambda": (float,),
             "ent_coef": (float, int), "vf_coef": (float, int), "max_grad_norm": (float, int),
             "use_rms_prop": (bool,), "normalize_advantage": (bool,), "log_std_init": (float, int), **_NET_KINDS},
@@ -93,6 +105,7 @@ ALGORITHM_KINDS: dict[str, dict[str, tuple[type, ...]]] = {
 """The hyperparameters of each algorithm's section and their types."""
 ALGORITHM_DEFAULTS: dict[str, dict[str, Any]] = {
     "ppo": DEFAULTS["ppo"],
+    "ppo_lagrangian": DEFAULTS["ppo"],
     "a2c": {"learning_rate": 7e-4, "n_steps": 8, "gamma": 0.99, "gae_lambda": 1.0, "ent_coef": 0.0, "vf_coef": 0.5,
             "max_grad_norm": 0.5, "use_rms_prop": True, "normalize_advantage": False, "log_std_init": -0.5,
             "net_arch": [128, 128], "activation": "tanh"},
@@ -258,6 +271,33 @@ def _validate(cfg: dict[str, Any], src: str, algo: str = "ppo") -> None:
     if "top_quantiles_to_drop_per_net" in p and p["top_quantiles_to_drop_per_net"] >= p["n_quantiles"]:
         raise ConfigError(f"{src}: {algo}.top_quantiles_to_drop_per_net = {p['top_quantiles_to_drop_per_net']}: "
                           f"must be less than n_quantiles = {p['n_quantiles']}")
+    weights = cfg["env"].get("reward_weights", {})
+    if len(weights) > MAX_REWARD_WEIGHTS:
+        raise ConfigError(f"{src}: env.reward_weights has {len(weights)} entries: at most {MAX_REWARD_WEIGHTS}")
+    for name, w in weights.items():
+        if isinstance(w, bool) or not isinstance(w, (float, int)) or not (math.isfinite(w) and abs(w) <= 1e4):
+            raise ConfigError(f"{src}: env.reward_weights.{name} = {w!r}: a number in [-10000, 10000] (the "
+                              "task's reward terms are named in docs/environments.md)")
+    sched = cfg["reward_schedule"]
+    if not (0 <= sched["start"] < sched["end"] <= MAX_SCHEDULE_STEPS):
+        raise ConfigError(f"{src}: reward_schedule.start = {sched['start']!r}, end = {sched['end']!r}: need "
+                          f"0 <= start < end <= {MAX_SCHEDULE_STEPS}")
+    if not (math.isfinite(sched["initial"]) and 0.0 <= sched["initial"] <= 1.0):
+        raise ConfigError(f"{src}: reward_schedule.initial = {sched['initial']!r}: must be in [0, 1]")
+    if len(sched["terms"]) > MAX_REWARD_WEIGHTS or not all(isinstance(t, str) for t in sched["terms"]):
+        raise ConfigError(f"{src}: reward_schedule.terms = {sched['terms']!r}: at most {MAX_REWARD_WEIGHTS} term "
+                          "names (the task's reward terms, docs/environments.md)")
+    if sched["enabled"] and not sched["terms"]:
+        raise ConfigError(f"{src}: reward_schedule.enabled with no terms: name the reward terms it scales")
+    lag = cfg["lagrangian"]
+    budget = lag["cost_budget"]
+    if (isinstance(budget, str) and budget != "task") or (not isinstance(budget, str) and not (
+            math.isfinite(budget) and budget >= 0)):
+        raise ConfigError(f"{src}: lagrangian.cost_budget = {budget!r}: 'task' (the task's cost budget) or a "
+                          "number of seconds >= 0")
+    for key in ("lr", "kp", "kd"):
+        if not (math.isfinite(lag[key]) and 0 <= lag[key] <= 1e3):
+            raise ConfigError(f"{src}: lagrangian.{key} = {lag[key]!r}: must be in [0, 1000]")
     a = cfg["agent"]
     from .residual import check_settings
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import json
 import os
 import shutil
 import sys
@@ -36,9 +37,23 @@ from typing import TYPE_CHECKING, Any
 import numba
 import numpy as np
 
-from agents import sweep
-from agents.algos import algorithm_class, build_model, model_kwargs, policy_kwargs_data
-from agents.checkpoint import (
+from heliman_env.bench.report import write_outputs
+from heliman_env.bench.runner import run_bench
+from heliman_env.bench.suite import version_scoring
+from heliman_env.envs.registry import get_task, task_names
+from heliman_env.errors import OutputError
+from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+
+from . import sweep
+from .algos import (
+    algorithm_class,
+    build_model,
+    fit_to_rollout,
+    model_kwargs,
+    policy_kwargs_data,
+    whole_rollouts,
+)
+from .checkpoint import (
     NORMALIZATION_FILE,
     OPTIMIZER_FILE,
     POLICY_FILE,
@@ -49,18 +64,13 @@ from agents.checkpoint import (
     restore_training,
     save_model,
 )
-from agents.config import ALGORITHMS, MAX_SEED, MAX_STEPS, MAX_THREADS, ConfigError, load_config, load_run_config
-from agents.policy import load_policy
-from agents.residual import AgentStructure, ResidualVectorEnv
-from agents.runs import RunFileError, check_resumable, read_evaluations, read_monitor, read_timing
-from heliman_env.bench.report import write_outputs
-from heliman_env.bench.runner import run_bench
-from heliman_env.envs.registry import get_task, task_names
-from heliman_env.errors import OutputError
-from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+from .config import ALGORITHMS, MAX_SEED, MAX_STEPS, MAX_THREADS, ConfigError, load_config, load_run_config
+from .policy import load_policy
+from .residual import AgentStructure, ResidualVectorEnv
+from .runs import RunFileError, check_resumable, read_evaluations, read_monitor, read_timing
 
 if TYPE_CHECKING:
-    from agents.callbacks import FixedSuiteEval, SaveModel
+    from .callbacks import FixedSuiteEval, SaveModel
 
 EVAL_SEED = 900_000  # fixed evaluation scenarios (EvalCallback): disjoint from training and the bench suites
 TRAIN_SEED_STRIDE = 1_000  # training env seeds: seed * stride + i (i < n_envs <= 1000)
@@ -222,13 +232,21 @@ def write_learning_curve(out: Path) -> None:
 
     fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
     if train_t:
-        ax[0].plot(train_t, train_r, ".", alpha=0.2, ms=2, label="training episodes")
+        few = len(train_t) < 200  # a short run's few episodes drawn so that they show
+        ax[0].plot(train_t, train_r, ".", alpha=0.6 if few else 0.2, ms=5 if few else 2, label="training episodes")
     if rows:
         a = np.array(rows)
         ax[0].errorbar(a[:, 0], a[:, 1], yerr=a[:, 2], fmt="o-", label="evaluation (fixed suite)")
         ax[1].plot(a[:, 0], a[:, 3], "o-")
+    else:  # a short run: say why the panel is empty
+        ax[1].text(0.5, 0.5, f"no evaluation in this run:\nthe first is after {_eval_freq(out)} env steps",
+                   transform=ax[1].transAxes, ha="center", va="center", color="0.4")
+    if not train_t:
+        ax[0].text(0.5, 0.5, "no training episode ended", transform=ax[0].transAxes, ha="center", va="center",
+                   color="0.4")
     ax[0].set(xlabel="env steps", ylabel="episode return", title="Return")
-    ax[0].legend()
+    if train_t or rows:
+        ax[0].legend()
     ax[1].set(xlabel="env steps", ylabel="success rate", title="Evaluation success rate", ylim=(-0.05, 1.05))
     for a_ in ax:
         a_.grid(True, alpha=0.3)
@@ -237,11 +255,21 @@ def write_learning_curve(out: Path) -> None:
     plt.close(fig)
 
 
+def _eval_freq(out: Path) -> str:
+    """The run's evaluation interval (config.json's [eval] freq) as text, "[eval] freq" if unknown."""
+    try:
+        return f"{int(json.loads((out / 'config.json').read_text())['eval']['freq']):,}"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "[eval] freq"
+
+
 def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:
     """Train (or, with --seeds/--grid/--ray, run a sweep of training runs: agents.sweep, docs/distributed.md,
-    each trial a child `python TRAINER ...`; TRAINER default `-m agents.training`)."""
+    each trial a child `python TRAINER ...`; TRAINER default `-m` this module: agents.training in a source
+    checkout, heliman_gym.agents.training installed)."""
     if sweep.wants_sweep(sys.argv[1:] if argv is None else argv):
-        return sweep.train_main(argv, trainer=list(trainer or ["-m", "agents.training"]), parse_train_args=parse_args)
+        return sweep.train_main(argv, trainer=list(trainer or ["-m", f"{__package__}.training"]),
+                                parse_train_args=parse_args)
     return run(parse_args(argv, prog), argv, prog)
 
 
@@ -253,7 +281,7 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
     """Train from parsed options (train.py's main and `heliman train`); 2 on a user error."""
     # agents.callbacks imports stable_baselines3 and with it torch (seconds): only once a run starts, so that
     # `heliman --help` and `train.py --help` stay quick
-    from agents.callbacks import TensorBoardError, check_tensorboard
+    from .callbacks import TensorBoardError, check_tensorboard
 
     tensorboard_dir = None
     try:  # before anything reads the folder: a loop of links, a name too long, a file in the way
@@ -268,12 +296,21 @@ def run(args: argparse.Namespace, argv: list[str] | None = None, prog: str = "tr
         else:
             cfg = load_config(args.config, args.task, args.algo)
         algorithm_class(cfg["algo"])  # sb3-contrib present if needed; hyperparameters that fit --n-envs
+        cfg, notes = fit_to_rollout(cfg, args.n_envs)
         model_kwargs(cfg, args.n_envs)
+        if cfg["reward_schedule"]["enabled"]:
+            reward_schedule(args.task, cfg)  # its terms named by the task's reward
         if args.tensorboard is not None:  # checked before anything is written
             tensorboard_dir = check_tensorboard(args.tensorboard or str(Path(args.out) / "tensorboard"))
     except (ConfigError, TensorBoardError) as exc:
         print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
+    total = whole_rollouts(cfg, args.n_envs, args.total_timesteps)
+    if total != args.total_timesteps:
+        notes.append(f"--total-timesteps {args.total_timesteps}: SB3 collects whole rollouts, so {total} env "
+                     "steps are trained")
+    for note in notes:
+        print(f"{prog}: note: {note}")
     out = Path(args.out)
     try:
         check_run_folder(out)
@@ -306,14 +343,15 @@ def _run_claimed(args: argparse.Namespace, argv: list[str] | None, prog: str, cf
     envs = make_envs(args, cfg, out, resume_from is not None, n_plant, tensorboard_dir is not None)
     model = build_model(cfg, envs.train, seed=args.seed, n_envs=args.n_envs,
                         tensorboard_log=str(tensorboard_dir) if tensorboard_dir else None)
-    done_steps = 0 if resume_from is None else restore(model, envs.train, resume_from, out)
-    save = model_saver(model, envs.train, cfg, {"task": args.task, **envs.trained_on})
+    done_steps = 0 if resume_from is None else restore(model, envs.train, resume_from, out, envs.penalty)
+    save = model_saver(model, envs.train, cfg, {"task": args.task, **envs.trained_on}, envs.penalty)
     write_json(out / "config.json", run_config(args, cfg, argv))
     evaluator = make_evaluator(args, cfg, out, envs.evaluation, save)
     if resume_from is not None:
         evaluator.keep_evaluations(done_steps)
-    callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None)
-    wall = learn(model, callbacks, args.total_timesteps - done_steps, resumed=resume_from is not None)
+    callbacks = make_callbacks(args, cfg, out, evaluator, save, tensorboard_dir is not None, envs.penalty)
+    total = whole_rollouts(cfg, args.n_envs, args.total_timesteps)  # what SB3 trains: the progress bar's end
+    wall = learn(model, callbacks, total - done_steps, resumed=resume_from is not None)
     save(out, with_optimizer=False)  # the final policy, each file written to a temporary name and renamed
     timing = write_timing(args, cfg, out, model, envs.timer, evaluator, wall, done_steps, n_plant,
                           resumed=resume_from is not None)
@@ -376,6 +414,7 @@ class TrainingEnvs:
     evaluation: Any
     timer: TimedVecEnv
     trained_on: dict[str, Any]
+    penalty: Any = None  # --algo ppo_lagrangian: the cost penalty and its multiplier (agents/lagrangian.py)
 
 
 def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed: bool, n_plant: int,
@@ -385,8 +424,9 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     # heliman_env.sb3 and the vec env wrappers import stable_baselines3 (and torch): lazy, as in `run`
     from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
-    from agents.callbacks import task_info_keys
     from heliman_env.sb3 import STEP_INFO_KEYS, make_sb3_vec_env
+
+    from .callbacks import task_info_keys
 
     env_kwargs = {**cfg["env"], "parallel": n_plant > 1}
     structure = AgentStructure.from_config(cfg)
@@ -405,29 +445,52 @@ def make_envs(args: argparse.Namespace, cfg: dict[str, Any], out: Path, resumed:
     venv = make_sb3_vec_env(args.task, args.n_envs, seed=args.seed * TRAIN_SEED_STRIDE, wrap=wrap,
                             info_keys=info_keys, **env_kwargs)
     trained_on = env_record(venv.venv.unwrapped.core)  # task version, settings, observation columns
-    venv = VecMonitor(timer.wrap(venv), filename=monitor)
+    venv = VecMonitor(timer.wrap(venv), filename=monitor)  # the env's own rewards, before any penalty
+    penalty = None
+    if cfg["algo"] == "ppo_lagrangian":
+        from .lagrangian import CostPenalty, LagrangeMultiplier
+
+        lag = cfg["lagrangian"]
+        budget = get_task(args.task).cost_budget if lag["cost_budget"] == "task" else float(lag["cost_budget"])
+        multiplier = LagrangeMultiplier(budget=float(budget), lr=float(lag["lr"]), kp=float(lag["kp"]),
+                                        kd=float(lag["kd"]))
+        venv = penalty = CostPenalty(venv, multiplier, float(cfg["env"]["control_period"]))
     norm = cfg["normalize"]
     n_eval = int(cfg["eval"]["episodes"])
-    eval_env = VecNormalize(VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs)), training=False,
-                            norm_obs=norm["norm_obs"], norm_reward=False, clip_obs=norm["clip_obs"])
+    eval_venv = VecMonitor(make_sb3_vec_env(args.task, n_eval, wrap=wrap, **env_kwargs))
+    if penalty is not None:
+        from .lagrangian import Unpenalised
+
+        eval_venv = Unpenalised(eval_venv)  # wrapped as the training env is (SB3's normalisation sync)
+    eval_env = VecNormalize(eval_venv, training=False, norm_obs=norm["norm_obs"], norm_reward=False,
+                            clip_obs=norm["clip_obs"])
     env = VecNormalize(venv, norm_obs=norm["norm_obs"], norm_reward=norm["norm_reward"],
                        clip_obs=norm["clip_obs"], gamma=norm["gamma"])
-    return TrainingEnvs(env, eval_env, timer, trained_on)
+    return TrainingEnvs(env, eval_env, timer, trained_on, penalty)
 
 
-def restore(model: Any, env: Any, checkpoint: Path, out: Path) -> int:
-    """The model, its optimizer and the env's normalization from `checkpoint`; returns its env steps."""
+def restore(model: Any, env: Any, checkpoint: Path, out: Path, penalty: Any = None) -> int:
+    """The model, its optimizer and the env's normalization (and a Lagrange multiplier's state) from
+    `checkpoint`; returns its env steps."""
     try:
         done_steps = restore_training(model, env, checkpoint)
     except PolicyFileError as exc:  # a checkpoint that is whole but does not fit this config's model
         raise RunRefused(f"--resume: {exc}") from None
+    if penalty is not None:
+        from .lagrangian import load_state
+
+        try:
+            penalty.multiplier = load_state(checkpoint)
+        except ValueError as exc:
+            raise RunRefused(f"--resume: {exc}") from None
     print(f"resuming {out} from {checkpoint.name} ({done_steps} steps)")
     return done_steps
 
 
-def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any]) -> SaveModel:
+def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any], penalty: Any = None) -> SaveModel:
     """save(folder, with_optimizer): the model as data (agents/checkpoint.py), with the training env's
-    normalization and `extra` (the task and what it trains on) in its manifest."""
+    normalization and `extra` (the task and what it trains on) in its manifest, and a Lagrange multiplier's
+    state beside it (agents/lagrangian.py)."""
     from stable_baselines3.common.vec_env import VecNormalize  # lazy, as in `run`
 
     algorithm = cfg["algo"]
@@ -437,6 +500,10 @@ def model_saver(model: Any, env: Any, cfg: dict[str, Any], extra: dict[str, Any]
         normalization = Normalization.of(env) if isinstance(env, VecNormalize) else None
         save_model(model, folder, algorithm=algorithm, policy_kwargs=policy_data, normalization=normalization,
                    with_optimizer=with_optimizer, extra=extra)
+        if penalty is not None:
+            from .lagrangian import save_state
+
+            save_state(penalty.multiplier, folder)
 
     return save
 
@@ -452,7 +519,7 @@ def run_config(args: argparse.Namespace, cfg: dict[str, Any], argv: list[str] | 
 def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eval_env: Any,
                    save: SaveModel) -> FixedSuiteEval:
     """The evaluation on the fixed scenarios every [eval] freq env steps, into eval/."""
-    from agents.callbacks import FixedSuiteEval  # lazy, as in `run`
+    from .callbacks import FixedSuiteEval  # lazy, as in `run`
 
     return FixedSuiteEval(eval_env, folder=out / "eval", save=save, eval_seed=EVAL_SEED,
                           n_eval_episodes=int(cfg["eval"]["episodes"]),
@@ -461,16 +528,20 @@ def make_evaluator(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
 
 
 def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, evaluator: FixedSuiteEval,
-                   save: SaveModel, task_scalars: bool) -> Any:
-    """The run's callbacks, in the order SB3 calls them: the critic warm-up (PPO), the start curriculum, the
-    evaluation, the checkpoints, the task's TensorBoard scalars and the wall budget."""
+                   save: SaveModel, task_scalars: bool, penalty: Any = None) -> Any:
+    """The run's callbacks, in the order SB3 calls them: the reward schedule, the critic warm-up (PPO), the
+    Lagrange multiplier's update (ppo_lagrangian), the start curriculum, the evaluation, the checkpoints, the
+    task's TensorBoard scalars and the wall budget."""
     from stable_baselines3.common.callbacks import CallbackList  # lazy, as in `run`
 
-    from agents.callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
+    from .callbacks import CriticWarmup, Curriculum, SafeCheckpoint, TaskScalars, WallBudget
 
     c = cfg["curriculum"]
     return CallbackList([
-        *([CriticWarmup(int(cfg["agent"]["critic_warmup_steps"]))] if cfg["algo"] == "ppo" else []),
+        *([reward_schedule(args.task, cfg)] if cfg["reward_schedule"]["enabled"] else []),
+        *([CriticWarmup(int(cfg["agent"]["critic_warmup_steps"]))] if cfg["algo"] in ("ppo", "ppo_lagrangian")
+          else []),
+        *([multiplier_update(penalty)] if penalty is not None else []),
         *([Curriculum(out / "curriculum.csv", start_scale=c["start_scale"], step=c["step"], window=c["window"],
                       success_rate=c["success_rate"])] if c["enabled"] else []),
         evaluator,
@@ -478,6 +549,29 @@ def make_callbacks(args: argparse.Namespace, cfg: dict[str, Any], out: Path, eva
         *([TaskScalars()] if task_scalars else []),
         *([WallBudget(args.wall_budget, lambda: evaluator.seconds)] if args.wall_budget else []),
     ])  # fmt: skip
+
+
+def reward_schedule(task: str, cfg: dict[str, Any]) -> Any:
+    """The RewardSchedule of cfg's [reward_schedule], its terms' final weights the task's reward with the
+    config's [env] reward_weights (a term the task's reward has not is a ConfigError naming it)."""
+    from heliman_env.envs.registry import get_task
+
+    from .callbacks import RewardSchedule
+
+    s = cfg["reward_schedule"]
+    declared = {t.name: t.weight for t in get_task(task).reward}
+    final = {**declared, **cfg["env"].get("reward_weights", {})}
+    unknown = [t for t in s["terms"] if t not in final]
+    if unknown:
+        raise ConfigError(f"{cfg['source']}: reward_schedule.terms: {unknown[0]!r} is no reward term of task "
+                          f"{task!r}; allowed {list(declared)}")
+    return RewardSchedule({t: final[t] for t in s["terms"]}, start=s["start"], end=s["end"], initial=s["initial"])
+
+
+def multiplier_update(penalty: Any) -> Any:
+    from .lagrangian import MultiplierUpdate  # lazy, as in `run`
+
+    return MultiplierUpdate(penalty)
 
 
 def learn(model: Any, callbacks: Any, remaining: int, resumed: bool) -> float:
@@ -512,10 +606,11 @@ def write_timing(args: argparse.Namespace, cfg: dict[str, Any], out: Path, model
 
 
 def final_evaluation(args: argparse.Namespace, out: Path) -> None:
-    """The trained policy on the bench suite --eval-suite, into evaluation/ (the files of `heliman bench`)."""
+    """The trained policy on the bench suite --eval-suite (of the newest suite version that scores the task's
+    version), into evaluation/ (the files of `heliman bench`)."""
     with RunFolder(out / "evaluation", force=True) as staging:
         result = run_bench(load_policy(out), args.task, args.eval_suite, episodes=args.eval_episodes,
-                           record_traces=True, progress=False)
+                           version=version_scoring(args.task), record_traces=True, progress=False)
         write_outputs(staging, result, plots=True)
     summary = result.summary
     print(f"final evaluation ({args.eval_suite}, {args.eval_episodes} episodes): success rate "
@@ -540,4 +635,4 @@ class TrainCommand:
 
 
 if __name__ == "__main__":
-    sys.exit(main(prog="python -m agents.training"))
+    sys.exit(main(prog=f"python -m {__package__}.training"))

@@ -32,7 +32,10 @@ def test_builtins_and_entry_points_are_registered():
                                                                                   "mpc", "operator", "ppo"}
     assert isinstance(make_controller("zero"), ZeroController)
     pid = make_controller("pid")
-    assert isinstance(pid, Controller) and type(pid).__module__ == "baselines.pid"
+    from baselines.pid import PIDController  # the source checkout's name: the same class as the installed one
+
+    assert isinstance(pid, Controller) and type(pid) is PIDController
+    assert type(pid).__module__ == "heliman_gym.baselines.pid"
 
 
 def test_options_arguments_and_their_errors():
@@ -132,4 +135,4 @@ def test_a_plain_function_is_a_controller():
         return np.zeros((obs.shape[0], 4))
 
     r = run_bench(policy, "traverse", "calm", episodes=2, env_kwargs={"max_episode_steps": 3}, record_traces=False)
-    assert r.controller == "policy" and calls == [(2, 33)] * 3
+    assert r.controller == "policy" and calls == [(2, 37)] * 3

@@ -30,7 +30,7 @@ import numpy as np
 from gymnasium.utils import seeding
 
 from ..errors import ResetNeededError
-from ..model import DEFAULT_DT, DT_RANGE, Plant, load_aircraft, load_deck
+from ..model import DT_RANGE, INTEGRATORS, Plant, load_aircraft, load_deck
 from ..model.params import MAX_WIND_SPEED, Aircraft, Deck, ParameterError, finite_number, integer, short_repr
 from ..model.params.deck import SIDE_LOAD_ROLLING
 from . import kernels as K
@@ -45,6 +45,7 @@ from .conditions import (
     load_conditions,
 )
 from .disturbances import ActuationDelay, ObservationNoise, check_delay
+from .info import InfoLayout, fill_info, single_info, vector_info
 from .observation import ObservationSpec, observe
 from .task import Task
 
@@ -86,15 +87,20 @@ class TaskCore:
     """N envs of one task on one batched plant (see module docstring)."""
 
     def __init__(self, task: Task, num_envs: int = 1, *, control_period: float = DEFAULT_CONTROL_PERIOD,
-                 physics_dt: float = DEFAULT_DT, aircraft: str | Path | Aircraft = "sh60b",
+                 physics_dt: float | None = None, aircraft: str | Path | Aircraft = "sh60b",
                  deck: str | Path | Deck = "frigate", disturbance: str | Condition = "calm",
                  conditions: str | Path | None = None, randomisation: Randomisation | dict | None = None,
                  actions: str = "full", switch_time: float = 1.0, reward_weights: dict[str, float] | None = None,
                  max_episode_steps: int | None = None, parallel: bool = False,
                  side_load_rolling: str | None = None, observation_noise: dict[str, float] | None = None,
-                 actuation_delay: float | None = None) -> None:
+                 actuation_delay: float | None = None, hangar_shelter: bool | None = None,
+                 integrator: str = "rk4") -> None:
         if not isinstance(actions, str) or actions not in ACTION_SETS:
             raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
+        if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+            raise ParameterError(f"integrator={short_repr(integrator)}: allowed {list(INTEGRATORS)}")
+        if physics_dt is None:
+            physics_dt = INTEGRATORS[integrator].default_dt
         for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
             if finite_number(v) is None or not v > 0:
                 raise ParameterError(f"{name}={short_repr(v)}: must be a positive number of seconds")
@@ -133,6 +139,11 @@ class TaskCore:
         self.deck = deck if isinstance(deck, Deck) else load_deck(deck)
         if side_load_rolling is not None:  # rolling resistance growing with side load (model/tire.py)
             self.deck = self.deck.replace(side_load_rolling=side_load_rolling)
+        if hangar_shelter is not None:
+            if not isinstance(hangar_shelter, (bool, np.bool_)):
+                raise ParameterError(f"hangar_shelter={short_repr(hangar_shelter)}: must be True, False or None (the "
+                                     "deck file's)")
+            self.deck = self.deck.replace(hangar_shelter=bool(hangar_shelter))
         table = load_conditions(conditions) if conditions is not None else None
         self.condition = get_condition(disturbance, table)
         self.disturbance = self.condition.name
@@ -146,6 +157,7 @@ class TaskCore:
         self.randomisation = randomisation or Randomisation()
         self._check_randomisation()
         self.reward_weights = T.reward_weights(task.reward, reward_weights)
+        self._built_weights = dict(self.reward_weights)
         self.actions = actions
         self.action_names = ACTION_SETS[actions]
         self.action_dim = len(self.action_names)
@@ -155,23 +167,31 @@ class TaskCore:
         self.max_episode_steps = int(max_episode_steps) if max_episode_steps is not None else steps
         if self.max_episode_steps < 1:
             raise ValueError(f"max_episode_steps={max_episode_steps!r}: must be at least 1")
-        self.plant = Plant(self.aircraft, self.deck, num_envs=self.num_envs, dt=physics_dt, parallel=bool(parallel))
+        self.plant = Plant(self.aircraft, self.deck, num_envs=self.num_envs, dt=physics_dt, parallel=bool(parallel),
+                           integrator=integrator)
         self.n_tires = self.plant.num_tires
         self.n_locks = len(self.aircraft.lock_angles)
         self.observation = ObservationSpec(task.observation, self.plant.tire_names)
         self.obs_dim = self.observation.size
         # disturbances (envs/disturbances.py): the arguments override the condition's, both off by default
         noise = self.condition.observation_noise if observation_noise is None else observation_noise
-        self.noise = ObservationNoise(noise, self.observation) if noise is not None and noise != {} else None
+        where = "observation_noise" if observation_noise is not None else (
+            f"condition {self.condition.name!r}: observation_noise")
+        self.noise = ObservationNoise(noise, self.observation, where) if noise is not None and noise != {} else None
         if self.noise is not None and not self.noise.active:
             self.noise = None
         delay = self.condition.actuation_delay if actuation_delay is None else actuation_delay
-        delay_steps = check_delay(delay, physics_dt)
+        try:
+            delay_steps = check_delay(delay, physics_dt)
+        except ParameterError as exc:
+            if actuation_delay is not None:
+                raise
+            raise ParameterError(f"condition {self.condition.name!r}: {exc}") from None
         self.actuation_delay = delay_steps * physics_dt
         self.delay = ActuationDelay(delay_steps, self.substeps, self.num_envs, self.action_dim) if delay_steps else None
         self.episode_cost = np.zeros(self.num_envs)  # s of constraint violation so far (info["episode_cost"])
         self.goal = np.zeros((self.num_envs, Q.NG))
-        self.ep = np.zeros((self.num_envs, K.NE))
+        self.ep = np.zeros((self.num_envs, K.NE + len(task.reward)))
         self.terms = T.compile_terms(task.reward, task.costs, task.failures, self.reward_weights, self.control_period,
                                      self.plant.tire_names)
         self.reward_names = tuple(t.name for t in task.reward)
@@ -179,6 +199,9 @@ class TaskCore:
         self._failure_names = np.array(task.failure_names, dtype=object)
         self.cfg = self._config()
         self.buf = K.empty_arrays(self.num_envs, self.obs_dim, len(self.reward_names), len(self.cost_names))
+        self.info_layout = InfoLayout.of(self.n_tires, self.cost_names, self.reward_names)
+        self._info_rows = np.zeros((self.num_envs, self.info_layout.size))
+        self._one = [np.array([i], dtype=np.int64) for i in range(self.num_envs)]
         self.last_actions = np.zeros((self.num_envs, self.action_dim))
         self.float_on = np.zeros(self.num_envs, dtype=bool)  # the switches' states and the steps each has
         self.locked = np.zeros(self.num_envs, dtype=bool)  # asked to change for
@@ -240,6 +263,19 @@ class TaskCore:
         self.force_limit = self.plant.rsd_max_force.copy()
         self.speed_limit = self.plant.rsd_max_speed.copy()
 
+    def set_reward_weights(self, weights: dict[str, float] | None) -> None:
+        """Replace the reward's weights (term name -> weight; the others keep the env's, None: the env's as
+        built) from the next step on: a reward schedule for training (agents/callbacks.py RewardSchedule);
+        evaluation and benchmarks keep the task's. ParameterError naming a bad term or value."""
+        new = T.reward_weights(self.task.reward, {**self._built_weights, **(weights or {})})
+        terms = T.compile_terms(self.task.reward, self.task.costs, self.task.failures, new, self.control_period,
+                                self.plant.tire_names)
+        self.reward_weights = new
+        self.terms.reward[...] = terms.reward  # in place: the step reads the same tables
+        self.terms = T.CompiledTerms(self.terms.reward, self.terms.costs, self.terms.failures,
+                                     terms.nonfinite_reward)
+        self.cfg[K.C_NONFINITE_REWARD] = terms.nonfinite_reward
+
     def set_start_scale(self, scale: float) -> None:
         """Shrink every start range about its middle to `scale` of its width (1: the task's distribution),
         for the envs' next resets: a curriculum for training; evaluation and benchmarks use 1."""
@@ -266,13 +302,14 @@ class TaskCore:
         start = self.task.start
         options = self.check_reset_options(options)
         randomised = False
+        settle: list[int] = []  # envs that start in the equilibrium of their conditions (Start.in_equilibrium)
         for i in env_ids:
             rng = self.rngs[i]
             x = rng.uniform(*self._start_range(start.x))
             y = rng.uniform(*self._start_range(start.y))
             heading = math.radians(rng.uniform(*self._start_range(start.heading_deg)))
             castor = math.radians(rng.uniform(*self._start_range(start.castor_deg)))
-            drawn = self.condition.draw(rng, self.randomisation)
+            drawn = self.condition.draw(rng, self.randomisation, self.deck.ship_particulars, self.deck.gravity)
             self.episode_condition[i] = drawn.condition
             randomised |= self._apply_parameters(int(i), drawn)
             x = options.get("x", x)
@@ -283,11 +320,14 @@ class TaskCore:
             mode = options.get("castor_mode", mode)
             if mode == 1 and self.n_locks:
                 castor = self.aircraft.lock_angles[0] if start.castor_mode == 1 else castor
-            self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode)
             wind = options.get("wind", drawn.wind)
+            gusts = drawn.gusts if "wind" not in options else None
+            self.plant.reset(int(i), x=x, y=y, heading=heading, castor_angle=castor, castor_mode=mode)
             self.plant.set_wind(float(wind[0]), float(wind[1]), env_ids=int(i))
-            if drawn.gusts is not None and "wind" not in options:
-                self.plant.set_gusts(*drawn.gusts, env_ids=int(i))
+            if gusts is not None:
+                self.plant.set_gusts(*gusts, env_ids=int(i))
+            if start.in_equilibrium:
+                settle.append(int(i))
             gx, gy, gpsi = self.task.goal(x, y, heading, self.deck)
             self.goal[i] = (gx, gy, gpsi, max(abs(gx - x), 1.0))
             self.ep[i] = 0.0
@@ -298,6 +338,8 @@ class TaskCore:
             self.lock_count[i] = 0
             self.needs_reset[i] = False
             self.episode_cost[i] = 0.0
+        if settle:  # one compiled call for all of them
+            self.plant.settle(np.asarray(settle, dtype=np.int64))
         if self.delay is not None:
             self.delay.reset(np.asarray(env_ids, dtype=np.int64))
         self.plant.update_outputs(env_ids)  # the wind in the readout
@@ -359,6 +401,8 @@ class TaskCore:
         deck = self.deck
         if drawn.deck_motion is not None:
             deck = deck.replace(deck_motion=True, **drawn.deck_motion)
+        if drawn.ship_motion is not None:
+            deck = deck.replace(ship_motion=drawn.ship_motion)
         p = drawn.parameters
         if "friction" in p or "rolling_resistance" in p:
             deck = deck.replace(friction=p.get("friction", deck.friction),
@@ -393,24 +437,16 @@ class TaskCore:
                                  f"{a[env, comp]}: actions must be finite numbers in [-1, 1]")
         return np.clip(a, -1.0, 1.0)
 
-    def _switch(self, position: np.ndarray, state: np.ndarray, count: np.ndarray) -> np.ndarray:
-        """Advance switches (see the module docstring): the envs whose state flips this step."""
-        asks = np.where(state, position < SWITCH_OFF, position > SWITCH_ON)
-        count[:] = np.where(asks, count + 1, 0)
-        flip = count >= self.switch_steps
-        state[flip] = ~state[flip]
-        count[flip] = 0
-        return flip
-
     def apply_actions(self, a: np.ndarray) -> None:
         """RSD velocity commands (fractions of the RSD's speed limits) and, with the full action set, the
         float and steer switches (the castor locked at the aircraft's first lock angle, or free)."""
         p = self.plant
         p.set_rsd_velocity(a[:, 0] * self.speed_limit[:, 0], a[:, 1] * self.speed_limit[:, 1])
         if self.actions == "full":
-            self._switch(a[:, 2], self.float_on, self.float_count)
+            K.advance_switches(a[:, 2], self.float_on, self.float_count, self.switch_steps, SWITCH_ON, SWITCH_OFF)
             p.set_float(self.float_on)
-            if self.n_locks and self._switch(a[:, 3], self.locked, self.lock_count).any():
+            if self.n_locks and K.advance_switches(a[:, 3], self.locked, self.lock_count, self.switch_steps,
+                                                   SWITCH_ON, SWITCH_OFF):
                 p.set_castor_mode(self.locked.astype(np.int64))
         self.last_actions[:] = a
 
@@ -444,42 +480,21 @@ class TaskCore:
 
     # ------------------------------------------------------------------ info
     def info_arrays(self, env_ids: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """Raw SI quantities, success, failure reason and safety costs for envs (vectorised). Every array is a
-        fresh one, never a view of the plant's or the env's state: the vector env's infos hand them out."""
-        ids = slice(None) if env_ids is None else env_ids
-        p = self.plant
+        """Raw SI quantities, success, failure reason and safety costs for envs (envs/info.py: one compiled pass,
+        then fresh arrays, never views of the plant's or the env's state)."""
+        ids = self._all if env_ids is None else np.asarray(env_ids, dtype=np.int64)
+        self._fill_info(ids)
+        return vector_info(self.info_layout, self._info_rows, ids, self._failure_names, self.episode_condition)
+
+    def single_info(self, i: int = 0) -> dict[str, Any]:
+        """Env i's info as Python scalars (and arrays for the vector entries): the single env's."""
+        self._fill_info(self._one[i])
+        return single_info(self.info_layout, self._info_rows[i], self._failure_names, self.episode_condition[i])
+
+    def _fill_info(self, ids: np.ndarray) -> None:
         b = self.buf
-        r = p.readout
-        costs = b["cost_terms"][ids]
-        return {
-            "time": p.time[ids].copy(),
-            "x": p.q[ids, 0].copy(),
-            "y": p.q[ids, 1].copy(),
-            "heading": p.q[ids, 2].copy(),
-            "castor_angle": p.q[ids, 3].copy(),
-            "castor_mode": p.castor_mode[ids],
-            "castor_locked": p.castor_locked[ids],
-            "float": p.float_engaged[ids],
-            "rsd_position": p.claw_position[ids].copy(),
-            "probe_force": p.probe_force[ids].copy(),
-            "probe_force_helicopter": p.probe_force_helicopter[ids].copy(),
-            "probe_force_magnitude": r[ids, Q.PROBE_FORCE].copy(),
-            "peak_probe_force": r[ids, Q.PEAK_PROBE_FORCE].copy(),
-            "tire_side_force_ratio": p.tire_side_force_ratio[ids],
-            "tire_sliding": p.tire_sliding[ids],
-            "lock_side_load": p.lock_side_load[ids].copy(),
-            "travel_limit_hit": r[ids, Q.TRAVEL_LIMIT_HIT] > 0.5,
-            "lock_overload": r[ids, Q.LOCK_OVERLOAD] > 0.5,
-            "hangar_clearance": r[ids, Q.CLEARANCE].copy(),
-            "wind_speed": np.hypot(r[ids, Q.WIND_X_H], r[ids, Q.WIND_Y_H]),
-            "condition": self.episode_condition[ids].copy(),
-            "is_success": b["success"][ids].copy(),
-            "failure": self._failure_names[b["failure"][ids]],
-            "cost": costs.sum(axis=1),
-            "episode_cost": self.episode_cost[ids].copy(),
-            **{f"cost_{n}": costs[:, k].copy() for k, n in enumerate(self.cost_names)},
-            **{f"reward_{n}": b["reward_terms"][ids, k].copy() for k, n in enumerate(self.reward_names)},
-        }
+        fill_info(self.plant.readout, self.plant.q, b["success"], b["failure"], b["cost_terms"], b["reward_terms"],
+                  self.episode_cost, self.n_tires, ids, self._info_rows)
 
     def decode_observation(self, obs: np.ndarray) -> dict[str, np.ndarray]:
         """Task quantities (SI) of all envs recovered from a batch of their observations (observation.py)."""
@@ -488,7 +503,7 @@ class TaskCore:
     def describe(self) -> dict[str, Any]:
         return {"task": self.task.env_id, "episode_time": self.task.episode_time,
                 "reward_weights": dict(self.reward_weights), "randomisation": asdict(self.randomisation),
-                "control_period": self.control_period, "physics_dt": self.plant.dt,
+                "control_period": self.control_period, "physics_dt": self.plant.dt, "integrator": self.plant.integrator,
                 "disturbance": self.disturbance, "actions": self.actions, "switch_time": self.switch_time,
                 "max_episode_steps": self.max_episode_steps, "observation": list(self.observation.columns),
                 "observation_noise": self.noise.std if self.noise else {}, "actuation_delay": self.actuation_delay,

@@ -18,9 +18,9 @@ from ..model._jit import jit
 from . import quantities as Q
 from . import terms as T
 
-# per-env episode state
-E_STEPS, E_HOLD, E_POTENTIAL = 0, 1, 2
-NE = 3
+# per-env episode state; then one memory column per reward term (the running maximum of a "rise" term)
+E_STEPS, E_HOLD, E_POTENTIAL, E_PEAK_FORCE = 0, 1, 2, 3
+NE = 4
 
 # task configuration (one row for all envs): horizons in control steps (NOMINAL: the task's episode time),
 # the reward of a step whose sum is not finite
@@ -50,17 +50,25 @@ def condition_holds(q, row):
 
 
 @jit
-def term_magnitude(q, row, progress, success, failed):
-    """The magnitude of a compiled reward term (terms.T_*) this step, its weight included."""
+def term_magnitude(q, row, progress, success, failed, memory):
+    """The magnitude of a compiled reward term (terms.T_*) this step, its weight included; `memory`, the
+    term's running maximum (a "rise" term's)."""
     pays = int(row[T.T_PAYS])
     w = row[T.T_WEIGHT]
     if pays == T.PAYS_POTENTIAL:
         return w * progress
-    if pays == T.PAYS_ON_SUCCESS:
-        return w if success else 0.0
-    if pays == T.PAYS_ON_FAILURE:
-        return w if failed else 0.0
     transform = int(row[T.T_TRANSFORM])
+    if pays == T.PAYS_ON_SUCCESS or pays == T.PAYS_ON_FAILURE:
+        happened = success if pays == T.PAYS_ON_SUCCESS else failed
+        if not happened:
+            return 0.0
+        if transform == T.CONSTANT:
+            return w
+        # a terminal term on a condition of the episode's end (e.g. success within the force budget)
+        v = q[int(row[T.T_QUANTITY])]
+        if transform == T.BELOW:
+            return w * (1.0 if v < row[T.T_THRESHOLD] else 0.0)
+        return w * (1.0 if v > row[T.T_THRESHOLD] else 0.0)
     if transform == T.CONSTANT:
         return w
     v = q[int(row[T.T_QUANTITY])]
@@ -72,6 +80,8 @@ def term_magnitude(q, row, progress, success, failed):
         return w * max(0.0, v - row[T.T_THRESHOLD]) / row[T.T_SCALE]
     if transform == T.ABOVE:
         return w * (1.0 if v > row[T.T_THRESHOLD] else 0.0)
+    if transform == T.RISE:
+        return w * max(0.0, v - memory) / row[T.T_SCALE]
     return w * (1.0 if v < row[T.T_THRESHOLD] else 0.0)
 
 
@@ -87,6 +97,8 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
         phi = potential[i]
         if is_reset:
             ep[i, E_POTENTIAL] = phi
+            ep[i, E_PEAK_FORCE] = q[Q.PEAK_PROBE_FORCE_FRACTION]
+            q[Q.EPISODE_PEAK_FORCE_FRACTION] = ep[i, E_PEAK_FORCE]
             q[Q.ELAPSED] = ep[i, E_STEPS] / cfg[C_NOMINAL_STEPS]
             q[Q.HOLD] = ep[i, E_HOLD] / max(cfg[C_HOLD_STEPS], 1.0)
             reward[i] = 0.0
@@ -98,8 +110,11 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
                 cost_terms[i, k] = 0.0
             for k in range(reward_table.shape[0]):
                 reward_terms[i, k] = 0.0
+                ep[i, NE + k] = q[int(reward_table[k, T.T_QUANTITY])]  # a rise term's running maximum
             continue
         finite = q[Q.FINITE] > 0.5
+        ep[i, E_PEAK_FORCE] = max(ep[i, E_PEAK_FORCE], q[Q.PEAK_PROBE_FORCE_FRACTION])
+        q[Q.EPISODE_PEAK_FORCE_FRACTION] = ep[i, E_PEAK_FORCE]
         for k in range(cost_table.shape[0]):
             cost_terms[i, k] = 1.0 if condition_holds(q, cost_table[k]) else 0.0
 
@@ -130,9 +145,11 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
         first = True
         for k in range(reward_table.shape[0]):
             row = reward_table[k]
-            c = row[T.T_SIGN] * term_magnitude(q, row, progress, success[i], failed)
+            c = row[T.T_SIGN] * term_magnitude(q, row, progress, success[i], failed, ep[i, NE + k])
             if row[T.T_PAYS] == T.PAYS_POTENTIAL and not finite:
                 c = 0.0
+            if int(row[T.T_TRANSFORM]) == T.RISE:
+                ep[i, NE + k] = max(ep[i, NE + k], q[int(row[T.T_QUANTITY])])
             reward_terms[i, k] = c
             pays = int(row[T.T_PAYS])
             if (pays == T.PAYS_ON_SUCCESS and not success[i]) or (pays == T.PAYS_ON_FAILURE and not failed):
@@ -144,6 +161,21 @@ def finish_step(quantities, potential, goal_met, ep, cfg, reward_table, cost_tab
                 r += c
         reward[i] = r if math.isfinite(r) else cfg[C_NONFINITE_REWARD]
         ep[i, E_POTENTIAL] = phi
+
+
+@jit
+def advance_switches(position, state, count, switch_steps, on, off):
+    """Advance switches (envs/core.py's module docstring: a position above `on` asks for on, below `off` for
+    off, and the state flips once it has asked for `switch_steps` steps); True if any state flipped."""
+    flipped = False
+    for i in range(state.shape[0]):
+        asks = position[i] < off if state[i] else position[i] > on
+        count[i] = count[i] + 1 if asks else 0
+        if count[i] >= switch_steps:
+            state[i] = not state[i]
+            count[i] = 0
+            flipped = True
+    return flipped
 
 
 def empty_arrays(n: int, n_obs: int, n_reward_terms: int, n_costs: int) -> dict[str, np.ndarray]:

@@ -39,7 +39,7 @@ def test_campaign_file_gives_the_product_and_the_extra_runs(tmp_path: Path) -> N
     jobs, settings = load_campaign(f)
     assert [j.name for j in jobs] == ["pid-traverse-calm", "pid-traverse-windy", "random-traverse-calm",
                                       "random-traverse-windy", "zero-stow-sea_state"]
-    assert jobs[2] == BenchJob("random", "traverse", "calm", 5, "v2", 3, {"seed": 4})
+    assert jobs[2] == BenchJob("random", "traverse", "calm", 5, "v4", 3, {"seed": 4})
     assert jobs[4].episodes == 2 and jobs[0].options == {} and settings["plots"] is True
     # batches of a local run: 5 episodes in batches of 3 -> firsts 0 and 3, the second padded
     assert [(first, len(seeds), n) for first, seeds, n in jobs[0].batches()] == [(0, 3, 3), (3, 2, 3)]
@@ -237,3 +237,28 @@ def test_a_bad_campaign_file_is_one_line_naming_it(tmp_path: Path, capsys, raw: 
     err = capsys.readouterr().err
     assert err.startswith("heliman bench: error: ") and err.count("\n") == 1 and str(path) in err and expected in err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_campaign_with_plots_draws_its_comparison(tmp_path: Path) -> None:
+    """comparison.png: per task, grouped bars of success and peak probe force, one bar per controller in
+    each condition's group (campaign_figure on a record of 2 controllers x 2 tasks x 2 conditions, one run
+    not done), and a real campaign with plots writes it."""
+    from heliman_env.bench.report import _plt, campaign_figure
+
+    jobs = [{"controller": c, "task": t, "suite": s, "done": not (c == "lqr" and s == "windy" and t == "stow"),
+             "result": {"success_rate": 0.5 + 0.1 * k, "peak_probe_force_kN": 10.0 + k}}
+            for k, (c, t, s) in enumerate((c, t, s) for t in ("traverse", "stow") for s in ("calm", "windy")
+                                          for c in ("pid", "lqr"))]
+    fig = campaign_figure(jobs)
+    try:
+        axes = fig.axes
+        assert len(axes) == 4 and axes[0].get_title() == "traverse: success"
+        assert axes[3].get_title() == "stow: peak probe force"
+        assert [len(ax.patches) for ax in axes] == [4, 4, 3, 3]  # the run not done has no bar
+        assert [t.get_text() for t in axes[0].get_xticklabels()] == ["calm", "windy"]
+        assert [t.get_text() for t in axes[1].get_legend().get_texts()] == ["pid", "lqr"]
+    finally:
+        _plt().close(fig)
+    out = tmp_path / "campaign"
+    assert main(["bench", *RUN, "--controller", ",".join(CONTROLLERS), "--out", str(out)]) == 0
+    assert (out / "comparison.png").stat().st_size > 5_000

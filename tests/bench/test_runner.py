@@ -75,7 +75,7 @@ def test_bench_arguments_are_checked(kwargs: dict, expected: str) -> None:
 def test_bench_scenario_k_is_the_single_env_seeded_base_plus_k():
     r = run_bench("zero", "straighten", "windy", episodes=3, record_traces=False, env_kwargs={"max_episode_steps": 2})
     spec = load_suite("straighten", "windy")
-    env = gym.make("HeliMan/Straighten-v1", disturbance="windy")
+    env = gym.make("HeliMan/Straighten-v2", disturbance="windy")
     for k, e in enumerate(r.episodes):
         _, info = env.reset(seed=spec.base_seed + k)
         assert e["seed"] == spec.base_seed + k

@@ -47,10 +47,11 @@ def test_suite_files_are_checked(tmp_path: Path, text: str, expected: str) -> No
 
 def test_suite_file_and_seed_scheme():
     s = load_suite("traverse", "calm")
-    assert s.version == "v2" and s.episodes == 100 and s.env_id == "HeliMan/Traverse-v1"
+    assert s.version == "v4" and s.episodes == 100 and s.env_id == "HeliMan/Traverse-v2"
     assert s.seeds(3) == [s.base_seed, s.base_seed + 1, s.base_seed + 2]
     sea = load_suite("straighten", "sea_state")
-    assert sea.env_kwargs() == {"disturbance": "sea_state"}
+    assert sea.env_kwargs() == {"disturbance": "ship_sea_state"}
+    assert load_suite("straighten", "sea_state", version="v2").env_kwargs() == {"disturbance": "sea_state"}
     # the v1 seeds: the task's suite seed plus the condition's offset
     bases = {(t, c): load_suite(t, c).base_seed for t in ("straighten", "traverse", "stow")
              for c in ("calm", "windy", "sea_state")}
