@@ -170,7 +170,7 @@ def test_a_ray_run_gone_non_finite_keeps_what_a_local_run_keeps(tmp_path: Path, 
         assert main(["bench", *RUN, "--controller", f"{code}:NaNAt", "--no-plot", "--out", str(outs[where]),
                      *extra]) == 2
         err = capsys.readouterr().err
-        assert err.startswith("heliman bench: error: bench v2/straighten/calm: episode 2 (seed ") and err.count(
+        assert err.startswith("heliman bench: error: bench v4/straighten/calm: episode 2 (seed ") and err.count(
             "\n") == 1 and "\x1b[" not in err, err
     assert (outs["ray"] / "episodes.csv").read_bytes() == (outs["local"] / "episodes.csv").read_bytes()
     summary = json.loads((outs["ray"] / "summary.json").read_text())
