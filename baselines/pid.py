@@ -97,9 +97,10 @@ class PIDGains:
     # castor management in the tow (Traverse, Stow's traverse): lock the tail wheel once aligned, so that the
     # tail tires carry the side loads, and free it to correct a drift before it would miss the goal
     castor_management: bool = False
-    manage_lock_heading: float = 0.005  # rad: lock when the heading ...
-    manage_lock_lateral: float = 0.05  # m: ... and the probe's offset are within these
-    manage_free_heading: float = 0.012  # rad: free the castor when the heading error exceeds this ...
+    manage_lock_heading: float = 0.015  # rad: lock when the heading ...
+    manage_lock_lateral: float = 0.1  # m: ... and the probe's offset are within these (both tuned on the
+    #   validation scenarios, agents/suites/validation_v2.toml: docs/control.md)
+    manage_free_heading: float = 0.025  # rad: free the castor when the heading error exceeds this ...
     manage_free_offset: float = 0.08  # m: ... or the main axle's offset, carried along the heading to the
     #   goal, would exceed this
     manage_lock_distance: float = 1.0  # m before the goal after which the lock is kept (no more correction)
