@@ -103,6 +103,19 @@ def _trained(folder: Path, steps: int) -> bool:
     return timing.is_file() and json.loads(timing.read_text()).get("total_timesteps", 0) >= steps
 
 
+def training_wall(timing: dict[str, Any]) -> float | None:
+    """A run's training wall time (s), its resumed segments (timing.json's nested previous_segments) summed;
+    None for a run resumed after a kill (the killed segment recorded no timing)."""
+    total = 0.0
+    while isinstance(timing, dict):
+        total += float(timing.get("wall_s", 0.0))
+        previous = timing.get("previous_segments")
+        if timing.get("resumed_from") and not isinstance(previous, dict):
+            return None
+        timing = previous
+    return total
+
+
 def bench(task: str, controller: str, name: str, episodes: int, out: Path) -> dict[str, dict[str, Any]]:
     """summary.json of each validation condition of `controller`, benched into OUT/bench/NAME."""
     folder = out / "bench" / name
@@ -175,7 +188,7 @@ def main(argv: list[str] | None = None) -> int:
         table[f"{v}-s{s}"] = {
             "weights": (json.dumps(VARIANTS[v]) if VARIANTS[v] else "declared") + (
                 f", ramped in from {SCHEDULES[v]['initial']} to 1 by {SCHEDULES[v]['end']:,} steps" if v in SCHEDULES
-                else ""), "wall_min": timing["wall_s"] / 60,
+                else ""), "wall_min": training_wall(timing) / 60 if training_wall(timing) else None,
             "conditions": {c: row(r) for c, r in bench(args.task, f"ppo:{folder}", f"{v}-s{s}", args.episodes,
                                                          out).items()}}
     (out / "reward_ab.json").write_text(json.dumps(table, indent=1))
