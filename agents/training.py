@@ -23,8 +23,6 @@ suite). An existing run folder is never overwritten without --force.
 from __future__ import annotations
 
 import argparse
-import csv
-import json
 import os
 import shutil
 import sys
@@ -35,14 +33,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numba
-import numpy as np
 
 from heliman_env.bench.report import write_outputs
 from heliman_env.bench.runner import run_bench
 from heliman_env.bench.suite import version_scoring
 from heliman_env.envs.registry import get_task, task_names
 from heliman_env.errors import OutputError
-from heliman_env.io import ClaimedFolder, RunFolder, atomic_file, resolve_output_folder, write_json
+from heliman_env.io import ClaimedFolder, RunFolder, resolve_output_folder, write_json
 
 from . import sweep
 from .algos import (
@@ -65,9 +62,10 @@ from .checkpoint import (
     save_model,
 )
 from .config import ALGORITHMS, MAX_SEED, MAX_STEPS, MAX_THREADS, ConfigError, load_config, load_run_config
+from .learning_curve import write_learning_curve
 from .policy import load_policy
 from .residual import AgentStructure, ResidualVectorEnv
-from .runs import RunFileError, check_resumable, read_evaluations, read_monitor, read_timing
+from .runs import RunFileError, check_resumable, read_timing
 
 if TYPE_CHECKING:
     from .callbacks import FixedSuiteEval, SaveModel
@@ -198,69 +196,6 @@ class TimedVecEnv:
 
         venv.step_wait, venv.reset = timed_step_wait, timed_reset
         return venv
-
-
-def write_learning_curve(out: Path) -> None:
-    """learning_curve.csv and .png from the evaluations and the training monitor files."""
-    rows: list[tuple[float, float, float, float, float]] = []
-    train_t: list[float] = []
-    train_r: list[float] = []
-    offset = 0.0
-    for mon in sorted(out.glob("*monitor.csv"), key=lambda p: (p.name != "monitor.csv", p.name)):
-        steps = offset
-        for ret, length in read_monitor(mon):
-            steps += length
-            train_t.append(steps)
-            train_r.append(ret)
-        offset = steps
-    evals = out / "eval" / "evaluations.npz"
-    if evals.is_file():
-        data = read_evaluations(evals)
-        succ = data["successes"].mean(axis=1) if "successes" in data and data["successes"].size else None
-        for k, t in enumerate(data["timesteps"]):
-            mean_train = float(np.mean([r for s, r in zip(train_t, train_r) if s <= t][-100:] or [np.nan]))
-            rows.append((float(t), float(data["results"][k].mean()), float(data["results"][k].std()),
-                         float(succ[k]) if succ is not None else float("nan"), mean_train))
-    with atomic_file(out / "learning_curve.csv") as tmp, open(tmp, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(["timesteps", "eval_mean_return", "eval_std_return", "eval_success_rate", "train_mean_return_100"])
-        w.writerows(rows)
-    import matplotlib  # lazy: only a run that has trained plots (and pyplot takes a second to import)
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(1, 2, figsize=(11, 4), constrained_layout=True)
-    if train_t:
-        few = len(train_t) < 200  # a short run's few episodes drawn so that they show
-        ax[0].plot(train_t, train_r, ".", alpha=0.6 if few else 0.2, ms=5 if few else 2, label="training episodes")
-    if rows:
-        a = np.array(rows)
-        ax[0].errorbar(a[:, 0], a[:, 1], yerr=a[:, 2], fmt="o-", label="evaluation (fixed suite)")
-        ax[1].plot(a[:, 0], a[:, 3], "o-")
-    else:  # a short run: say why the panel is empty
-        ax[1].text(0.5, 0.5, f"no evaluation in this run:\nthe first is after {_eval_freq(out)} env steps",
-                   transform=ax[1].transAxes, ha="center", va="center", color="0.4")
-    if not train_t:
-        ax[0].text(0.5, 0.5, "no training episode ended", transform=ax[0].transAxes, ha="center", va="center",
-                   color="0.4")
-    ax[0].set(xlabel="env steps", ylabel="episode return", title="Return")
-    if train_t or rows:
-        ax[0].legend()
-    ax[1].set(xlabel="env steps", ylabel="success rate", title="Evaluation success rate", ylim=(-0.05, 1.05))
-    for a_ in ax:
-        a_.grid(True, alpha=0.3)
-    with atomic_file(out / "learning_curve.png") as tmp:
-        fig.savefig(tmp, format="png", dpi=90)
-    plt.close(fig)
-
-
-def _eval_freq(out: Path) -> str:
-    """The run's evaluation interval (config.json's [eval] freq) as text, "[eval] freq" if unknown."""
-    try:
-        return f"{int(json.loads((out / 'config.json').read_text())['eval']['freq']):,}"
-    except (OSError, ValueError, KeyError, TypeError):
-        return "[eval] freq"
 
 
 def main(argv: list[str] | None = None, prog: str = "train.py", trainer: Sequence[str] | None = None) -> int:

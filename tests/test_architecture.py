@@ -218,3 +218,29 @@ def test_no_file_cites_a_document_outside_the_repository():
     out = subprocess.run(["git", "grep", "-lI", *patterns, "--", ":!tests/test_architecture.py"], cwd=ROOT,
                          capture_output=True, text=True)
     assert out.stdout.split() == []
+
+
+MAX_FILE_LINES = 600
+MAX_FUNCTION_LINES = 120
+
+
+def _compiled(node: ast.FunctionDef) -> bool:
+    """A numba kernel (njit or jit decorator): its length is the physics it compiles, not structure."""
+    return any("jit" in ast.unparse(d) for d in node.decorator_list)
+
+
+def test_no_source_file_or_function_is_too_long_to_read():
+    """Split by job: no source file over 600 lines, no function over 120 lines outside the compiled kernels."""
+    long_files, long_functions = [], []
+    for package in ("heliman_env", "heliman_gym", "agents", "baselines"):
+        for path in sorted((ROOT / package).rglob("*.py")):
+            text = path.read_text()
+            rel = path.relative_to(ROOT)
+            if text.count("\n") > MAX_FILE_LINES:
+                long_files.append(f"{rel}: {text.count(chr(10))} lines")
+            for node in ast.walk(ast.parse(text)):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and not _compiled(node):
+                    length = node.end_lineno - node.lineno + 1
+                    if length > MAX_FUNCTION_LINES:
+                        long_functions.append(f"{rel}:{node.lineno} {node.name}: {length} lines")
+    assert not long_files and not long_functions, long_files + long_functions

@@ -83,6 +83,52 @@ def real_actions(actions: Any, expected: str) -> np.ndarray:
     return a.astype(np.float64, copy=False)
 
 
+def check_arguments(task: Task, num_envs: int, control_period: float, physics_dt: float | None, switch_time: float,
+                    integrator: str, actions: str, max_episode_steps: int | None, parallel: bool, aircraft: object,
+                    deck: object, conditions: object, disturbance: object,
+                    side_load_rolling: str | None) -> tuple[float, int]:
+    """TaskCore's arguments checked before anything is built (ParameterError naming the argument, its value
+    and what is allowed): the physics step (the integrator's default where None) and the physics steps per
+    control period."""
+    if not isinstance(actions, str) or actions not in ACTION_SETS:
+        raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
+    if not isinstance(integrator, str) or integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator={short_repr(integrator)}: allowed {list(INTEGRATORS)}")
+    if physics_dt is None:
+        physics_dt = INTEGRATORS[integrator].default_dt
+    for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
+        if finite_number(v) is None or not v > 0:
+            raise ParameterError(f"{name}={short_repr(v)}: must be a positive number of seconds")
+    if not DT_RANGE[0] <= physics_dt <= DT_RANGE[1]:
+        raise ParameterError(f"physics_dt={physics_dt!r}: the RK4 step must lie in [{DT_RANGE[0]}, "
+                             f"{DT_RANGE[1]}] s")
+    ratio = control_period / physics_dt
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+        raise ParameterError(f"control_period={control_period} must be a whole multiple of "
+                             f"physics_dt={physics_dt}")
+    if integer(num_envs) is None or not 1 <= num_envs <= MAX_NUM_ENVS:
+        raise ParameterError(f"num_envs={short_repr(num_envs)}: must be an integer from 1 to {MAX_NUM_ENVS} "
+                             "(about 9 kB of plant and task arrays each)")
+    if not control_period < task.episode_time:
+        raise ParameterError(f"control_period={control_period!r}: must be shorter than the {task.name} episode "
+                             f"({task.episode_time:g} s): an episode is at least one control period")
+    if max_episode_steps is not None and (integer(max_episode_steps) is None or max_episode_steps < 1):
+        raise ParameterError(f"max_episode_steps={short_repr(max_episode_steps)}: must be None or an integer >= 1")
+    if not isinstance(parallel, (bool, np.bool_)):
+        raise ParameterError(f"parallel={short_repr(parallel)}: must be True or False")
+    for name, v, cls in (("aircraft", aircraft, Aircraft), ("deck", deck, Deck)):
+        if not isinstance(v, (str, Path, cls)):
+            raise ParameterError(f"{name}={short_repr(v)}: give a packaged name, a .toml path or a {cls.__name__}")
+    if conditions is not None and not isinstance(conditions, (str, Path)):
+        raise ParameterError(f"conditions={short_repr(conditions)}: give a .toml path or None")
+    if not isinstance(disturbance, (str, Condition)):
+        raise ParameterError(f"disturbance={short_repr(disturbance)}: give a condition name or a Condition")
+    if side_load_rolling is not None and side_load_rolling not in SIDE_LOAD_ROLLING:
+        raise ParameterError(f"side_load_rolling={short_repr(side_load_rolling)}: allowed None (the deck file's) "
+                             f"or one of {list(SIDE_LOAD_ROLLING)}")
+    return physics_dt, round(ratio)
+
+
 class TaskCore:
     """N envs of one task on one batched plant (see module docstring)."""
 
@@ -95,46 +141,13 @@ class TaskCore:
                  side_load_rolling: str | None = None, observation_noise: dict[str, float] | None = None,
                  actuation_delay: float | None = None, hangar_shelter: bool | None = None,
                  integrator: str = "rk4") -> None:
-        if not isinstance(actions, str) or actions not in ACTION_SETS:
-            raise ParameterError(f"actions={short_repr(actions)}: allowed {list(ACTION_SETS)}")
-        if not isinstance(integrator, str) or integrator not in INTEGRATORS:
-            raise ParameterError(f"integrator={short_repr(integrator)}: allowed {list(INTEGRATORS)}")
-        if physics_dt is None:
-            physics_dt = INTEGRATORS[integrator].default_dt
-        for name, v in (("control_period", control_period), ("physics_dt", physics_dt), ("switch_time", switch_time)):
-            if finite_number(v) is None or not v > 0:
-                raise ParameterError(f"{name}={short_repr(v)}: must be a positive number of seconds")
-        if not DT_RANGE[0] <= physics_dt <= DT_RANGE[1]:
-            raise ParameterError(f"physics_dt={physics_dt!r}: the RK4 step must lie in [{DT_RANGE[0]}, "
-                                 f"{DT_RANGE[1]}] s")
-        ratio = control_period / physics_dt
-        if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
-            raise ParameterError(f"control_period={control_period} must be a whole multiple of "
-                                 f"physics_dt={physics_dt}")
-        if integer(num_envs) is None or not 1 <= num_envs <= MAX_NUM_ENVS:
-            raise ParameterError(f"num_envs={short_repr(num_envs)}: must be an integer from 1 to {MAX_NUM_ENVS} "
-                                 "(about 9 kB of plant and task arrays each)")
-        if not control_period < task.episode_time:
-            raise ParameterError(f"control_period={control_period!r}: must be shorter than the {task.name} episode "
-                                 f"({task.episode_time:g} s): an episode is at least one control period")
-        if max_episode_steps is not None and (integer(max_episode_steps) is None or max_episode_steps < 1):
-            raise ParameterError(f"max_episode_steps={short_repr(max_episode_steps)}: must be None or an integer >= 1")
-        if not isinstance(parallel, (bool, np.bool_)):
-            raise ParameterError(f"parallel={short_repr(parallel)}: must be True or False")
-        for name, v, cls in (("aircraft", aircraft, Aircraft), ("deck", deck, Deck)):
-            if not isinstance(v, (str, Path, cls)):
-                raise ParameterError(f"{name}={short_repr(v)}: give a packaged name, a .toml path or a {cls.__name__}")
-        if conditions is not None and not isinstance(conditions, (str, Path)):
-            raise ParameterError(f"conditions={short_repr(conditions)}: give a .toml path or None")
-        if not isinstance(disturbance, (str, Condition)):
-            raise ParameterError(f"disturbance={short_repr(disturbance)}: give a condition name or a Condition")
-        if side_load_rolling is not None and side_load_rolling not in SIDE_LOAD_ROLLING:
-            raise ParameterError(f"side_load_rolling={short_repr(side_load_rolling)}: allowed None (the deck file's) "
-                                 f"or one of {list(SIDE_LOAD_ROLLING)}")
+        physics_dt, substeps = check_arguments(task, num_envs, control_period, physics_dt, switch_time, integrator,
+                                               actions, max_episode_steps, parallel, aircraft, deck, conditions,
+                                               disturbance, side_load_rolling)
         self.task = task
         self.num_envs = int(num_envs)
         self.control_period = float(control_period)
-        self.substeps = round(ratio)
+        self.substeps = substeps
         self.aircraft = aircraft if isinstance(aircraft, Aircraft) else load_aircraft(aircraft)
         self.deck = deck if isinstance(deck, Deck) else load_deck(deck)
         if side_load_rolling is not None:  # rolling resistance growing with side load (model/tire.py)
