@@ -31,7 +31,8 @@ def test_ppo_load_on_an_exported_run_acts_as_the_run(exported):
 
     out, data = exported
     assert sorted(data["files"]) == ["model.zip", "vecnormalize.pkl"]
-    assert json.loads((out / "export.json").read_text())["env_id"] == "HeliMan/Traverse-v1"
+    trained_on = load_policy("pretrained/traverse-ppo").trained_env_id
+    assert json.loads((out / "export.json").read_text())["env_id"] == trained_on
     venv = VecNormalize.load(str(out / "vecnormalize.pkl"),
                              DummyVecEnv([lambda: gym.make(data["env_id"], **data["gym_make_kwargs"])]))
     venv.training, venv.norm_reward = False, False

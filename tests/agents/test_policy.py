@@ -62,7 +62,7 @@ def test_a_policys_actions_do_not_depend_on_the_batch_size() -> None:
     """torch picks its matrix kernels by the number of rows (a batch of 1 or 3 rounds differently from one of
     100): the policy is evaluated in fixed blocks, so each row's action is the same bit for bit."""
     policy = load_policy("pretrained/traverse-ppo")
-    obs = np.random.default_rng(0).normal(0.0, 1.0, (140, 33)).astype(np.float32)
+    obs = np.random.default_rng(0).normal(0.0, 1.0, (140, *policy.manifest["observation_shape"])).astype(np.float32)
     full = policy(obs, {})  # two blocks
     for rows in (slice(0, 1), slice(5, 8), slice(130, 137), slice(20, 120), slice(0, 129)):
         assert np.array_equal(policy(obs[rows], {}), full[rows]), rows
