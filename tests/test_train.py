@@ -311,12 +311,13 @@ def test_resume_reads_every_file_it_extends_before_training(run: Path, config: P
     out = tmp_path / "copy"
     shutil.copytree(run, out)
     damage(out)
+    before = sorted(p.name for p in (out / "checkpoints").iterdir())
     t0 = time.perf_counter()
-    assert smoke(out, config, "--resume", "--no-final-eval", steps=4096) == 2
+    assert smoke(out, config, "--resume", "--no-final-eval", steps=8192) == 2
     err = capsys.readouterr().err
     assert err.startswith("train.py: error: --resume: ") and message in err and err.count("\n") == 1, err
     assert time.perf_counter() - t0 < 30
-    assert not (out / "checkpoints" / "step_000000003072").exists()
+    assert sorted(p.name for p in (out / "checkpoints").iterdir()) == before  # nothing trained
 
 
 @pytest.mark.parametrize(("config_text", "extra", "message"), [

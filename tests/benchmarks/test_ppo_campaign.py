@@ -27,7 +27,8 @@ def test_a_resumed_runs_segments_are_summed(tmp_path: Path) -> None:
     (run / "timing.json").write_text(json.dumps(second))
     steps = np.array([1000.0, 2000.0, 3000.0, 4000.0, 5000.0, 6000.0])
     successes = np.array([[0, 0], [0, 1], [1, 0], [1, 1], [1, 1], [1, 1]], dtype=float)
-    np.savez(run / "eval" / "evaluations.npz", timesteps=steps, results=np.zeros((6, 2)), successes=successes)
+    np.savez(run / "eval" / "evaluations.npz", timesteps=steps, results=np.zeros((6, 2)), ep_lengths=np.ones((6, 2)),
+             successes=successes)
     # the clock goes on across the resume (agents/training.py): the second segment from the 3000-step row
     (run / "eval" / "clock.csv").write_text(
         "timesteps,wall_s,eval_s\n1000,25,1\n2000,50,2\n3000,75,3\n4000,95,4\n5000,115,5\n6000,135,6\n")
