@@ -51,8 +51,8 @@ from .deck_motion import gravity_in_deck_frame
 from .dynamics import derivatives
 from .integrator import update_tire_loads
 from .linear import CASTOR_MODES, OperatingPoint, rest_point, trim
-from .params import Aircraft, Deck, load_aircraft, load_deck
 from .parameter_row import aircraft_parameter_row
+from .params import Aircraft, Deck, load_aircraft, load_deck
 
 BASE_STATES = ("x", "y", "psi", "gamma", "x_dot", "y_dot", "psi_dot", "gamma_dot", "claw_x", "claw_y")
 _BASE_INDEX = (L.Y_X, L.Y_Y, L.Y_PSI, L.Y_GAMMA, L.Y_XD, L.Y_YD, L.Y_PSID, L.Y_GAMMAD, L.Y_CLAW_X, L.Y_CLAW_Y)
