@@ -1,7 +1,7 @@
 """The plant's integrators (model/plant.py INTEGRATORS; docs/model.md, "Integration"): rk4 stays the default,
 the adaptive one is checked against a fine RK4 reference, against closed forms for what it treats exactly (the
 claw's continuous rate limit), for bit-for-bit determinism, and for its argument errors. The energy and
-dissipation checks of tests/model/test_dynamics.py run for both integrators."""
+dissipation checks of tests/model/test_energy.py run for both integrators."""
 
 from __future__ import annotations
 
