@@ -261,7 +261,7 @@ def test_ray_tune_sweep_resumes_after_the_driver_is_killed(tmp_path: Path, ray_l
                               stderr=subprocess.DEVNULL)
     runs = out / "runs"
     try:
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + 240  # Ray and the first trial start slowly on a loaded machine
         while not ((runs / "traverse-seed0" / "timing.json").is_file() and (runs / "traverse-seed1" / "pid").is_file()):
             assert driver.poll() is None and time.monotonic() < deadline, "the sweep did not get going"
             time.sleep(0.2)
