@@ -10,7 +10,7 @@ import gymnasium as gym, heliman_env
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-venv = VecNormalize.load("OUT/vecnormalize.pkl", DummyVecEnv([lambda: gym.make("HeliMan/Traverse-v1")]))
+venv = VecNormalize.load("OUT/vecnormalize.pkl", DummyVecEnv([lambda: gym.make("HeliMan/Traverse-v2")]))
 venv.training, venv.norm_reward = False, False
 model = PPO.load("OUT/model.zip", env=venv)
 ```

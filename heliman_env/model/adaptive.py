@@ -67,7 +67,7 @@ from ._jit import borrowed, jit
 from .castor import wrap_angle
 from .dynamics import derivatives, probe_kinematics
 from .integrator import (
-    apply_castor_mode,
+    begin_plant_step,
     capture_lock,
     enforce_discrete_limits,
     record_env,
@@ -229,18 +229,7 @@ def adaptive_step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
     yt = work[L.W_YTMP : L.W_YTMP + n]
     trial = work[L.W_TRIAL : L.W_TRIAL + L.NS]
     stats = work[L.W_STATS : L.W_STATS + L.NSTATS]
-    out[L.O_FORCE_LIMITED] = 0.0
-    out[L.O_TRAVEL_HIT_X] = 0.0
-    out[L.O_TRAVEL_HIT_Y] = 0.0
-    out[L.O_LOCK_OVERLOAD] = 0.0
-    out[L.O_PEAK_PROBE_FORCE] = 0.0
-    apply_castor_mode(s, y, p, float(int(u[L.U_CASTOR_MODE])))
-    force_mode = u[L.U_PROBE_FORCE_MODE] > 0.5
-    vmax_x = p[L.P_RSD_VMAX_X]
-    vmax_y = p[L.P_RSD_VMAX_Y]
-    cmd_x = min(max(u[L.U_RSD_VX], -vmax_x), vmax_x)
-    cmd_y = min(max(u[L.U_RSD_VY], -vmax_y), vmax_y)
-    floating = u[L.U_FLOAT] > 0.5
+    force_mode, cmd_x, cmd_y, floating = begin_plant_step(s, y, p, u, out)
     longest = min(dt, MAX_INTERNAL_STEP)
     proposal = s[L.S_STEP_PROPOSAL]
     rejected_step = s[L.S_STEP_LIMIT]

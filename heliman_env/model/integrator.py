@@ -279,23 +279,30 @@ def record_env(state, p, tp, u, work, mat, out, readout):
 
 
 @jit
-def step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
-    """Advance one aircraft by n_substeps RK4 steps of dt, s, with inputs u held; write its outputs and its
-    readout row."""
-    y = state[: L.NY]
-    s = state
+def begin_plant_step(s, y, p, u, out):
+    """The start of one plant step, for either integrator: the step's flags cleared, the castor mode asked
+    for applied, and the held inputs read: (probe-force mode, claw velocity commands clipped to the RSD's
+    speed limits, m/s, float engaged)."""
     out[L.O_FORCE_LIMITED] = 0.0
     out[L.O_TRAVEL_HIT_X] = 0.0
     out[L.O_TRAVEL_HIT_Y] = 0.0
     out[L.O_LOCK_OVERLOAD] = 0.0
     out[L.O_PEAK_PROBE_FORCE] = 0.0
     apply_castor_mode(s, y, p, float(int(u[L.U_CASTOR_MODE])))
-    force_mode = u[L.U_PROBE_FORCE_MODE] > 0.5
     vmax_x = p[L.P_RSD_VMAX_X]
     vmax_y = p[L.P_RSD_VMAX_Y]
     cmd_x = min(max(u[L.U_RSD_VX], -vmax_x), vmax_x)
     cmd_y = min(max(u[L.U_RSD_VY], -vmax_y), vmax_y)
-    floating = u[L.U_FLOAT] > 0.5
+    return u[L.U_PROBE_FORCE_MODE] > 0.5, cmd_x, cmd_y, u[L.U_FLOAT] > 0.5
+
+
+@jit
+def step_env(state, p, tp, u, work, mat, out, readout, dt, n_substeps):
+    """Advance one aircraft by n_substeps RK4 steps of dt, s, with inputs u held; write its outputs and its
+    readout row."""
+    y = state[: L.NY]
+    s = state
+    force_mode, cmd_x, cmd_y, floating = begin_plant_step(s, y, p, u, out)
     for _ in range(n_substeps):
         if tire_loads_stale(y, s, p):
             update_tire_loads(y, s, p, tp, s[L.S_TIME])
